@@ -1,0 +1,197 @@
+//! Dense per-frame transforms: every motion sampled at `start + k / fps`, plus the end time
+//! when it is off that grid, written as JSON or CSV (the `ratmotion frames` contract).
+
+use std::io::{self, Write};
+
+use serde::Serialize;
+
+use crate::math::pose::Pose;
+use crate::motion::Motion;
+use crate::spec::SpecFile;
+
+/// The largest number of frames one motion may ask for (a guard against `--fps 1e9`).
+pub const MAX_FRAMES: usize = 10_000_000;
+
+/// Why frames cannot be produced.
+#[derive(Debug, thiserror::Error)]
+pub enum FramesError {
+    /// `fps` is not a positive finite number.
+    #[error("--fps must be a positive number, found {0}")]
+    Fps(f64),
+    /// Too many frames.
+    #[error("motion {index} would need {count} frames at this rate; the limit is {MAX_FRAMES}")]
+    TooMany {
+        /// The motion's index.
+        index: usize,
+        /// Frames it would need.
+        count: f64,
+    },
+}
+
+/// The sample times on `[start, end]`: `start + k / fps` for `k = 0, 1, ...` up to the end,
+/// and `end` itself when it is not on the grid (a grid time within `1e-9` s of the end is
+/// taken as the end).
+pub fn frame_times(start: f64, end: f64, fps: f64) -> Vec<f64> {
+    let span = end - start;
+    let snap = 1e-9;
+    let mut n = (span * fps).floor();
+    if start + (n + 1.0) / fps <= end + snap {
+        n += 1.0;
+    }
+    // n is a whole, non-negative number, bounded by MAX_FRAMES through `check_frame_count`.
+    #[allow(clippy::cast_possible_truncation)]
+    let count = n.max(0.0) as usize;
+    let mut times: Vec<f64> = (0..=count).map(|k| start + k as f64 / fps).collect();
+    let last = times[times.len() - 1];
+    if (end - last).abs() <= snap {
+        let i = times.len() - 1;
+        times[i] = end;
+    } else if last < end {
+        times.push(end);
+    } else {
+        times.pop();
+        times.push(end);
+    }
+    times
+}
+
+fn check_frame_count(spec: &SpecFile, fps: f64) -> Result<(), FramesError> {
+    if !(fps > 0.0 && fps.is_finite()) {
+        return Err(FramesError::Fps(fps));
+    }
+    for (index, m) in spec.motions.iter().enumerate() {
+        let (a, b) = m.motion.domain();
+        let count = (b - a) * fps + 2.0;
+        if count > MAX_FRAMES as f64 {
+            return Err(FramesError::TooMany { index, count });
+        }
+    }
+    Ok(())
+}
+
+/// One sampled frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Time in seconds.
+    pub time: f64,
+    /// The exact pose; rotations are unit and sign-continuous from frame to frame.
+    pub pose: Pose,
+}
+
+/// Samples a motion at the frame times, keeping quaternion signs continuous.
+pub fn sample(motion: &impl Motion, fps: f64) -> Vec<Frame> {
+    let (a, b) = motion.domain();
+    let mut prev: Option<glam::DQuat> = None;
+    frame_times(a, b, fps)
+        .into_iter()
+        .map(|time| {
+            let mut pose = motion.pose(time);
+            if let Some(p) = prev {
+                if p.dot(pose.rotation) < 0.0 {
+                    pose.rotation = -pose.rotation;
+                }
+            }
+            prev = Some(pose.rotation);
+            Frame { time, pose }
+        })
+        .collect()
+}
+
+/// Every motion of a spec, sampled.
+pub fn sample_all(spec: &SpecFile, fps: f64) -> Result<Vec<Vec<Frame>>, FramesError> {
+    check_frame_count(spec, fps)?;
+    Ok(spec
+        .motions
+        .iter()
+        .map(|m| sample(&m.motion, fps))
+        .collect())
+}
+
+#[derive(Serialize)]
+struct JsonFrames<'a> {
+    fps: f64,
+    motions: Vec<JsonMotion<'a>>,
+}
+
+#[derive(Serialize)]
+struct JsonMotion<'a> {
+    name: Option<&'a str>,
+    target: Option<&'a str>,
+    frames: Vec<JsonFrame>,
+}
+
+#[derive(Serialize)]
+struct JsonFrame {
+    time: f64,
+    translation: [f64; 3],
+    rotation: [f64; 4],
+    matrix: [f64; 16],
+}
+
+/// Writes `{"fps": F, "motions": [{"name", "target", "frames": [...]}]}` with full-precision
+/// numbers (shortest round-trip form).
+pub fn write_json(
+    spec: &SpecFile,
+    fps: f64,
+    frames: &[Vec<Frame>],
+    out: &mut dyn Write,
+) -> io::Result<()> {
+    let doc = JsonFrames {
+        fps,
+        motions: spec
+            .motions
+            .iter()
+            .zip(frames)
+            .map(|(m, fr)| JsonMotion {
+                name: m.name.as_deref(),
+                target: m.target.as_deref(),
+                frames: fr
+                    .iter()
+                    .map(|f| JsonFrame {
+                        time: f.time,
+                        translation: f.pose.translation.to_array(),
+                        rotation: f.pose.rotation.to_array(),
+                        matrix: f.pose.matrix().to_cols_array(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    serde_json::to_writer(&mut *out, &doc)?;
+    out.write_all(b"\n")
+}
+
+/// Writes CSV with the header `motion,time,tx,ty,tz,qx,qy,qz,qw` (`motion` is the index).
+pub fn write_csv(frames: &[Vec<Frame>], out: &mut dyn Write) -> io::Result<()> {
+    writeln!(out, "motion,time,tx,ty,tz,qx,qy,qz,qw")?;
+    for (i, fr) in frames.iter().enumerate() {
+        for f in fr {
+            let (t, q) = (f.pose.translation, f.pose.rotation);
+            writeln!(
+                out,
+                "{i},{},{},{},{},{},{},{},{}",
+                f.time, t.x, t.y, t.z, q.x, q.y, q.z, q.w
+            )?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_with_and_without_the_end_on_it() {
+        assert_eq!(frame_times(0.0, 1.0, 4.0), vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+        let t = frame_times(0.0, 1.0, 3.0);
+        assert_eq!(t.len(), 4);
+        assert_eq!(t[3], 1.0);
+        let t = frame_times(0.5, 1.3, 2.0);
+        assert_eq!(t, vec![0.5, 1.0, 1.3]);
+        // 0.1 * 30 frames does not land exactly on 0.1 in f64 sums, but is on the grid.
+        let t = frame_times(0.0, 0.1, 30.0);
+        assert_eq!(t.len(), 4);
+        assert_eq!(t[3], 0.1);
+    }
+}

@@ -1,0 +1,26 @@
+//! `ratmotion`: exact rational rigid-body motions.
+//!
+//! A motion is a curve in the space of dual quaternions, a rational Bézier or B-spline curve
+//! whose control dual quaternions carry dual weights `w + eps w0`, or a C2 spline through key
+//! poses (Purwar and Ge, J. Mech. Des. 127, 2005). This crate evaluates such motions exactly
+//! (poses, derivatives, the affine control structure and exact point trajectories), reads them
+//! from a JSON motion spec, and writes them as dense per-frame transforms.
+//!
+//! The math core ([`math`], [`motion`]) knows nothing of files; [`spec`] reads and writes the
+//! JSON motion spec; [`frames`] and [`trajectory`] produce the command-line tool's outputs.
+
+pub mod frames;
+pub mod math;
+pub mod motion;
+pub mod output;
+pub mod spec;
+pub mod trajectory;
+
+pub use math::dual::Dual;
+pub use math::dual_quat::DualQuat;
+pub use math::pose::{Pose, PoseDeriv};
+pub use motion::{
+    BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier,
+    Side,
+};
+pub use spec::{MotionSpec, SpecError, SpecFile};

@@ -1,0 +1,112 @@
+//! Rational Bézier motions (Eq. 14): `Q^(t) = sum_i B_i^n(t) w^_i q^_i`.
+
+use glam::DVec3;
+
+use super::degeneracy::check_nondegenerate;
+use super::piecewise::{BezierPiece, PiecewiseBezier};
+use super::{Motion, MotionError};
+use crate::math::bernstein;
+use crate::math::dual::Dual;
+use crate::math::dual_quat::{qconj, qmul, quat_to_vec4, DualQuat};
+use crate::math::pose::Pose;
+
+/// A rational Bézier motion of degree `n = poses - 1` in dual-quaternion space (degree `2n`
+/// in its point trajectories), with the parameter `[0, 1]` mapped onto `[0, duration]` s.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BezierMotion {
+    poses: Vec<Pose>,
+    weights: Vec<Dual>,
+    duration: f64,
+    curve: PiecewiseBezier,
+}
+
+impl BezierMotion {
+    /// Builds the motion from control poses (used as given: sign choice is the caller's, see
+    /// [`super::continuous_signs`]) and their dual weights.
+    ///
+    /// Fails on fewer than two poses, a count mismatch, a zero real weight, a bad duration, or
+    /// a `Q(t)` that vanishes anywhere on the domain.
+    pub fn try_new(
+        poses: Vec<Pose>,
+        weights: Vec<Dual>,
+        duration: f64,
+    ) -> Result<Self, MotionError> {
+        if poses.len() < 2 {
+            return Err(MotionError::TooFewPoses {
+                needed: 2,
+                found: poses.len(),
+            });
+        }
+        if weights.len() != poses.len() {
+            return Err(MotionError::Weight {
+                index: weights.len().min(poses.len()),
+            });
+        }
+        if let Some(index) = weights.iter().position(|w| w.re == 0.0 || !w.is_finite()) {
+            return Err(MotionError::Weight { index });
+        }
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(MotionError::Duration(duration));
+        }
+        let controls = poses
+            .iter()
+            .zip(&weights)
+            .map(|(p, &w)| DualQuat::from_pose(p).weighted(w))
+            .collect();
+        let curve = PiecewiseBezier::new(vec![BezierPiece::new(0.0, duration, controls)]);
+        check_nondegenerate(&curve)?;
+        Ok(BezierMotion {
+            poses,
+            weights,
+            duration,
+            curve,
+        })
+    }
+
+    /// The control poses `C_i`.
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    /// The dual weights `w^_i`.
+    pub fn weights(&self) -> &[Dual] {
+        &self.weights
+    }
+
+    /// The duration in seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The degree `n` in dual-quaternion space.
+    pub fn degree(&self) -> usize {
+        self.poses.len() - 1
+    }
+
+    /// The translation that the dual parts of the weights add (Eqs. 36-37):
+    /// `sum_i w0_i B_i^n(s) (q_i Q* - Q q_i*) / (Q Q*)` with `Q = sum_i B_i^n(s) w_i q_i`,
+    /// `s = t / duration`. Zero at both ends.
+    pub fn dual_weight_offset(&self, t: f64) -> DVec3 {
+        let n = self.degree();
+        let s = (t / self.duration).clamp(0.0, 1.0);
+        let q: Vec<_> = self
+            .poses
+            .iter()
+            .map(|p| quat_to_vec4(p.rotation))
+            .collect();
+        let big_q = (0..=n).fold(glam::DVec4::ZERO, |acc, i| {
+            acc + bernstein::basis(n, i, s) * self.weights[i].re * q[i]
+        });
+        let num = (0..=n).fold(glam::DVec4::ZERO, |acc, i| {
+            let term = qmul(q[i], qconj(big_q)) - qmul(big_q, qconj(q[i]));
+            acc + self.weights[i].du * bernstein::basis(n, i, s) * term
+        });
+        num.truncate() / big_q.length_squared()
+    }
+}
+
+impl Motion for BezierMotion {
+    fn curve(&self) -> &PiecewiseBezier {
+        &self.curve
+    }
+}

@@ -1,0 +1,129 @@
+//! Rational B-spline motions (Eq. 15): `Q^(t) = sum_i N_{i,p}(t) w^_i q^_i` over a clamped,
+//! non-decreasing knot vector.
+
+use super::degeneracy::check_nondegenerate;
+use super::piecewise::{BezierPiece, PiecewiseBezier};
+use super::{Motion, MotionError};
+use crate::math::bspline::{extract_bezier, validate_knots};
+use crate::math::dual::Dual;
+use crate::math::dual_quat::DualQuat;
+use crate::math::pose::Pose;
+
+/// A rational B-spline motion of degree `p` in dual-quaternion space (a NURBS motion of degree
+/// `2p`). Its knots are kept in seconds: the spec's knot domain is mapped linearly onto
+/// `[0, duration]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BSplineMotion {
+    degree: usize,
+    knots: Vec<f64>,
+    controls: Vec<DualQuat>,
+    curve: PiecewiseBezier,
+}
+
+impl BSplineMotion {
+    /// A B-spline motion from control poses with dual weights, a knot vector (any clamped
+    /// domain), and a duration onto which the knot domain is mapped.
+    pub fn try_new(
+        poses: &[Pose],
+        weights: &[Dual],
+        degree: usize,
+        knots: &[f64],
+        duration: f64,
+    ) -> Result<Self, MotionError> {
+        if degree == 0 {
+            return Err(MotionError::Degree);
+        }
+        if poses.len() < degree + 1 {
+            return Err(MotionError::TooFewPoses {
+                needed: degree + 1,
+                found: poses.len(),
+            });
+        }
+        if weights.len() != poses.len() {
+            return Err(MotionError::Weight {
+                index: weights.len().min(poses.len()),
+            });
+        }
+        if let Some(index) = weights.iter().position(|w| w.re == 0.0 || !w.is_finite()) {
+            return Err(MotionError::Weight { index });
+        }
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(MotionError::Duration(duration));
+        }
+        validate_knots(knots, degree, poses.len())?;
+        let (k0, k1) = (knots[0], knots[knots.len() - 1]);
+        let time_knots: Vec<f64> = knots
+            .iter()
+            .map(|&k| (k - k0) / (k1 - k0) * duration)
+            .collect();
+        let controls = poses
+            .iter()
+            .zip(weights)
+            .map(|(p, &w)| DualQuat::from_pose(p).weighted(w))
+            .collect();
+        Self::from_controls(degree, time_knots, controls)
+    }
+
+    /// A B-spline motion from homogeneous control dual quaternions and knots in seconds.
+    pub fn from_controls(
+        degree: usize,
+        knots: Vec<f64>,
+        controls: Vec<DualQuat>,
+    ) -> Result<Self, MotionError> {
+        if degree == 0 {
+            return Err(MotionError::Degree);
+        }
+        if controls.len() < degree + 1 {
+            return Err(MotionError::TooFewPoses {
+                needed: degree + 1,
+                found: controls.len(),
+            });
+        }
+        validate_knots(&knots, degree, controls.len())?;
+        if controls.iter().any(|c| !c.is_finite()) {
+            return Err(MotionError::NotFinite);
+        }
+        let pieces = extract_bezier(&knots, degree, &controls)
+            .into_iter()
+            .map(|s| BezierPiece::new(s.start, s.end, s.points))
+            .collect();
+        let curve = PiecewiseBezier::new(pieces);
+        check_nondegenerate(&curve)?;
+        Ok(BSplineMotion {
+            degree,
+            knots,
+            controls,
+            curve,
+        })
+    }
+
+    /// The degree `p` in dual-quaternion space.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The knot vector, in seconds.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// The homogeneous control dual quaternions `w^_i q^_i`.
+    pub fn controls(&self) -> &[DualQuat] {
+        &self.controls
+    }
+
+    /// The continuity order at time `t` if it is a knot of multiplicity `m` inside the domain:
+    /// `C^(p - m)`; `None` when `t` is not an interior knot.
+    pub fn continuity_at(&self, t: f64) -> Option<usize> {
+        let p = self.degree;
+        let interior = &self.knots[p + 1..self.knots.len() - p - 1];
+        let m = interior.iter().filter(|&&k| k == t).count();
+        (m > 0).then(|| p - m)
+    }
+}
+
+impl Motion for BSplineMotion {
+    fn curve(&self) -> &PiecewiseBezier {
+        &self.curve
+    }
+}

@@ -1,0 +1,167 @@
+//! Rational motions: curves in the space of dual quaternions and the poses they define.
+//!
+//! Every motion here is, after Bézier extraction, a [`PiecewiseBezier`] in time (seconds):
+//! a rational Bézier motion is one piece, a rational B-spline motion one piece per non-empty
+//! knot span. The [`Motion`] trait gives the homogeneous dual quaternion, its time derivative
+//! and the pose for any of them, so baking, sampling and verification take any motion.
+
+mod bezier;
+mod bspline;
+mod control;
+mod degeneracy;
+mod interpolate;
+mod piecewise;
+mod reparam;
+
+pub use bezier::BezierMotion;
+pub use bspline::BSplineMotion;
+pub use control::{control_matrices, point_trajectory, RationalBezierPiece};
+pub use degeneracy::{check_nondegenerate, DEGENERACY_THRESHOLD};
+pub use interpolate::{InterpolatingMotion, Key};
+pub use piecewise::{BezierPiece, PiecewiseBezier, Side};
+
+use glam::{DQuat, DVec3};
+
+use crate::math::bspline::KnotError;
+use crate::math::dual_quat::{qconj, qmul, DualQuat};
+use crate::math::pose::{Pose, PoseDeriv};
+
+/// Why a motion cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MotionError {
+    /// `Q(t)` vanishes, or comes within [`DEGENERACY_THRESHOLD`] of vanishing relative to the
+    /// weighted control quaternions there (opposite weights or opposite rotations): the
+    /// rotation is undefined at that time.
+    #[error(
+        "the motion is undefined near t = {time:.6} s: |Q(t)| falls to {ratio:.1e} of the \
+         control quaternions' scale there (the limit is {limit:.0e}; opposite weights or \
+         opposite rotations make Q(t) = 0)",
+        limit = DEGENERACY_THRESHOLD
+    )]
+    Degenerate {
+        /// Time in seconds at which `|Q(t)|` is smallest (within the flagged region).
+        time: f64,
+        /// `|Q(t)| / sum_i B_i(t) |Q_i|` there.
+        ratio: f64,
+    },
+    /// Fewer poses than the motion needs.
+    #[error("needs at least {needed} poses, found {found}")]
+    TooFewPoses {
+        /// The minimum.
+        needed: usize,
+        /// The number given.
+        found: usize,
+    },
+    /// A weight's real part is zero or a weight is not finite.
+    #[error("weight {index} has a zero or non-finite real part; it must be non-zero")]
+    Weight {
+        /// Index of the pose.
+        index: usize,
+    },
+    /// A degree of zero.
+    #[error("degree must be at least 1")]
+    Degree,
+    /// A duration that is not a positive finite number.
+    #[error("duration must be a positive finite number of seconds, found {0}")]
+    Duration(f64),
+    /// Interpolation times that do not increase strictly.
+    #[error("times must increase strictly: time {index} ({value}) is not after {previous}")]
+    Times {
+        /// Index of the pose.
+        index: usize,
+        /// Its time.
+        value: f64,
+        /// The time before it.
+        previous: f64,
+    },
+    /// A knot vector that does not fit.
+    #[error(transparent)]
+    Knots(#[from] KnotError),
+    /// The interpolation system could not be solved.
+    #[error("the interpolation system is singular at key {0}")]
+    Singular(usize),
+    /// A reparameterization factor that is zero or not finite.
+    #[error("lambda must be a non-zero finite number, found {0}")]
+    Lambda(f64),
+    /// A value that is not finite (for example a huge weight times a huge translation).
+    #[error("a control value is not finite")]
+    NotFinite,
+}
+
+/// A rigid-body motion over a time domain, given as a curve of homogeneous dual quaternions.
+pub trait Motion {
+    /// The motion as Bézier pieces in time (seconds).
+    fn curve(&self) -> &PiecewiseBezier;
+
+    /// The time domain `[start, end]` in seconds.
+    fn domain(&self) -> (f64, f64) {
+        self.curve().domain()
+    }
+
+    /// The homogeneous dual quaternion `Q^(t)` (time clamped to the domain).
+    fn eval(&self, t: f64) -> DualQuat {
+        self.curve().eval(t, Side::After).0
+    }
+
+    /// `Q^(t)` and `dQ^/dt` per second; at a breakpoint, `side` picks the piece.
+    fn eval_deriv(&self, t: f64, side: Side) -> (DualQuat, DualQuat) {
+        self.curve().eval(t, side)
+    }
+
+    /// The pose at time `t` (clamped to the domain).
+    fn pose(&self, t: f64) -> Pose {
+        pose_of(&self.eval(t))
+    }
+
+    /// The pose and its time derivative (MATH.md, "Derivatives").
+    fn pose_deriv(&self, t: f64, side: Side) -> (Pose, PoseDeriv) {
+        let (q, dq) = self.eval_deriv(t, side);
+        pose_and_deriv(&q, &dq)
+    }
+}
+
+/// The pose of a dual quaternion that a motion's construction checked to be non-degenerate.
+fn pose_of(q: &DualQuat) -> Pose {
+    q.to_pose()
+        .expect("motion invariant: |Q(t)| > 0 on the domain, checked when it was built")
+}
+
+/// Pose and pose derivative from `Q^`, `Q^'`:
+/// `u' = (Q' - (u.Q') u) / |Q|`,
+/// `d' = 2 vec(Q0' Q* + Q0 Q'*) / (Q.Q) - 2 (Q.Q') d / (Q.Q)`.
+pub fn pose_and_deriv(q: &DualQuat, dq: &DualQuat) -> (Pose, PoseDeriv) {
+    let pose = pose_of(q);
+    let n2 = q.real.length_squared();
+    let n = n2.sqrt();
+    let u = q.real / n;
+    let du = (dq.real - u.dot(dq.real) * u) / n;
+    let d = pose.translation;
+    let dd = 2.0 * (qmul(dq.dual, qconj(q.real)) + qmul(q.dual, qconj(dq.real))).truncate() / n2
+        - 2.0 * q.real.dot(dq.real) * d / n2;
+    (
+        pose,
+        PoseDeriv {
+            rotation: du,
+            translation: dd,
+        },
+    )
+}
+
+/// Negates each quaternion whose dot product with the previous one (as already adjusted) is
+/// negative: the short way round between consecutive controls (MATH.md).
+pub fn continuous_signs(rotations: &mut [DQuat]) {
+    for i in 1..rotations.len() {
+        if rotations[i].dot(rotations[i - 1]) < 0.0 {
+            rotations[i] = -rotations[i];
+        }
+    }
+}
+
+/// `(rotation, translation)` pairs as poses.
+pub fn poses_from(rotations: &[DQuat], translations: &[DVec3]) -> Vec<Pose> {
+    rotations
+        .iter()
+        .zip(translations)
+        .map(|(&r, &t)| Pose::new(r, t))
+        .collect()
+}

@@ -1,0 +1,24 @@
+//! Reparameterization of a rational Bézier motion by its weights (Eqs. 26-29).
+
+use super::bezier::BezierMotion;
+use super::MotionError;
+
+impl BezierMotion {
+    /// The motion with every weight `w^_i` replaced by `lambda^(n-i) w^_i` (Eq. 27): the same
+    /// path at another speed, `pose_new(t) = pose_old(s)` with `s = t / (lambda (1 - t) + t)`
+    /// in the normalized parameter (MATH.md). A negative `lambda` makes `Q` vanish inside the
+    /// domain and is refused by the degeneracy check.
+    pub fn reparameterize(&self, lambda: f64) -> Result<BezierMotion, MotionError> {
+        if lambda == 0.0 || !lambda.is_finite() {
+            return Err(MotionError::Lambda(lambda));
+        }
+        let n = self.degree();
+        let weights = self
+            .weights()
+            .iter()
+            .enumerate()
+            .map(|(i, &w)| w * lambda.powi(i32::try_from(n - i).unwrap_or(i32::MAX)))
+            .collect();
+        BezierMotion::try_new(self.poses().to_vec(), weights, self.duration())
+    }
+}

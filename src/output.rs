@@ -1,0 +1,112 @@
+//! Writing outputs safely: to a temporary file beside the target, synced, then renamed into
+//! place, so that a failure leaves the previous file or none, never a partial one; or to
+//! standard output for `-`. An output that is one of the inputs is refused.
+
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Why an output could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The output path names one of the inputs.
+    #[error("{}: the output would overwrite an input; choose another output path", path.display())]
+    SameAsInput {
+        /// The path.
+        path: PathBuf,
+    },
+    /// The system refused a step of the write.
+    #[error("{}: cannot write the output: {source}", path.display())]
+    Io {
+        /// The output path.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+}
+
+/// Where an output goes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Destination {
+    /// Standard output (`-`).
+    Stdout,
+    /// A file.
+    File(PathBuf),
+}
+
+impl Destination {
+    /// `-` is standard output; anything else a file path.
+    pub fn from_arg(arg: &Path) -> Self {
+        if arg.as_os_str() == "-" {
+            Destination::Stdout
+        } else {
+            Destination::File(arg.to_path_buf())
+        }
+    }
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Refuses a destination that is one of `inputs`.
+pub fn check_not_input(dest: &Destination, inputs: &[&Path]) -> Result<(), OutputError> {
+    if let Destination::File(path) = dest {
+        if inputs.iter().any(|i| same_file(i, path)) {
+            return Err(OutputError::SameAsInput { path: path.clone() });
+        }
+    }
+    Ok(())
+}
+
+/// Writes through `body` to the destination. For a file: a temporary file in the same
+/// folder, flushed and synced, then renamed over the target; on any error the temporary file
+/// is removed and the target is untouched. A broken pipe on standard output is not an error.
+pub fn write_atomic(
+    dest: &Destination,
+    inputs: &[&Path],
+    body: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), OutputError> {
+    check_not_input(dest, inputs)?;
+    match dest {
+        Destination::Stdout => {
+            let stdout = io::stdout();
+            let mut w = BufWriter::new(stdout.lock());
+            match body(&mut w).and_then(|()| w.flush()) {
+                Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
+                r => r.map_err(|source| OutputError::Io {
+                    path: PathBuf::from("-"),
+                    source,
+                }),
+            }
+        }
+        Destination::File(path) => {
+            let io_err = |source| OutputError::Io {
+                path: path.clone(),
+                source,
+            };
+            let dir = match path.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+                _ => PathBuf::from("."),
+            };
+            let mut builder = tempfile::Builder::new();
+            builder.prefix(".ratmotion-").suffix(".tmp");
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                builder.permissions(fs::Permissions::from_mode(0o644));
+            }
+            let tmp = builder.tempfile_in(&dir).map_err(io_err)?;
+            {
+                let mut w = BufWriter::new(tmp.as_file());
+                body(&mut w).and_then(|()| w.flush()).map_err(io_err)?;
+            }
+            tmp.as_file().sync_all().map_err(io_err)?;
+            tmp.persist(path).map_err(|e| io_err(e.error))?;
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,413 @@
+//! The JSON motion spec: reading it into checked motions, and writing Bézier motions back.
+//!
+//! A file holds one motion object, or `{"motions": [motion, ...]}`. Every error names the
+//! file, the line and column (as serde_json reports them), the field (for example
+//! `motions[1].poses[3].weight`) and what was expected. Unknown fields are errors. The field
+//! reference is in the README.
+
+mod raw;
+
+use std::path::{Path, PathBuf};
+
+use glam::DQuat;
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+pub use raw::Kind;
+use raw::RawMotion;
+
+use crate::math::bspline::uniform_knots;
+use crate::math::dual::Dual;
+use crate::math::pose::Pose;
+use crate::motion::{
+    continuous_signs, BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError,
+    PiecewiseBezier,
+};
+
+/// The default degree of B-spline and interpolating motions.
+pub const DEFAULT_DEGREE: usize = 3;
+
+/// A motion spec that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("{}: cannot read the motion spec: {source}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file is not a valid motion spec.
+    #[error("{}:{line}:{column}: {}{message}", file.display(), field_prefix(field))]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// Line (1-based) where the problem was seen; 0 when unknown.
+        line: usize,
+        /// Column (1-based) where the problem was seen.
+        column: usize,
+        /// The field, as a JSON path like `motions[1].poses[3].weight` (empty: the top level).
+        field: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+}
+
+fn field_prefix(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!("{field}: ")
+    }
+}
+
+/// Any of the three kinds of motion.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyMotion {
+    /// A rational Bézier motion.
+    Bezier(BezierMotion),
+    /// A rational B-spline motion.
+    BSpline(BSplineMotion),
+    /// A C2 interpolating motion.
+    Interpolate(InterpolatingMotion),
+}
+
+impl Motion for AnyMotion {
+    fn curve(&self) -> &PiecewiseBezier {
+        match self {
+            AnyMotion::Bezier(m) => m.curve(),
+            AnyMotion::BSpline(m) => m.curve(),
+            AnyMotion::Interpolate(m) => m.curve(),
+        }
+    }
+}
+
+impl AnyMotion {
+    /// The spec's name for the kind.
+    pub fn kind(&self) -> Kind {
+        match self {
+            AnyMotion::Bezier(_) => Kind::Bezier,
+            AnyMotion::BSpline(_) => Kind::Bspline,
+            AnyMotion::Interpolate(_) => Kind::Interpolate,
+        }
+    }
+}
+
+/// One checked motion of a spec, with its name and target.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "RawMotion")]
+pub struct MotionSpec {
+    /// The motion's name, if given.
+    pub name: Option<String>,
+    /// The glTF node it drives; `None`: the whole model.
+    pub target: Option<String>,
+    /// The motion itself.
+    pub motion: AnyMotion,
+}
+
+/// A whole spec file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecFile {
+    /// The motions, in file order.
+    pub motions: Vec<MotionSpec>,
+    /// Whether the file was one motion object (not `{"motions": [...]}`).
+    pub single: bool,
+}
+
+/// A field-path-prefixed message from the cross-field checks: `.field: message`.
+fn at(field: impl std::fmt::Display, message: impl std::fmt::Display) -> String {
+    format!(".{field}: {message}")
+}
+
+impl TryFrom<RawMotion> for MotionSpec {
+    type Error = String;
+
+    fn try_from(raw: RawMotion) -> Result<Self, String> {
+        if raw.motions.is_some() {
+            return Err(at(
+                "motions",
+                "only a file's top level may hold a list of motions",
+            ));
+        }
+        build_motion(raw)
+    }
+}
+
+fn build_motion(raw: RawMotion) -> Result<MotionSpec, String> {
+    let kind = raw.kind.unwrap_or_default();
+    let Some(raw_poses) = raw.poses else {
+        return Err("missing field `poses` (a motion needs at least 2 poses)".to_string());
+    };
+    if raw_poses.len() < 2 {
+        return Err(at(
+            "poses",
+            format!("a motion needs at least 2 poses, found {}", raw_poses.len()),
+        ));
+    }
+    let mut rotations: Vec<DQuat> = raw_poses.iter().map(|p| p.rotation.0).collect();
+    if !raw.keep_signs.unwrap_or(false) {
+        continuous_signs(&mut rotations);
+    }
+    let poses: Vec<Pose> = rotations
+        .iter()
+        .zip(&raw_poses)
+        .map(|(&r, p)| Pose::new(r, p.translation.0))
+        .collect();
+    let weights: Vec<Dual> = raw_poses.iter().map(|p| p.weight.0).collect();
+    let n = poses.len();
+    if kind != Kind::Interpolate {
+        if let Some(i) = raw_poses.iter().position(|p| p.time.is_some()) {
+            return Err(at(
+                format!("poses[{i}].time"),
+                "`time` belongs to interpolate motions; bezier and bspline use `duration`",
+            ));
+        }
+    }
+    if kind != Kind::Bspline && raw.knots.is_some() {
+        return Err(at("knots", "`knots` belongs to bspline motions"));
+    }
+    let duration = raw.duration.unwrap_or(1.0);
+    if kind != Kind::Interpolate && (duration <= 0.0 || duration.is_nan()) {
+        return Err(at(
+            "duration",
+            format!("expected a positive number of seconds, found {duration}"),
+        ));
+    }
+    let motion = match kind {
+        Kind::Bezier => {
+            if let Some(d) = raw.degree.filter(|&d| d != n - 1) {
+                return Err(at(
+                    "degree",
+                    format!(
+                        "a bezier motion's degree is poses - 1 = {}, found {d}",
+                        n - 1
+                    ),
+                ));
+            }
+            BezierMotion::try_new(poses, weights, duration).map(AnyMotion::Bezier)
+        }
+        Kind::Bspline => {
+            let degree = match raw.degree {
+                Some(0) => return Err(at("degree", "expected at least 1, found 0")),
+                Some(d) if d > n - 1 => {
+                    return Err(at(
+                        "degree",
+                        format!("degree {d} needs at least {} poses, found {n}", d + 1),
+                    ))
+                }
+                Some(d) => d,
+                None => DEFAULT_DEGREE.min(n - 1),
+            };
+            let knots = raw.knots.unwrap_or_else(|| uniform_knots(degree, n));
+            BSplineMotion::try_new(&poses, &weights, degree, &knots, duration)
+                .map(AnyMotion::BSpline)
+        }
+        Kind::Interpolate => {
+            if raw.duration.is_some() {
+                return Err(at(
+                    "duration",
+                    "interpolate motions take their times from the poses; remove `duration`",
+                ));
+            }
+            let degree = match raw.degree {
+                Some(0) => return Err(at("degree", "expected at least 1, found 0")),
+                Some(d) => d,
+                None => DEFAULT_DEGREE,
+            };
+            let mut keys = Vec::with_capacity(n);
+            for (i, (p, w)) in poses.iter().zip(&weights).enumerate() {
+                let Some(time) = raw_poses[i].time else {
+                    return Err(at(
+                        format!("poses[{i}].time"),
+                        "missing: every pose of an interpolate motion needs a time in seconds",
+                    ));
+                };
+                keys.push(Key {
+                    time,
+                    pose: *p,
+                    weight: *w,
+                });
+            }
+            InterpolatingMotion::try_new(keys, degree).map(AnyMotion::Interpolate)
+        }
+    }
+    .map_err(|e| motion_error_field(&e, kind))?;
+    Ok(MotionSpec {
+        name: raw.name,
+        target: raw.target,
+        motion,
+    })
+}
+
+/// Places a motion-construction error on the field it comes from.
+fn motion_error_field(e: &MotionError, kind: Kind) -> String {
+    match e {
+        MotionError::Weight { index } => at(format!("poses[{index}].weight"), e),
+        MotionError::Times { index, .. } => at(format!("poses[{index}].time"), e),
+        MotionError::Knots(_) => at("knots", e),
+        MotionError::Duration(_) => at("duration", e),
+        MotionError::Degree => at("degree", e),
+        MotionError::TooFewPoses { .. } | MotionError::Singular(_) => at("poses", e),
+        MotionError::Degenerate { .. } | MotionError::NotFinite | MotionError::Lambda(_) => {
+            let kind = match kind {
+                Kind::Bezier => "bezier",
+                Kind::Bspline => "bspline",
+                Kind::Interpolate => "interpolate",
+            };
+            format!("this {kind} motion is not valid: {e}")
+        }
+    }
+}
+
+impl SpecFile {
+    /// Reads and checks a spec file.
+    pub fn load(path: &Path) -> Result<SpecFile, SpecError> {
+        let bytes = std::fs::read(path).map_err(|source| SpecError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&bytes, path)
+    }
+
+    /// Parses and checks spec text; `file` names it in errors.
+    pub fn parse(bytes: &[u8], file: &Path) -> Result<SpecFile, SpecError> {
+        let mut de = serde_json::Deserializer::from_slice(bytes);
+        let raw: RawMotion = match serde_path_to_error::deserialize(&mut de) {
+            Ok(raw) => raw,
+            Err(e) => return Err(invalid(file, e.path().to_string(), e.into_inner())),
+        };
+        if let Err(e) = de.end() {
+            return Err(invalid(file, String::new(), e));
+        }
+        let located = |message: String| SpecError::Invalid {
+            file: file.to_path_buf(),
+            line: 1,
+            column: 1,
+            field: String::new(),
+            message,
+        };
+        match raw.motions {
+            Some(motions) => {
+                let has_motion_fields = raw.name.is_some()
+                    || raw.target.is_some()
+                    || raw.kind.is_some()
+                    || raw.duration.is_some()
+                    || raw.degree.is_some()
+                    || raw.knots.is_some()
+                    || raw.keep_signs.is_some()
+                    || raw.poses.is_some();
+                if has_motion_fields {
+                    return Err(located(
+                        "a file holds one motion object or {\"motions\": [...]}, not both: \
+                         move the motion fields into the list"
+                            .to_string(),
+                    ));
+                }
+                if motions.is_empty() {
+                    return Err(SpecError::Invalid {
+                        file: file.to_path_buf(),
+                        line: 1,
+                        column: 1,
+                        field: "motions".to_string(),
+                        message: "the list of motions is empty".to_string(),
+                    });
+                }
+                Ok(SpecFile {
+                    motions,
+                    single: false,
+                })
+            }
+            None => {
+                let motion = build_motion(raw).map_err(|message| {
+                    // Cross-field errors of a single-motion file are placed at its end.
+                    let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+                    split_field(file, String::new(), lines, 1, message)
+                })?;
+                Ok(SpecFile {
+                    motions: vec![motion],
+                    single: true,
+                })
+            }
+        }
+    }
+
+    /// The spec as JSON: Bézier motions are written in full (control poses as unit
+    /// quaternions, weights as `[w, w0]`, `keep_signs: true` so that the signs are kept as
+    /// written). Other kinds are refused, naming the motion.
+    pub fn to_json(&self) -> Result<Value, String> {
+        let motions = self
+            .motions
+            .iter()
+            .enumerate()
+            .map(|(i, m)| motion_to_json(m).map_err(|e| format!("motions[{i}]: {e}")))
+            .collect::<Result<Vec<_>, _>>()?;
+        if self.single {
+            Ok(motions.into_iter().next().unwrap_or(Value::Null))
+        } else {
+            Ok(json!({ "motions": motions }))
+        }
+    }
+}
+
+fn motion_to_json(m: &MotionSpec) -> Result<Value, String> {
+    let AnyMotion::Bezier(b) = &m.motion else {
+        return Err("only bezier motions can be written back as control poses".to_string());
+    };
+    let poses: Vec<Value> = b
+        .poses()
+        .iter()
+        .zip(b.weights())
+        .map(|(p, w)| {
+            let q = p.rotation;
+            json!({
+                "translation": p.translation.to_array(),
+                "rotation": {"quaternion": [q.x, q.y, q.z, q.w]},
+                "weight": [w.re, w.du],
+            })
+        })
+        .collect();
+    let mut obj = serde_json::Map::new();
+    if let Some(name) = &m.name {
+        obj.insert("name".into(), json!(name));
+    }
+    if let Some(target) = &m.target {
+        obj.insert("target".into(), json!(target));
+    }
+    obj.insert("kind".into(), json!("bezier"));
+    obj.insert("duration".into(), json!(b.duration()));
+    obj.insert("keep_signs".into(), json!(true));
+    obj.insert("poses".into(), Value::Array(poses));
+    Ok(Value::Object(obj))
+}
+
+fn invalid(file: &Path, path: String, e: serde_json::Error) -> SpecError {
+    let (line, column) = (e.line(), e.column());
+    let text = e.to_string();
+    let suffix = format!(" at line {line} column {column}");
+    let message = text.strip_suffix(&suffix).unwrap_or(&text).to_string();
+    let path = if path == "." { String::new() } else { path };
+    split_field(file, path, line, column, message)
+}
+
+/// Joins a cross-field message `.field: message` onto the path it was raised at.
+fn split_field(
+    file: &Path,
+    path: String,
+    line: usize,
+    column: usize,
+    message: String,
+) -> SpecError {
+    let (field, message) = match message.strip_prefix('.').and_then(|m| m.split_once(": ")) {
+        Some((sub, rest)) if path.is_empty() => (sub.to_string(), rest.to_string()),
+        Some((sub, rest)) => (format!("{path}.{sub}"), rest.to_string()),
+        None => (path, message),
+    };
+    SpecError::Invalid {
+        file: file.to_path_buf(),
+        line,
+        column,
+        field,
+        message,
+    }
+}
