@@ -8,6 +8,20 @@
 //!
 //! The math core ([`math`], [`motion`]) knows nothing of files; [`spec`] reads and writes the
 //! JSON motion spec; [`frames`] and [`trajectory`] produce the command-line tool's outputs.
+//!
+//! ```
+//! use ratmotion::{spec::SpecFile, Motion, Side};
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+//! let spec = SpecFile::load(path.as_ref())?;
+//! let motion = &spec.motions[0].motion;
+//! assert_eq!(motion.domain(), (0.0, 3.0));
+//! let pose = motion.pose(1.5); // rotation (glam DQuat) and translation (DVec3)
+//! let (_, rate) = motion.pose_deriv(1.5, Side::After); // both per second
+//! assert!((pose.rotation.length() - 1.0).abs() < 1e-15);
+//! assert!(rate.translation.length() > 0.0);
+//! # Ok::<(), ratmotion::SpecError>(())
+//! ```
 
 pub mod frames;
 pub mod math;

@@ -59,7 +59,7 @@ enum Command {
         /// The motion spec (JSON); every motion must be a bezier.
         #[arg(long)]
         motion: PathBuf,
-        /// The factor lambda (non-zero; negative values make Q(t) vanish and are refused).
+        /// The factor lambda (positive: lambda < 1 speeds up the start, lambda > 1 slows it).
         #[arg(long, allow_negative_numbers = true)]
         lambda: f64,
         /// Output spec file, or `-` for standard output.

@@ -65,7 +65,7 @@ pub enum MotionError {
     #[error("duration must be a positive finite number of seconds, found {0}")]
     Duration(f64),
     /// Interpolation times that do not increase strictly.
-    #[error("times must increase strictly: time {index} ({value}) is not after {previous}")]
+    #[error("times must increase strictly: pose {index} is at {value} s, not after {previous} s")]
     Times {
         /// Index of the pose.
         index: usize,
@@ -80,8 +80,11 @@ pub enum MotionError {
     /// The interpolation system could not be solved.
     #[error("the interpolation system is singular at key {0}")]
     Singular(usize),
-    /// A reparameterization factor that is zero or not finite.
-    #[error("lambda must be a non-zero finite number, found {0}")]
+    /// A reparameterization factor that is not positive and finite.
+    #[error(
+        "lambda must be a positive finite number, found {0} (a negative lambda runs the \
+         parameter through infinity: another path, not a reparameterization)"
+    )]
     Lambda(f64),
     /// A value that is not finite (for example a huge weight times a huge translation).
     #[error("a control value is not finite")]

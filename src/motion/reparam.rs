@@ -6,10 +6,13 @@ use super::MotionError;
 impl BezierMotion {
     /// The motion with every weight `w^_i` replaced by `lambda^(n-i) w^_i` (Eq. 27): the same
     /// path at another speed, `pose_new(t) = pose_old(s)` with `s = t / (lambda (1 - t) + t)`
-    /// in the normalized parameter (MATH.md). A negative `lambda` makes `Q` vanish inside the
-    /// domain and is refused by the degeneracy check.
+    /// in the normalized parameter (MATH.md).
+    ///
+    /// `lambda` must be positive and finite: for a negative `lambda`, `s` runs from 0 through
+    /// infinity to 1, covering the rest of the projective curve, which is another path (and
+    /// the paper's identity holds only for `s` in `[0, 1]`).
     pub fn reparameterize(&self, lambda: f64) -> Result<BezierMotion, MotionError> {
-        if lambda == 0.0 || !lambda.is_finite() {
+        if lambda <= 0.0 || !lambda.is_finite() {
             return Err(MotionError::Lambda(lambda));
         }
         let n = self.degree();

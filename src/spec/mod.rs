@@ -386,7 +386,11 @@ fn invalid(file: &Path, path: String, e: serde_json::Error) -> SpecError {
     let text = e.to_string();
     let suffix = format!(" at line {line} column {column}");
     let message = text.strip_suffix(&suffix).unwrap_or(&text).to_string();
-    let path = if path == "." { String::new() } else { path };
+    let path = if path == "." || path == "?" {
+        String::new()
+    } else {
+        path
+    };
     split_field(file, path, line, column, message)
 }
 

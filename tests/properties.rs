@@ -1,0 +1,263 @@
+//! Property tests over random motions: each compares two independent routes to one number.
+
+mod common;
+
+use common::{knots, pose, pose_distance, probe_points, short_way, weight};
+use glam::{DVec3, DVec4};
+use proptest::prelude::*;
+use ratmotion::math::bspline::{basis_funs, find_span};
+use ratmotion::motion::point_trajectory;
+use ratmotion::{
+    BSplineMotion, BezierMotion, DualQuat, InterpolatingMotion, Key, Motion, MotionError, Side,
+};
+
+fn bezier() -> impl Strategy<Value = BezierMotion> {
+    (1usize..=6)
+        .prop_flat_map(|n| {
+            (
+                prop::collection::vec(pose(), n + 1),
+                prop::collection::vec(weight(), n + 1),
+                0.5..5.0f64,
+            )
+        })
+        .prop_filter_map("non-degenerate", |(poses, weights, d)| {
+            BezierMotion::try_new(short_way(poses), weights, d).ok()
+        })
+}
+
+/// A B-spline motion together with the knot vector and duration it was built from.
+fn bspline() -> impl Strategy<Value = (BSplineMotion, Vec<f64>, f64)> {
+    (1usize..=4, 0usize..=5)
+        .prop_flat_map(|(p, extra)| {
+            let m = p + 1 + extra;
+            (
+                Just(p),
+                prop::collection::vec(pose(), m),
+                prop::collection::vec(weight(), m),
+                prop::collection::vec(any::<u32>(), 1..6),
+                -2.0..2.0f64,
+                0.5..4.0f64,
+                0.5..5.0f64,
+            )
+        })
+        .prop_filter_map(
+            "non-degenerate",
+            |(p, poses, weights, picks, a, len, duration)| {
+                let k = knots(p, poses.len(), a, a + len, &picks);
+                let poses = short_way(poses);
+                BSplineMotion::try_new(&poses, &weights, p, &k, duration)
+                    .ok()
+                    .map(|m| (m, k, duration))
+            },
+        )
+}
+
+fn interpolating() -> impl Strategy<Value = InterpolatingMotion> {
+    (2usize..=8, 1usize..=4)
+        .prop_flat_map(|(m, p)| {
+            (
+                prop::collection::vec(pose(), m),
+                prop::collection::vec(weight(), m),
+                prop::collection::vec(0.2..2.0f64, m),
+                -3.0..3.0f64,
+                Just(p),
+            )
+        })
+        .prop_filter_map("non-degenerate", |(poses, weights, gaps, t0, p)| {
+            let mut t = t0;
+            let keys = short_way(poses)
+                .into_iter()
+                .zip(weights)
+                .zip(gaps)
+                .map(|((pose, weight), gap)| {
+                    let key = Key {
+                        time: t,
+                        pose,
+                        weight,
+                    };
+                    t += gap;
+                    key
+                })
+                .collect();
+            InterpolatingMotion::try_new(keys, p).ok()
+        })
+}
+
+fn assert_trajectory_matches_pose(motion: &impl Motion) -> Result<(), TestCaseError> {
+    let (a, b) = motion.domain();
+    for point in probe_points().into_iter().take(3) {
+        let pieces = point_trajectory(motion.curve(), point);
+        for piece in &pieces {
+            for j in 0..=10 {
+                let t = piece.start + (piece.end - piece.start) * f64::from(j) / 10.0;
+                let exact = motion.pose(t.clamp(a, b)).transform_point(point);
+                let via_h = piece.eval(t);
+                let scale = 1.0 + exact.length();
+                prop_assert!(
+                    via_h.distance(exact) < 1e-9 * scale,
+                    "t = {t}: H_k gives {via_h}, pose gives {exact}"
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn assert_derivative_matches_fd(motion: &impl Motion, t: f64) -> Result<(), TestCaseError> {
+    let (a, b) = motion.domain();
+    let h = 1e-6 * (b - a);
+    let t = t.clamp(a + 2.0 * h, b - 2.0 * h);
+    // Keep clear of breakpoints, where one-sided derivatives may differ.
+    if motion
+        .curve()
+        .breakpoints()
+        .any(|k| (k - t).abs() < 4.0 * h)
+    {
+        return Ok(());
+    }
+    let (_, d) = motion.pose_deriv(t, Side::After);
+    let rot = |t: f64| {
+        let q = motion.eval(t).real;
+        q / q.length()
+    };
+    let fd_rot: DVec4 = (rot(t + h) - rot(t - h)) / (2.0 * h);
+    let fd_tr: DVec3 =
+        (motion.pose(t + h).translation - motion.pose(t - h).translation) / (2.0 * h);
+    let tol_r = 1e-5 * (1.0 + fd_rot.length());
+    let tol_t = 1e-5 * (1.0 + fd_tr.length());
+    prop_assert!(
+        (d.rotation - fd_rot).length() < tol_r,
+        "rotation' {} vs {}",
+        d.rotation,
+        fd_rot
+    );
+    prop_assert!(
+        (d.translation - fd_tr).length() < tol_t,
+        "translation' {} vs {}",
+        d.translation,
+        fd_tr
+    );
+    // And the homogeneous derivative itself.
+    let (_, dq) = motion.eval_deriv(t, Side::After);
+    let fd_q = (motion.eval(t + h) - motion.eval(t - h)) * (1.0 / (2.0 * h));
+    let diff = (dq - fd_q).max_abs();
+    prop_assert!(diff < 1e-5 * (1.0 + dq.max_abs()), "dQ/dt off by {diff}");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn bezier_interpolates_its_end_poses(m in bezier()) {
+        let (a, b) = m.domain();
+        prop_assert!(pose_distance(&m.pose(a), &m.poses()[0]) < 1e-9);
+        prop_assert!(pose_distance(&m.pose(b), m.poses().last().unwrap()) < 1e-9);
+    }
+
+    #[test]
+    fn bspline_interpolates_its_end_poses((m, _k, _d) in bspline()) {
+        let (a, b) = m.domain();
+        let first = m.controls()[0].to_pose().unwrap();
+        let last = m.controls().last().unwrap().to_pose().unwrap();
+        prop_assert!(pose_distance(&m.pose(a), &first) < 1e-9);
+        prop_assert!(pose_distance(&m.pose(b), &last) < 1e-9);
+    }
+
+    #[test]
+    fn interpolation_passes_every_key(m in interpolating()) {
+        for k in m.keys() {
+            let d = pose_distance(&m.pose(k.time), &k.pose);
+            prop_assert!(d < 1e-8, "key at {}: off by {d}", k.time);
+        }
+    }
+
+    #[test]
+    fn control_matrix_trajectory_equals_the_pose_on_bezier(m in bezier()) {
+        assert_trajectory_matches_pose(&m)?;
+    }
+
+    #[test]
+    fn control_matrix_trajectory_equals_the_pose_on_bspline((m, _k, _d) in bspline()) {
+        assert_trajectory_matches_pose(&m)?;
+    }
+
+    #[test]
+    fn derivative_equals_a_central_difference(m in bezier(), s in 0.0..1.0f64) {
+        let (a, b) = m.domain();
+        assert_derivative_matches_fd(&m, a + s * (b - a))?;
+    }
+
+    #[test]
+    fn derivative_equals_a_central_difference_on_splines(
+        (m, _k, _d) in bspline(),
+        i in interpolating(),
+        s in 0.0..1.0f64,
+    ) {
+        let (a, b) = m.domain();
+        assert_derivative_matches_fd(&m, a + s * (b - a))?;
+        let (a, b) = i.domain();
+        assert_derivative_matches_fd(&i, a + s * (b - a))?;
+    }
+
+    #[test]
+    fn bspline_basis_sums_to_one(p in 1usize..=6, extra in 0usize..=8,
+                                 picks in prop::collection::vec(any::<u32>(), 1..8),
+                                 s in 0.0..=1.0f64) {
+        let controls = p + 1 + extra;
+        let k = knots(p, controls, -1.0, 2.0, &picks);
+        let u = -1.0 + 3.0 * s;
+        let span = find_span(&k, p, controls, u);
+        let n = basis_funs(&k, p, span, u);
+        let sum: f64 = n.iter().sum();
+        prop_assert!((sum - 1.0).abs() < 1e-13, "sum {sum}");
+        prop_assert!(n.iter().all(|&v| v >= -1e-15));
+    }
+
+    /// Bézier extraction (knot insertion) against the direct sum of basis functions.
+    #[test]
+    fn bspline_pieces_equal_the_basis_sum((m, k, duration) in bspline(), s in 0.0..=1.0f64) {
+        let p = m.degree();
+        let (k0, k1) = (k[0], k[k.len() - 1]);
+        let u = k0 + s * (k1 - k0);
+        let t = s * duration;
+        let span = find_span(&k, p, m.controls().len(), u);
+        let n = basis_funs(&k, p, span, u);
+        let direct = n.iter().enumerate().fold(DualQuat::ZERO, |acc, (j, &v)| {
+            acc + m.controls()[span - p + j] * v
+        });
+        let via_pieces = m.eval(t);
+        let scale = m.controls().iter().fold(0.0f64, |a, c| a.max(c.max_abs()));
+        prop_assert!((via_pieces - direct).max_abs() < 1e-11 * scale);
+    }
+}
+
+#[test]
+fn degenerate_random_search_finds_the_zero_it_was_given() {
+    // Q(t) = (1 - t) q + t (-q) vanishes at t = 1/2; with weights 1 and 3 at t = 1/4.
+    let p0 = ratmotion::Pose::new(glam::DQuat::from_rotation_y(0.4), DVec3::new(1.0, 2.0, 3.0));
+    let mut p1 = p0;
+    p1.rotation = -p1.rotation;
+    p1.translation = DVec3::new(-4.0, 0.0, 1.0);
+    for (w1, expected) in [(1.0, 0.5), (3.0, 0.25)] {
+        let err = BezierMotion::try_new(vec![p0, p1], vec![1.0.into_dual(), w1.into_dual()], 2.0)
+            .unwrap_err();
+        match err {
+            MotionError::Degenerate { time, ratio } => {
+                assert!((time - 2.0 * expected).abs() < 1e-6, "time {time}");
+                assert!(ratio < 1e-6);
+            }
+            other => panic!("expected a degenerate motion, got {other:?}"),
+        }
+    }
+}
+
+trait IntoDual {
+    fn into_dual(self) -> ratmotion::Dual;
+}
+
+impl IntoDual for f64 {
+    fn into_dual(self) -> ratmotion::Dual {
+        ratmotion::Dual::real(self)
+    }
+}
