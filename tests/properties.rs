@@ -261,3 +261,38 @@ impl IntoDual for f64 {
         ratmotion::Dual::real(self)
     }
 }
+
+/// At a knot of multiplicity p (C0), the left and right derivatives differ, and each matches
+/// its one-sided difference quotient.
+#[test]
+fn one_sided_derivatives_at_a_c0_knot() {
+    use ratmotion::Pose;
+    let poses: Vec<Pose> = (0..5)
+        .map(|i| {
+            let f = f64::from(i);
+            Pose::new(
+                glam::DQuat::from_rotation_z(0.4 * f) * glam::DQuat::from_rotation_x(0.1 * f * f),
+                DVec3::new(f, (2.0 * f).sin(), 0.3 * f * f),
+            )
+        })
+        .collect();
+    let weights = vec![ratmotion::Dual::new(1.0, 0.5); 5];
+    let knots = [0.0, 0.0, 0.0, 0.5, 0.5, 1.0, 1.0, 1.0];
+    let m = BSplineMotion::try_new(&poses, &weights, 2, &knots, 2.0).unwrap();
+    assert_eq!(m.continuity_at(1.0), Some(0));
+    let t = 1.0;
+    let h = 1e-7;
+    let (_, left) = m.pose_deriv(t, Side::Before);
+    let (_, right) = m.pose_deriv(t, Side::After);
+    let at = m.pose(t).translation;
+    let fd_left = (at - m.pose(t - h).translation) / h;
+    let fd_right = (m.pose(t + h).translation - at) / h;
+    assert!((left.translation - fd_left).length() < 1e-5 * (1.0 + fd_left.length()));
+    assert!((right.translation - fd_right).length() < 1e-5 * (1.0 + fd_right.length()));
+    assert!(
+        (left.translation - right.translation).length() > 0.1,
+        "a C0 corner"
+    );
+    // The pose itself is continuous there.
+    assert!(m.pose(t - 1e-12).translation.distance(at) < 1e-9);
+}
