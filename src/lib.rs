@@ -7,7 +7,7 @@
 //! from a JSON motion spec, and writes them as dense per-frame transforms.
 //!
 //! The math core ([`math`], [`motion`]) knows nothing of files; [`spec`] reads and writes the
-//! JSON motion spec; [`frames`] and [`trajectory`] produce the command-line tool's outputs.
+//! JSON motion spec; [`bake`] and [`trajectory`] produce the command-line tool's outputs.
 //!
 //! ```
 //! use ratmotion::{spec::SpecFile, Motion, Side};
@@ -23,12 +23,16 @@
 //! # Ok::<(), ratmotion::SpecError>(())
 //! ```
 
-pub mod frames;
+pub mod bake;
+pub mod io;
+pub mod job;
 pub mod math;
 pub mod motion;
 pub mod output;
+pub mod scene;
 pub mod spec;
 pub mod trajectory;
+pub mod verify;
 
 pub use math::dual::Dual;
 pub use math::dual_quat::DualQuat;

@@ -8,7 +8,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::DVec3;
 
-use ratmotion::frames::{sample_all, write_csv, write_json};
+use ratmotion::bake::frames::{sample_all, write_csv, write_json};
+use ratmotion::bake::player::{Interpolation, Player};
+use ratmotion::bake::BakeOptions;
+use ratmotion::job::{container_for, info, run_bake, run_verify, BakeJob};
 use ratmotion::output::{write_atomic, Destination};
 use ratmotion::spec::{AnyMotion, MotionSpec, SpecFile};
 use ratmotion::trajectory::trajectory_json;
@@ -53,6 +56,70 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// Bake the motions of a spec into a glTF animation on a mesh (OBJ, glTF or GLB).
+    Bake {
+        /// The mesh: `.obj`, `.gltf` or `.glb`.
+        input: PathBuf,
+        /// The motion spec (JSON).
+        #[arg(long)]
+        motion: PathBuf,
+        /// Output: `.glb`, or `.gltf` with a `.bin` beside it.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Sampler interpolation: adaptive LINEAR keys, or CUBICSPLINE with exact tangents.
+        #[arg(long, value_enum, default_value = "linear")]
+        interpolation: InterpolationArg,
+        /// Largest vertex deviation from the exact motion, in scene units
+        /// [default: 1e-4 of the driven meshes' bounding-box diagonal].
+        #[arg(long)]
+        tolerance: Option<f64>,
+        /// Whose playback the tolerance holds for: the glTF spec (slerp) or Blender (nlerp).
+        #[arg(long, value_enum, default_value = "gltf")]
+        player: PlayerArg,
+        /// One LINEAR key per frame at the `frames` times (needs --fps), no reduction.
+        #[arg(long, requires = "fps")]
+        dense: bool,
+        /// Frames per second for --dense.
+        #[arg(long, requires = "dense")]
+        fps: Option<f64>,
+        /// Put the buffer into the .gltf as a data URI instead of a .bin file.
+        #[arg(long)]
+        embed: bool,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Re-import a baked file and compare it with the exact motion (exit 1 beyond tolerance).
+    Verify {
+        /// The baked file.
+        output: PathBuf,
+        /// The motion spec it was baked from.
+        #[arg(long)]
+        motion: PathBuf,
+        /// The mesh file it was baked from.
+        #[arg(long)]
+        input: PathBuf,
+        /// Tolerance in scene units [default: as `bake`'s].
+        #[arg(long)]
+        tolerance: Option<f64>,
+        /// Whose playback to check.
+        #[arg(long, value_enum, default_value = "gltf")]
+        player: PlayerArg,
+        /// Print the report as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Nodes, animations, channels, key counts, interpolation and duration of a glTF file.
+    Info {
+        /// A `.gltf` or `.glb` file.
+        file: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
     /// other speed. Writes a motion spec.
     Reparam {
@@ -66,6 +133,27 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum InterpolationArg {
+    Linear,
+    Cubic,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PlayerArg {
+    Gltf,
+    Blender,
+}
+
+impl From<PlayerArg> for Player {
+    fn from(p: PlayerArg) -> Player {
+        match p {
+            PlayerArg::Gltf => Player::Gltf,
+            PlayerArg::Blender => Player::Blender,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -121,6 +209,92 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let doc = trajectory_json(&spec, point);
             write_json_value(&output, &motion, &doc)?;
         }
+        Command::Bake {
+            input,
+            motion,
+            output,
+            interpolation,
+            tolerance,
+            player,
+            dense,
+            fps,
+            embed,
+            json,
+            quiet,
+        } => {
+            let container = container_for(&output, embed).map_err(anyhow::Error::msg)?;
+            let job = BakeJob {
+                input,
+                spec: motion,
+                output,
+                container,
+                options: BakeOptions {
+                    interpolation: match interpolation {
+                        InterpolationArg::Linear => Interpolation::Linear,
+                        InterpolationArg::Cubic => Interpolation::Cubic,
+                    },
+                    player: player.into(),
+                    tolerance,
+                    dense_fps: if dense { fps } else { None },
+                },
+            };
+            let bar = progress_bar(quiet);
+            let outcome = run_bake(&job, &mut |done, total| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            })?;
+            bar.finish_and_clear();
+            if !quiet {
+                for w in &outcome.warnings {
+                    eprintln!("ratmotion: warning: {w}");
+                }
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&outcome)?);
+            } else if !quiet {
+                print_bake_summary(&outcome);
+            }
+        }
+        Command::Verify {
+            output,
+            motion,
+            input,
+            tolerance,
+            player,
+            json,
+        } => {
+            let report = run_verify(&output, &motion, &input, tolerance, player.into())?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                for (node, path, interp, keys) in &report.channels {
+                    println!("channel {node}.{path}: {keys} keys, {interp}");
+                }
+                for p in &report.problems {
+                    println!("problem: {p}");
+                }
+                println!(
+                    "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); tolerance {:.3e}: {}",
+                    report.max_error,
+                    report.max_error_node.as_deref().unwrap_or("-"),
+                    report.max_error_time,
+                    report.samples,
+                    report.tolerance,
+                    if report.passed() { "ok" } else { "FAILED" }
+                );
+            }
+            if !report.passed() {
+                return Ok(ExitCode::from(1));
+            }
+        }
+        Command::Info { file, json } => {
+            let doc = info(&file)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&doc)?);
+            } else {
+                print_info(&doc);
+            }
+        }
         Command::Reparam {
             motion,
             lambda,
@@ -144,6 +318,75 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("placing keys {bar:30} {pos}/{len} motions")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+fn print_bake_summary(o: &ratmotion::job::BakeOutcome) {
+    let r = &o.report;
+    println!(
+        "animation `{}`: {}{}, player {}, tolerance {:.3e}",
+        r.animation,
+        r.interpolation,
+        if r.dense { " (dense)" } else { "" },
+        r.player,
+        r.tolerance
+    );
+    for c in &r.channels {
+        println!(
+            "  motions[{}] {} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s",
+            c.motion,
+            c.name.as_deref().map_or(String::new(), |n| format!("`{n}`")),
+            c.node_name.as_deref().unwrap_or("-"),
+            c.keys,
+            c.max_error,
+            c.max_error_time
+        );
+    }
+    for (f, size) in &o.files {
+        println!("  wrote {} ({size} bytes)", f.display());
+    }
+}
+
+fn print_info(doc: &serde_json::Value) {
+    let nodes = doc["nodes"].as_array().map_or(&[][..], Vec::as_slice);
+    println!("{} nodes", nodes.len());
+    for n in nodes {
+        println!(
+            "  [{}] {}{}",
+            n["index"],
+            n["name"].as_str().unwrap_or("(unnamed)"),
+            if n["mesh"].is_null() { "" } else { " (mesh)" }
+        );
+    }
+    for a in doc["animations"].as_array().map_or(&[][..], Vec::as_slice) {
+        println!(
+            "animation `{}`: {} s",
+            a["name"].as_str().unwrap_or(""),
+            a["duration"]
+        );
+        for c in a["channels"].as_array().map_or(&[][..], Vec::as_slice) {
+            println!(
+                "  node {} `{}` {}: {} keys, {}",
+                c["node"],
+                c["node_name"].as_str().unwrap_or(""),
+                c["path"].as_str().unwrap_or(""),
+                c["keys"],
+                c["interpolation"].as_str().unwrap_or("")
+            );
+        }
+    }
 }
 
 fn place(file: &Path, spec: &SpecFile, i: usize) -> String {

@@ -1,0 +1,302 @@
+//! Adaptive key placement with an error guarantee.
+//!
+//! The deviation between the exact and the played motion at a point `y` of the driven frame
+//! is `|(R1 - R2) y + (d1 - d2)|`, convex in `y`; its maximum over a mesh is at most its
+//! maximum over the 8 corners of a box around the mesh (MATH.md). Keys are placed greedily,
+//! each segment as long as it can be while its sampled error stays under a margin of the
+//! tolerance; then every segment is checked again, densely, against the keys as stored (f32
+//! times and values), and any that fails is split at its worst time until all pass. No key
+//! is dropped without that recheck.
+
+use glam::{DVec3, DVec4};
+
+use super::player::{play_segment, Interpolation, Player, StoredKey};
+use crate::math::dual_quat::quat_to_vec4;
+use crate::motion::{Motion, Side};
+
+/// Samples per segment during placement.
+const SEARCH_SAMPLES: usize = 24;
+/// Samples per segment in the final check.
+pub const CHECK_SAMPLES: usize = 64;
+/// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
+const MARGIN: f64 = 0.9;
+/// Consecutive rotation keys keep a dot product of at least this (segments below 180 deg).
+const MIN_DOT: f64 = 0.05;
+
+/// Why keys could not be placed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KeyError {
+    /// Two keys would round to the same f32 time before the tolerance is met.
+    #[error(
+        "the tolerance {tolerance:.3e} cannot be met near t = {time:.6} s: keys closer than \
+         the f32 time resolution would be needed (use a larger --tolerance)"
+    )]
+    TimeResolution {
+        /// Where.
+        time: f64,
+        /// The tolerance asked for (in the frame of the driven node).
+        tolerance: f64,
+    },
+    /// More keys than the limit.
+    #[error("more than {0} keys would be needed for one channel (use a larger --tolerance)")]
+    TooMany(usize),
+}
+
+/// The largest number of keys per channel.
+pub const MAX_KEYS: usize = 5_000_000;
+
+/// What to place keys for.
+#[derive(Clone, Copy, Debug)]
+pub struct KeyJob<'a> {
+    /// The corner points (in the frame the pose acts on) at which the deviation is measured.
+    pub corners: &'a [DVec3],
+    /// The tolerance in that frame.
+    pub tolerance: f64,
+    /// Sampler interpolation.
+    pub interpolation: Interpolation,
+    /// Whose playback.
+    pub player: Player,
+}
+
+/// Placed keys and their measured error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Keys {
+    /// The keys, as stored.
+    pub keys: Vec<StoredKey>,
+    /// The largest deviation measured in the final check (frame of the driven node).
+    pub max_error: f64,
+    /// Where it was measured.
+    pub max_error_time: f64,
+}
+
+fn f32_of(x: f64) -> f64 {
+    #[allow(clippy::cast_possible_truncation)]
+    let v = x as f32;
+    f64::from(v)
+}
+
+fn f32_vec3(v: DVec3) -> DVec3 {
+    DVec3::new(f32_of(v.x), f32_of(v.y), f32_of(v.z))
+}
+
+fn f32_vec4(v: DVec4) -> DVec4 {
+    DVec4::new(f32_of(v.x), f32_of(v.y), f32_of(v.z), f32_of(v.w))
+}
+
+/// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
+/// `prev` (and tangents of the same sign).
+pub fn make_key(motion: &impl Motion, t: f64, prev: Option<DVec4>) -> StoredKey {
+    // The value is the exact pose at the time as stored.
+    let (a, b) = motion.domain();
+    let t = f32_of(t).clamp(a, b);
+    let (pose, before) = motion.pose_deriv(t, Side::Before);
+    let (_, after) = motion.pose_deriv(t, Side::After);
+    let mut q = quat_to_vec4(pose.rotation);
+    let mut sign = 1.0;
+    if let Some(p) = prev {
+        if p.dot(q) < 0.0 {
+            sign = -1.0;
+            q = -q;
+        }
+    }
+    StoredKey {
+        time: f32_of(t),
+        translation: f32_vec3(pose.translation),
+        rotation: f32_vec4(q),
+        in_tangent: (
+            f32_vec3(before.translation),
+            f32_vec4(before.rotation * sign),
+        ),
+        out_tangent: (f32_vec3(after.translation), f32_vec4(after.rotation * sign)),
+    }
+}
+
+/// The largest deviation over the corners between the exact motion and the played segment,
+/// over `samples` interior times (and the ends), with the time where it is largest.
+pub fn segment_error(
+    motion: &impl Motion,
+    job: &KeyJob,
+    k0: &StoredKey,
+    k1: &StoredKey,
+    samples: usize,
+) -> (f64, f64) {
+    let mut worst = (0.0f64, k0.time);
+    for j in 0..=samples {
+        let t = k0.time + (k1.time - k0.time) * (j as f64) / (samples as f64);
+        let exact = motion.pose(t);
+        let (tr, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
+        for &c in job.corners {
+            let e = (exact.rotation * c + exact.translation - (rot * c + tr)).length();
+            if e > worst.0 || e.is_nan() {
+                worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
+            }
+        }
+    }
+    worst
+}
+
+fn feasible(
+    motion: &impl Motion,
+    job: &KeyJob,
+    k0: &StoredKey,
+    t: f64,
+    samples: usize,
+    limit: f64,
+) -> Option<StoredKey> {
+    let k1 = make_key(motion, t, Some(k0.rotation));
+    if k1.time <= k0.time || k0.rotation.dot(k1.rotation) < MIN_DOT {
+        return None;
+    }
+    (segment_error(motion, job, k0, &k1, samples).0 <= limit).then_some(k1)
+}
+
+/// Places keys on `[start, end]` with keys forced at `breaks` (times where the motion is
+/// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
+/// the tolerance at the corners.
+pub fn place_keys(motion: &impl Motion, job: &KeyJob, breaks: &[f64]) -> Result<Keys, KeyError> {
+    let (start, end) = motion.domain();
+    let limit = job.tolerance * MARGIN;
+    let mut stops: Vec<f64> = breaks
+        .iter()
+        .copied()
+        .filter(|&b| b > start && b < end)
+        .collect();
+    stops.push(end);
+    let mut keys = vec![make_key(motion, start, None)];
+    let mut step = (end - start) / 8.0;
+    for &stop in &stops {
+        loop {
+            let k0 = *keys.last().expect("at least one key");
+            let cur = k0.time;
+            if f32_of(stop) <= cur {
+                break;
+            }
+            if let Some(k) = feasible(motion, job, &k0, stop, SEARCH_SAMPLES, limit) {
+                keys.push(k);
+                break;
+            }
+            // Grow the step while feasible, then bisect between the last good and first bad.
+            let mut good: Option<(f64, StoredKey)> = None;
+            let mut bad = stop;
+            let mut h = step.min(stop - cur);
+            loop {
+                let t = cur + h;
+                if t >= stop {
+                    break;
+                }
+                match feasible(motion, job, &k0, t, SEARCH_SAMPLES, limit) {
+                    Some(k) => {
+                        good = Some((t, k));
+                        h *= 2.0;
+                    }
+                    None => {
+                        bad = t;
+                        break;
+                    }
+                }
+            }
+            let mut lo = good.as_ref().map_or(cur, |g| g.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + bad);
+                if bad - lo <= 1e-4 * (bad - cur) {
+                    break;
+                }
+                match feasible(motion, job, &k0, mid, SEARCH_SAMPLES, limit) {
+                    Some(k) => {
+                        good = Some((mid, k));
+                        lo = mid;
+                    }
+                    None => bad = mid,
+                }
+            }
+            let Some((t, k)) = good else {
+                return Err(KeyError::TimeResolution {
+                    time: cur,
+                    tolerance: job.tolerance,
+                });
+            };
+            step = t - cur;
+            keys.push(k);
+            if keys.len() > MAX_KEYS {
+                return Err(KeyError::TooMany(MAX_KEYS));
+            }
+        }
+    }
+    // The last key sits exactly at the end.
+    finish(motion, job, keys)
+}
+
+/// Keys at given times (the dense mode), checked like the adaptive ones but never split.
+pub fn keys_at(motion: &impl Motion, job: &KeyJob, times: &[f64]) -> Keys {
+    let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
+    for &t in times {
+        let prev = keys.last().map(|k| k.rotation);
+        let k = make_key(motion, t, prev);
+        if keys.last().is_some_and(|p| p.time >= k.time) {
+            continue; // Two frame times round to one f32 time: keep the first.
+        }
+        keys.push(k);
+    }
+    let (max_error, max_error_time) = check_all(motion, job, &keys);
+    Keys {
+        keys,
+        max_error,
+        max_error_time,
+    }
+}
+
+fn check_all(motion: &impl Motion, job: &KeyJob, keys: &[StoredKey]) -> (f64, f64) {
+    keys.windows(2)
+        .map(|w| segment_error(motion, job, &w[0], &w[1], CHECK_SAMPLES))
+        .fold((0.0, keys[0].time), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// The final check of every segment against the stored keys; failing segments are split at
+/// their worst time until every one passes.
+fn finish(motion: &impl Motion, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
+    let mut i = 0;
+    let mut worst = (0.0f64, keys[0].time);
+    while i + 1 < keys.len() {
+        let (e, t) = segment_error(motion, job, &keys[i], &keys[i + 1], CHECK_SAMPLES);
+        let ok_dot = keys[i].rotation.dot(keys[i + 1].rotation) >= MIN_DOT;
+        if e <= job.tolerance && ok_dot {
+            if e > worst.0 {
+                worst = (e, t);
+            }
+            i += 1;
+            continue;
+        }
+        let split = if t > keys[i].time && t < keys[i + 1].time {
+            t
+        } else {
+            0.5 * (keys[i].time + keys[i + 1].time)
+        };
+        let k = make_key(motion, split, Some(keys[i].rotation));
+        if k.time <= keys[i].time || k.time >= keys[i + 1].time {
+            return Err(KeyError::TimeResolution {
+                time: split,
+                tolerance: job.tolerance,
+            });
+        }
+        keys.insert(i + 1, k);
+        // Signs after the split continue from it.
+        for j in i + 2..keys.len() {
+            if keys[j - 1].rotation.dot(keys[j].rotation) < 0.0 {
+                let k = &mut keys[j];
+                k.rotation = -k.rotation;
+                k.in_tangent.1 = -k.in_tangent.1;
+                k.out_tangent.1 = -k.out_tangent.1;
+            } else {
+                break;
+            }
+        }
+        if keys.len() > MAX_KEYS {
+            return Err(KeyError::TooMany(MAX_KEYS));
+        }
+    }
+    Ok(Keys {
+        keys,
+        max_error: worst.0,
+        max_error_time: worst.1,
+    })
+}

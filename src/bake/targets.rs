@@ -1,0 +1,328 @@
+//! Where each motion of a spec goes in a document (the contract of the bake issue), and the
+//! points at which its error is measured.
+//!
+//! - OBJ input: the motion drives the root node named after the file's stem.
+//! - glTF input, no `target`: a new root node named after the motion wraps the scene's roots.
+//! - glTF input, `target`: that node's translation and rotation, in its parent's frame; its
+//!   scale is kept.
+
+use glam::{DMat4, DVec3};
+
+use crate::motion::Motion;
+use crate::scene::{decompose, max_stretch, Aabb, Local, SceneGraph};
+use crate::spec::SpecFile;
+
+/// The node a motion drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Driven {
+    /// An existing node, by index.
+    Node(usize),
+    /// A new root that wraps the default scene's roots.
+    NewRoot,
+}
+
+/// A motion's place in the document and what its error is measured on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// The motion's index in the spec.
+    pub motion: usize,
+    /// The node it drives.
+    pub driven: Driven,
+    /// The kept scale of the driven node.
+    pub scale: DVec3,
+    /// The parent's world transform at rest (identity for a root).
+    pub parent_world: DMat4,
+    /// How much the parent's transform stretches lengths (its largest singular value).
+    pub stretch: f64,
+    /// Corners of a box, in the frame the pose acts on, around every vertex the motion moves.
+    pub corners: Vec<DVec3>,
+    /// How many driven nodes lie on the longest chain through this one (errors add up along
+    /// a chain, so each gets its share of the tolerance).
+    pub depth: usize,
+}
+
+/// Why a spec does not fit a document.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TargetError {
+    /// The spec has a target name no node has.
+    #[error("motions[{motion}].target: no node is named `{name}`; the nodes are: {available}")]
+    Missing {
+        /// Motion index.
+        motion: usize,
+        /// The name given.
+        name: String,
+        /// The node names there are.
+        available: String,
+    },
+    /// Several nodes have the target's name.
+    #[error("motions[{motion}].target: {count} nodes are named `{name}`; names must be unique to be targets")]
+    Ambiguous {
+        /// Motion index.
+        motion: usize,
+        /// The name.
+        name: String,
+        /// How many nodes have it.
+        count: usize,
+    },
+    /// An OBJ input takes one motion without target.
+    #[error("an OBJ input takes a spec with exactly one motion and no `target` ({0})")]
+    Obj(String),
+    /// Two motions drive one node.
+    #[error("motions[{a}] and motions[{b}] drive the same node")]
+    Twice {
+        /// First motion.
+        a: usize,
+        /// Second motion.
+        b: usize,
+    },
+    /// A matrix that is not translation, rotation and scale.
+    #[error("node `{0}` has a matrix with shear, which glTF cannot animate as TRS")]
+    Shear(String),
+    /// Animation times must not be negative in glTF.
+    #[error("motions[{0}] starts before time 0; glTF animation times must be >= 0")]
+    NegativeTime(usize),
+}
+
+fn node_label(graph: &SceneGraph, i: usize) -> String {
+    graph.nodes[i]
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("nodes[{i}]"))
+}
+
+/// Resolves where every motion goes.
+pub fn resolve(
+    graph: &SceneGraph,
+    spec: &SpecFile,
+    from_obj: bool,
+) -> Result<Vec<Target>, TargetError> {
+    let mut driven = Vec::new();
+    for (i, m) in spec.motions.iter().enumerate() {
+        if m.motion.domain().0 < 0.0 {
+            return Err(TargetError::NegativeTime(i));
+        }
+        let d = if from_obj {
+            if spec.motions.len() != 1 {
+                return Err(TargetError::Obj(format!(
+                    "this spec has {} motions",
+                    spec.motions.len()
+                )));
+            }
+            if m.target.is_some() {
+                return Err(TargetError::Obj("this motion has a target".into()));
+            }
+            Driven::Node(
+                *graph
+                    .roots
+                    .first()
+                    .ok_or_else(|| TargetError::Obj("the OBJ produced no root node".into()))?,
+            )
+        } else {
+            match &m.target {
+                None => Driven::NewRoot,
+                Some(name) => {
+                    let hits: Vec<usize> = (0..graph.nodes.len())
+                        .filter(|&n| graph.nodes[n].name.as_deref() == Some(name.as_str()))
+                        .collect();
+                    match hits.len() {
+                        1 => Driven::Node(hits[0]),
+                        0 => {
+                            let mut names: Vec<String> =
+                                graph.nodes.iter().filter_map(|n| n.name.clone()).collect();
+                            names.sort();
+                            names.dedup();
+                            let available = if names.is_empty() {
+                                "(no node has a name)".to_string()
+                            } else {
+                                names
+                                    .iter()
+                                    .map(|n| format!("`{n}`"))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            };
+                            return Err(TargetError::Missing {
+                                motion: i,
+                                name: name.clone(),
+                                available,
+                            });
+                        }
+                        count => {
+                            return Err(TargetError::Ambiguous {
+                                motion: i,
+                                name: name.clone(),
+                                count,
+                            })
+                        }
+                    }
+                }
+            }
+        };
+        if let Some(a) = driven.iter().position(|&x| x == d) {
+            return Err(TargetError::Twice { a, b: i });
+        }
+        driven.push(d);
+    }
+    // Depth of nesting: driven nodes on the chain above and below.
+    let above = |n: Driven| -> usize {
+        match n {
+            Driven::NewRoot => 0,
+            Driven::Node(x) => driven
+                .iter()
+                .filter(|&&o| {
+                    o != n
+                        && match o {
+                            Driven::NewRoot => true,
+                            Driven::Node(y) => graph.is_ancestor_or_self(y, x),
+                        }
+                })
+                .count(),
+        }
+    };
+    let max_depth = driven.iter().map(|&d| above(d) + 1).max().unwrap_or(1);
+    let mut out = Vec::new();
+    for (i, &d) in driven.iter().enumerate() {
+        let (scale, parent_world) = match d {
+            Driven::NewRoot => (DVec3::ONE, DMat4::IDENTITY),
+            Driven::Node(n) => {
+                let s = match graph.nodes[n].local {
+                    Local::Trs { s, .. } => s,
+                    Local::Matrix(m) => {
+                        decompose(&m)
+                            .ok_or_else(|| TargetError::Shear(node_label(graph, n)))?
+                            .2
+                    }
+                };
+                (s, graph.parent_world(n))
+            }
+        };
+        let corners = corners(graph, spec, &driven, i, scale);
+        out.push(Target {
+            motion: i,
+            driven: d,
+            scale,
+            parent_world,
+            stretch: max_stretch(&parent_world),
+            corners,
+            depth: max_depth,
+        });
+    }
+    Ok(out)
+}
+
+/// The transform from the frame the pose of `driven[me]` acts on to node `d`'s frame, at rest,
+/// or `None` when a driven node lies between (handled by sweeping).
+fn chain(graph: &SceneGraph, top: Option<usize>, d: usize) -> Vec<usize> {
+    // Nodes from just below `top` down to `d`, top first.
+    let mut path = Vec::new();
+    let mut p = Some(d);
+    while let Some(q) = p {
+        if Some(q) == top {
+            break;
+        }
+        path.push(q);
+        p = graph.nodes[q].parent;
+    }
+    path.reverse();
+    path
+}
+
+fn corners(
+    graph: &SceneGraph,
+    spec: &SpecFile,
+    driven: &[Driven],
+    me: usize,
+    scale: DVec3,
+) -> Vec<DVec3> {
+    let (top, members): (Option<usize>, Vec<usize>) = match driven[me] {
+        Driven::NewRoot => (None, graph.scene_nodes()),
+        Driven::Node(n) => (Some(n), graph.subtree(n)),
+    };
+    let s = DMat4::from_scale(scale);
+    let mut boxes: Vec<Aabb> = Vec::new();
+    for d in members {
+        let Some(mesh_box) = graph.nodes[d].mesh_box else {
+            continue;
+        };
+        let path = chain(graph, top, d);
+        // A driven node strictly below `me` on the path moves what lies under it: sweep it.
+        let inner = path.iter().position(|&q| {
+            driven
+                .iter()
+                .enumerate()
+                .any(|(j, &x)| j != me && x == Driven::Node(q))
+        });
+        let product = |nodes: &[usize]| {
+            nodes
+                .iter()
+                .fold(DMat4::IDENTITY, |m, &q| m * graph.nodes[q].local.matrix())
+        };
+        match inner {
+            None => boxes.push(mesh_box.transformed(&(s * product(&path)))),
+            Some(k) => {
+                let q = path[k];
+                let j = driven
+                    .iter()
+                    .position(|&x| x == Driven::Node(q))
+                    .expect("found above");
+                let motion = &spec.motions[j].motion;
+                let inner_scale = match graph.nodes[q].local {
+                    Local::Trs { s, .. } => s,
+                    Local::Matrix(m) => decompose(&m).map_or(DVec3::ONE, |x| x.2),
+                };
+                let above = s * product(&path[..k]);
+                let below = product(&path[k + 1..]);
+                let (a, b) = motion.domain();
+                let mut swept: Option<Aabb> = None;
+                for step in 0..=256 {
+                    let t = a + (b - a) * f64::from(step) / 256.0;
+                    let p = motion.pose(t);
+                    let m = above
+                        * DMat4::from_scale_rotation_translation(
+                            inner_scale,
+                            p.rotation,
+                            p.translation,
+                        )
+                        * below;
+                    let bx = mesh_box.transformed(&m);
+                    swept = Some(swept.map_or(bx, |x| x.union(&bx)));
+                }
+                if let Some(bx) = swept {
+                    let pad = DVec3::splat(0.02 * bx.diagonal());
+                    boxes.push(Aabb {
+                        min: bx.min - pad,
+                        max: bx.max + pad,
+                    });
+                }
+            }
+        }
+    }
+    match boxes.into_iter().reduce(|a, b| a.union(&b)) {
+        Some(b) => b.corners().to_vec(),
+        // Nothing to move: measure at the node's origin.
+        None => vec![DVec3::ZERO],
+    }
+}
+
+/// The default tolerance: `1e-4` of the diagonal of the scene-space box of the driven meshes
+/// at the start of each motion.
+pub fn default_tolerance(targets: &[Target], spec: &SpecFile) -> f64 {
+    let mut bx: Option<Aabb> = None;
+    for t in targets {
+        let m = &spec.motions[t.motion].motion;
+        let p = m.pose(m.domain().0);
+        let pts: Vec<DVec3> = t
+            .corners
+            .iter()
+            .map(|&c| t.parent_world.transform_point3(p.transform_point(c)))
+            .collect();
+        if let Some(b) = Aabb::around(pts) {
+            bx = Some(bx.map_or(b, |x| x.union(&b)));
+        }
+    }
+    let diag = bx.map_or(0.0, |b| b.diagonal());
+    if diag > 0.0 {
+        1e-4 * diag
+    } else {
+        1e-4
+    }
+}

@@ -1,0 +1,384 @@
+//! glTF and GLB input through the gltf crate, keeping the whole document.
+//!
+//! The GLB container is checked by hand before the gltf crate sees it (its `Glb::from_slice`
+//! subtracts without checking on a header length under 12). The JSON is kept as a value, so
+//! every field, extension and extra passes through; the gltf crate validates it. Buffers are
+//! consolidated into one, and images stored in files are moved into it as buffer views: their
+//! bytes pass through, never decoded.
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine;
+use serde_json::{json, Map, Value};
+
+use super::{image_mime, Document, InputError, Loaded};
+
+/// Loads a `.gltf` or `.glb` file.
+pub fn load(path: &Path) -> Result<Loaded, InputError> {
+    let bytes = std::fs::read(path).map_err(|source| InputError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let resources = resource_files(&bytes, path);
+    let document = from_bytes(&bytes, path)?;
+    Ok(Loaded {
+        document,
+        warnings: Vec::new(),
+        from_obj: false,
+        resources,
+    })
+}
+
+/// The files a document's buffers and images name (relative URIs), for the no-overwrite check.
+fn resource_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
+    let json = if bytes.starts_with(b"glTF") {
+        match split_glb(bytes, path) {
+            Ok((j, _)) => j,
+            Err(_) => return Vec::new(),
+        }
+    } else {
+        bytes
+    };
+    let Ok(Value::Object(root)) = serde_json::from_slice::<Value>(json) else {
+        return Vec::new();
+    };
+    let base = path.parent().unwrap_or(Path::new("."));
+    ["buffers", "images"]
+        .iter()
+        .filter_map(|k| root.get(*k).and_then(Value::as_array))
+        .flatten()
+        .filter_map(|v| v.get("uri").and_then(Value::as_str))
+        .filter(|u| !u.starts_with("data:"))
+        .map(|u| base.join(percent_decode(u)))
+        .collect()
+}
+
+/// Splits a GLB file into its JSON and BIN chunks, checking every length against the data.
+pub fn split_glb<'a>(
+    bytes: &'a [u8],
+    file: &Path,
+) -> Result<(&'a [u8], Option<&'a [u8]>), InputError> {
+    let err = |offset: usize, message: String| InputError::Glb {
+        file: file.to_path_buf(),
+        offset,
+        message,
+    };
+    let u32_at = |o: usize| -> Option<usize> {
+        let b = bytes.get(o..o + 4)?;
+        usize::try_from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])).ok()
+    };
+    if bytes.len() < 12 {
+        return Err(err(
+            0,
+            format!("a GLB header is 12 bytes; the file has {}", bytes.len()),
+        ));
+    }
+    if &bytes[0..4] != b"glTF" {
+        return Err(err(0, "not a GLB file (the magic is not `glTF`)".into()));
+    }
+    let version = u32_at(4).unwrap_or(0);
+    if version != 2 {
+        return Err(err(
+            4,
+            format!("GLB version {version}; only version 2 is read"),
+        ));
+    }
+    let length = u32_at(8).unwrap_or(0);
+    if length < 12 || length > bytes.len() {
+        return Err(err(
+            8,
+            format!(
+                "the header gives a length of {length} bytes; the file has {}",
+                bytes.len()
+            ),
+        ));
+    }
+    let data = &bytes[..length];
+    let mut chunks = Vec::new();
+    let mut offset = 12;
+    while offset < length {
+        let (Some(len), Some(kind)) = (u32_at(offset), bytes.get(offset + 4..offset + 8)) else {
+            return Err(err(offset, "a chunk header is cut short".into()));
+        };
+        let start = offset + 8;
+        let end = start
+            .checked_add(len)
+            .filter(|&e| e <= length)
+            .ok_or_else(|| {
+                err(
+                    offset,
+                    format!("chunk length {len} runs past the end of the file ({length} bytes)"),
+                )
+            })?;
+        chunks.push((offset, kind, &data[start..end]));
+        offset = end;
+    }
+    let Some(&(_, kind, json)) = chunks.first() else {
+        return Err(err(12, "the GLB has no JSON chunk".into()));
+    };
+    if kind != b"JSON" {
+        return Err(err(16, "the first chunk is not of type JSON".into()));
+    }
+    let bin = chunks
+        .get(1)
+        .filter(|(_, kind, _)| *kind == b"BIN\0")
+        .map(|c| c.2);
+    Ok((json, bin))
+}
+
+/// Parses glTF JSON or GLB bytes; `file` names the document and is the base of relative URIs.
+pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Document, InputError> {
+    let (json_bytes, glb_bin) = if bytes.starts_with(b"glTF") {
+        split_glb(bytes, file)?
+    } else {
+        (bytes, None)
+    };
+    let gltf_err = |message: String| InputError::Gltf {
+        file: file.to_path_buf(),
+        message,
+    };
+    let value: Value = serde_json::from_slice(json_bytes).map_err(|e| {
+        gltf_err(format!(
+            "the glTF JSON does not parse: {e}{}",
+            if glb_bin.is_some() || bytes.starts_with(b"glTF") {
+                " (in the GLB's JSON chunk, which starts at byte 20)"
+            } else {
+                ""
+            }
+        ))
+    })?;
+    let Value::Object(root) = value else {
+        return Err(gltf_err("the glTF JSON is not an object".into()));
+    };
+    // The gltf crate checks structure and indices.
+    let root_json = gltf::json::Root::from_slice(json_bytes)
+        .map_err(|e| gltf_err(format!("not a valid glTF 2.0 document: {e}")))?;
+    gltf::Document::from_json(root_json).map_err(|e| gltf_err(validation_message(&e)))?;
+    let base = file.parent().unwrap_or(Path::new("."));
+    let buffers = load_buffers(&root, glb_bin, base, file)?;
+    let mut doc = consolidate(root, &buffers, file)?;
+    embed_image_files(&mut doc, base, file)?;
+    check_ranges(&doc, file)?;
+    Ok(doc)
+}
+
+fn validation_message(e: &gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(list) => {
+            let items: Vec<String> = list
+                .iter()
+                .take(10)
+                .map(|(path, err)| format!("{}: {err}", path.as_str()))
+                .collect();
+            format!("invalid glTF: {}", items.join("; "))
+        }
+        other => format!("invalid glTF: {other}"),
+    }
+}
+
+fn decode_data_uri(uri: &str) -> Option<Vec<u8>> {
+    let rest = uri.strip_prefix("data:")?;
+    let (meta, data) = rest.split_once(',')?;
+    if !meta.ends_with(";base64") {
+        return None;
+    }
+    base64::engine::general_purpose::STANDARD.decode(data).ok()
+}
+
+fn percent_decode(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok();
+            if let Some(b) = hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
+                out.push(b);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn read_uri(uri: &str, base: &Path, file: &Path, what: String) -> Result<Vec<u8>, InputError> {
+    if uri.starts_with("data:") {
+        return decode_data_uri(uri).ok_or_else(|| InputError::Gltf {
+            file: file.to_path_buf(),
+            message: format!("{what}: the data URI is not base64 data"),
+        });
+    }
+    let path: PathBuf = base.join(percent_decode(uri));
+    std::fs::read(&path).map_err(|source| InputError::Resource {
+        file: file.to_path_buf(),
+        what,
+        uri: uri.to_string(),
+        source,
+    })
+}
+
+fn load_buffers(
+    root: &Map<String, Value>,
+    glb_bin: Option<&[u8]>,
+    base: &Path,
+    file: &Path,
+) -> Result<Vec<Vec<u8>>, InputError> {
+    let empty = Vec::new();
+    let list = root
+        .get("buffers")
+        .and_then(Value::as_array)
+        .unwrap_or(&empty);
+    list.iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let what = format!("buffers[{i}]");
+            let len = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+            let data = match b.get("uri").and_then(Value::as_str) {
+                Some(uri) => read_uri(uri, base, file, what.clone())?,
+                None if i == 0 && glb_bin.is_some() => glb_bin.unwrap_or_default().to_vec(),
+                None => {
+                    return Err(InputError::Gltf {
+                        file: file.to_path_buf(),
+                        message: format!("{what} has no uri and there is no GLB BIN chunk"),
+                    })
+                }
+            };
+            if (data.len() as u64) < len {
+                return Err(InputError::Gltf {
+                    file: file.to_path_buf(),
+                    message: format!(
+                        "{what}: byteLength is {len} but the data has {} bytes",
+                        data.len()
+                    ),
+                });
+            }
+            Ok(data)
+        })
+        .collect()
+}
+
+/// Puts every buffer into one, in order, each starting 8-byte aligned, and re-points views.
+fn consolidate(
+    mut root: Map<String, Value>,
+    buffers: &[Vec<u8>],
+    file: &Path,
+) -> Result<Document, InputError> {
+    let mut bin = Vec::new();
+    let mut bases = Vec::with_capacity(buffers.len());
+    for b in buffers {
+        while bin.len() % 8 != 0 {
+            bin.push(0);
+        }
+        bases.push(bin.len());
+        bin.extend_from_slice(b);
+    }
+    if let Some(Value::Array(views)) = root.get_mut("bufferViews") {
+        for (i, v) in views.iter_mut().enumerate() {
+            let buffer = v.get("buffer").and_then(Value::as_u64).unwrap_or(0);
+            let base = usize::try_from(buffer)
+                .ok()
+                .and_then(|b| bases.get(b))
+                .copied()
+                .ok_or_else(|| InputError::Gltf {
+                    file: file.to_path_buf(),
+                    message: format!("bufferViews[{i}].buffer: no buffer {buffer}"),
+                })?;
+            let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+            v["buffer"] = json!(0);
+            v["byteOffset"] = json!(offset + base as u64);
+        }
+    }
+    let mut doc = Document { json: root, bin };
+    if !buffers.is_empty() {
+        doc.finish_buffers(None);
+    }
+    Ok(doc)
+}
+
+fn embed_image_files(doc: &mut Document, base: &Path, file: &Path) -> Result<(), InputError> {
+    let count = doc.array("images").len();
+    for i in 0..count {
+        let uri = doc.array("images")[i]
+            .get("uri")
+            .and_then(Value::as_str)
+            .map(str::to_string);
+        let Some(uri) = uri.filter(|u| !u.starts_with("data:")) else {
+            continue;
+        };
+        let bytes = read_uri(&uri, base, file, format!("images[{i}]"))?;
+        let mime = image_mime(&bytes, &uri);
+        let view = doc.push_view(&bytes, None);
+        let image = &mut doc.array_mut("images")[i];
+        if let Value::Object(obj) = image {
+            obj.remove("uri");
+            obj.insert("bufferView".into(), json!(view));
+            obj.insert("mimeType".into(), json!(mime));
+        }
+    }
+    doc.finish_buffers(None);
+    Ok(())
+}
+
+/// Every buffer view inside the buffer, every accessor inside its view.
+fn check_ranges(doc: &Document, file: &Path) -> Result<(), InputError> {
+    let err = |message: String| InputError::Gltf {
+        file: file.to_path_buf(),
+        message,
+    };
+    let total = doc.bin.len() as u64;
+    let views = doc.array("bufferViews");
+    for (i, v) in views.iter().enumerate() {
+        let off = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+        let len = v.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+        if off.checked_add(len).is_none_or(|end| end > total) {
+            return Err(err(format!(
+                "bufferViews[{i}]: bytes {off}..{} lie past the end of the buffer",
+                off.saturating_add(len)
+            )));
+        }
+    }
+    for (i, a) in doc.array("accessors").iter().enumerate() {
+        let Some(view) = a.get("bufferView").and_then(Value::as_u64) else {
+            continue;
+        };
+        let Some(v) = usize::try_from(view).ok().and_then(|v| views.get(v)) else {
+            return Err(err(format!(
+                "accessors[{i}].bufferView: no buffer view {view}"
+            )));
+        };
+        let comp = match a.get("componentType").and_then(Value::as_u64) {
+            Some(5120) | Some(5121) => 1,
+            Some(5122) | Some(5123) => 2,
+            _ => 4,
+        };
+        let width = match a.get("type").and_then(Value::as_str) {
+            Some("VEC2") => 2,
+            Some("VEC3") => 3,
+            Some("VEC4") | Some("MAT2") => 4,
+            Some("MAT3") => 9,
+            Some("MAT4") => 16,
+            _ => 1,
+        };
+        let elem = comp * width;
+        let count = a.get("count").and_then(Value::as_u64).unwrap_or(0);
+        let stride = v.get("byteStride").and_then(Value::as_u64).unwrap_or(elem);
+        let off = a.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+        let len = v.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+        let need = if count == 0 {
+            0
+        } else {
+            off.saturating_add(stride.saturating_mul(count - 1))
+                .saturating_add(elem)
+        };
+        if need > len {
+            return Err(err(format!(
+                "accessors[{i}]: {count} elements need {need} bytes of bufferViews[{view}], \
+                 which has {len}"
+            )));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,123 @@
+//! Writing a [`Document`] as GLB, or as `.gltf` with a `.bin` beside it or a data URI.
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine;
+
+use super::Document;
+use crate::output::{write_atomic, Destination, OutputError};
+
+/// The output container, from the output's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Container {
+    /// Binary glTF.
+    Glb,
+    /// JSON glTF with a `.bin` file beside it.
+    Gltf,
+    /// JSON glTF with the buffer in a data URI.
+    GltfEmbedded,
+}
+
+/// What was written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Written {
+    /// Files written, with their sizes in bytes.
+    pub files: Vec<(PathBuf, u64)>,
+}
+
+/// The `.bin` written beside `OUT.gltf`: `OUT.bin`.
+pub fn bin_path(gltf: &Path) -> PathBuf {
+    gltf.with_extension("bin")
+}
+
+/// Serializes the document into the container and writes it (atomically, file by file: the
+/// `.bin` first, then the `.gltf` that names it). `inputs` are never overwritten.
+pub fn write(
+    mut doc: Document,
+    path: &Path,
+    container: Container,
+    inputs: &[&Path],
+) -> Result<Written, OutputError> {
+    let mut files = Vec::new();
+    match container {
+        Container::Glb => {
+            doc.finish_buffers(None);
+            let json = pad_json(doc.json_bytes());
+            let has_bin = !doc.bin.is_empty();
+            let glb = gltf::binary::Glb {
+                header: gltf::binary::Header {
+                    magic: *b"glTF",
+                    version: 2,
+                    length: 0,
+                },
+                json: json.into(),
+                bin: has_bin.then_some(std::borrow::Cow::Borrowed(doc.bin.as_slice())),
+            };
+            let bytes = glb.to_vec().map_err(|e| OutputError::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::other(e.to_string()),
+            })?;
+            write_atomic(&Destination::File(path.to_path_buf()), inputs, |w| {
+                w.write_all(&bytes)
+            })?;
+            files.push((path.to_path_buf(), bytes.len() as u64));
+        }
+        Container::Gltf => {
+            let bin = bin_path(path);
+            let name = bin
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if !doc.bin.is_empty() {
+                doc.finish_buffers(Some(percent_encode(&name)));
+                write_atomic(&Destination::File(bin.clone()), inputs, |w| {
+                    w.write_all(&doc.bin)
+                })?;
+                files.push((bin, doc.bin.len() as u64));
+            } else {
+                doc.finish_buffers(None);
+            }
+            let json = serde_json::to_vec_pretty(&doc.json).expect("a JSON map serializes");
+            write_atomic(&Destination::File(path.to_path_buf()), inputs, |w| {
+                w.write_all(&json)
+            })?;
+            files.push((path.to_path_buf(), json.len() as u64));
+        }
+        Container::GltfEmbedded => {
+            let uri = format!(
+                "data:application/octet-stream;base64,{}",
+                base64::engine::general_purpose::STANDARD.encode(&doc.bin)
+            );
+            if doc.bin.is_empty() {
+                doc.finish_buffers(None);
+            } else {
+                doc.finish_buffers(Some(uri));
+            }
+            let json = serde_json::to_vec_pretty(&doc.json).expect("a JSON map serializes");
+            write_atomic(&Destination::File(path.to_path_buf()), inputs, |w| {
+                w.write_all(&json)
+            })?;
+            files.push((path.to_path_buf(), json.len() as u64));
+        }
+    }
+    Ok(Written { files })
+}
+
+fn pad_json(mut json: Vec<u8>) -> Vec<u8> {
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    json
+}
+
+fn percent_encode(name: &str) -> String {
+    let mut out = String::new();
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
