@@ -35,7 +35,7 @@ enum Command {
         #[arg(long)]
         motion: PathBuf,
         /// Frames per second.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         fps: f64,
         /// Output file (`.json` or `.csv`), or `-` for standard output.
         #[arg(short, long)]
@@ -71,7 +71,7 @@ enum Command {
         interpolation: InterpolationArg,
         /// Largest vertex deviation from the exact motion, in scene units
         /// [default: 1e-4 of the driven meshes' bounding-box diagonal].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         tolerance: Option<f64>,
         /// Whose playback the tolerance holds for: the glTF spec (slerp) or Blender (nlerp).
         #[arg(long, value_enum, default_value = "gltf")]
@@ -80,7 +80,7 @@ enum Command {
         #[arg(long, requires = "fps")]
         dense: bool,
         /// Frames per second for --dense.
-        #[arg(long, requires = "dense")]
+        #[arg(long, requires = "dense", allow_negative_numbers = true)]
         fps: Option<f64>,
         /// Put the buffer into the .gltf as a data URI instead of a .bin file.
         #[arg(long)]
@@ -103,7 +103,7 @@ enum Command {
         #[arg(long)]
         input: PathBuf,
         /// Tolerance in scene units [default: as `bake`'s].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         tolerance: Option<f64>,
         /// Whose playback to check.
         #[arg(long, value_enum, default_value = "gltf")]

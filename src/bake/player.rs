@@ -100,3 +100,55 @@ pub fn play_segment(
     let rot = if n > 0.0 { rot / n } else { DVec4::W };
     (tr, DQuat::from_vec4(rot))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn angle_between(a: DQuat, b: DQuat) -> f64 {
+        2.0 * a.dot(b).abs().min(1.0).acos()
+    }
+
+    #[test]
+    fn slerp_turns_at_constant_speed_on_the_short_arc() {
+        let a = DQuat::from_rotation_y(0.2);
+        let b = DQuat::from_rotation_y(0.2 + 1.5);
+        for u in [0.1, 0.25, 0.5, 0.9] {
+            let q = DQuat::from_vec4(slerp_spec(quat_to_v(a), quat_to_v(b), u));
+            assert!((angle_between(a, q) - 1.5 * u).abs() < 1e-7);
+            // The other sign of the end gives the same rotation (short arc).
+            let q2 = DQuat::from_vec4(slerp_spec(quat_to_v(a), -quat_to_v(b), u));
+            assert!(angle_between(q, q2) < 1e-7);
+        }
+    }
+
+    #[test]
+    fn blender_nlerp_departs_from_slerp_as_measured() {
+        // About 0.9 degrees at most on a 90-degree step, 0.001 on a 10-degree one (GLTF.md).
+        for (step, lo, hi) in [(90f64, 0.7, 1.1), (10.0, 0.0005, 0.002)] {
+            let a = StoredKey {
+                time: 0.0,
+                translation: DVec3::ZERO,
+                rotation: DVec4::W,
+                in_tangent: (DVec3::ZERO, DVec4::ZERO),
+                out_tangent: (DVec3::ZERO, DVec4::ZERO),
+            };
+            let mut b = a;
+            b.time = 1.0;
+            b.rotation = quat_to_v(DQuat::from_rotation_z(step.to_radians()));
+            let worst = (1..100)
+                .map(|j| {
+                    let t = f64::from(j) / 100.0;
+                    let (_, g) = play_segment(&a, &b, t, Interpolation::Linear, Player::Gltf);
+                    let (_, n) = play_segment(&a, &b, t, Interpolation::Linear, Player::Blender);
+                    angle_between(g, n).to_degrees()
+                })
+                .fold(0.0, f64::max);
+            assert!(worst > lo && worst < hi, "{step} deg step: {worst} deg");
+        }
+    }
+
+    fn quat_to_v(q: DQuat) -> DVec4 {
+        DVec4::new(q.x, q.y, q.z, q.w)
+    }
+}
