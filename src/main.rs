@@ -345,9 +345,9 @@ fn print_bake_summary(o: &ratmotion::job::BakeOutcome) {
     );
     for c in &r.channels {
         println!(
-            "  motions[{}] {} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s",
+            "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s",
             c.motion,
-            c.name.as_deref().map_or(String::new(), |n| format!("`{n}`")),
+            c.name.as_deref().map_or(String::new(), |n| format!(" `{n}`")),
             c.node_name.as_deref().unwrap_or("-"),
             c.keys,
             c.max_error,

@@ -388,3 +388,55 @@ fn verify_catches_a_tampered_key() {
     assert!(!report.passed());
     assert!(report.max_error > 0.005, "{}", report.max_error);
 }
+
+/// At a C0 knot (multiplicity 2 in a quadratic B-spline: `camera_orbit` at 1 s), LINEAR and
+/// CUBICSPLINE bakes both put a key on the knot, and the cubic one's in- and out-tangents
+/// there are the one-sided derivatives, which differ.
+#[test]
+fn keys_sit_on_c0_knots_with_one_sided_tangents() {
+    let dir = tempfile::tempdir().unwrap();
+    for mode in [Mode::Linear, Mode::Cubic] {
+        let out = dir.path().join("k.glb");
+        bake(
+            &fixture("hierarchy.glb"),
+            &fixture("hierarchy_targets.json"),
+            &out,
+            mode,
+        );
+        let g = gltf::Gltf::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+        let blob = g.blob.clone().unwrap();
+        let anim = g
+            .animations()
+            .find(|a| a.name() == Some("hierarchy_targets"))
+            .unwrap();
+        let ch = anim
+            .channels()
+            .find(|c| {
+                c.target().node().name() == Some("Eye")
+                    && c.target().property() == gltf::animation::Property::Translation
+            })
+            .unwrap();
+        let reader = ch.reader(|_| Some(&blob));
+        let times: Vec<f32> = reader.read_inputs().unwrap().collect();
+        let k = times
+            .iter()
+            .position(|&t| t == 1.0)
+            .expect("a key on the knot");
+        if let Mode::Cubic = mode {
+            let Some(gltf::animation::util::ReadOutputs::Translations(v)) = reader.read_outputs()
+            else {
+                panic!()
+            };
+            let v: Vec<[f32; 3]> = v.collect();
+            let (a, b) = (glam::Vec3::from(v[3 * k]), glam::Vec3::from(v[3 * k + 2]));
+            assert!((a - b).length() > 0.5, "in {a} out {b}");
+            // The in-tangent matches the left difference quotient of the played values.
+            let (v0, v1) = (
+                glam::Vec3::from(v[3 * (k - 1) + 1]),
+                glam::Vec3::from(v[3 * k + 1]),
+            );
+            let slope = (v1 - v0) / (times[k] - times[k - 1]);
+            assert!(slope.dot(a) > 0.0 && slope.dot(b) < slope.dot(a) * 2.0);
+        }
+    }
+}
