@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::DVec3;
 
-use ratmotion::bake::frames::{sample_all, write_csv, write_json};
+use ratmotion::bake::frames::{parse_times, sample_all, sample_at, write_csv, write_json};
 use ratmotion::bake::player::{Interpolation, Player};
 use ratmotion::bake::BakeOptions;
 use ratmotion::job::{container_for, info, run_bake, run_verify, BakeJob};
@@ -35,8 +35,12 @@ enum Command {
         #[arg(long)]
         motion: PathBuf,
         /// Frames per second.
-        #[arg(long, allow_negative_numbers = true)]
-        fps: f64,
+        #[arg(long, allow_negative_numbers = true, required_unless_present = "at")]
+        fps: Option<f64>,
+        /// Sample at the times listed in this file (numbers separated by white space or
+        /// commas, or a JSON array) instead of on the --fps grid.
+        #[arg(long, conflicts_with = "fps")]
+        at: Option<PathBuf>,
         /// Output file (`.json` or `.csv`), or `-` for standard output.
         #[arg(short, long)]
         output: PathBuf,
@@ -178,6 +182,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Frames {
             motion,
             fps,
+            at,
             output,
             format,
         } => {
@@ -186,7 +191,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Some(f) => f,
                 None => format_from_extension(&output)?,
             };
-            let frames = sample_all(&spec, fps)?;
+            let (fps, frames) = match (fps, at) {
+                (Some(fps), _) => (Some(fps), sample_all(&spec, fps)?),
+                (None, Some(at)) => {
+                    let text = std::fs::read_to_string(&at)
+                        .with_context(|| format!("{}: cannot read the times", at.display()))?;
+                    let times =
+                        parse_times(&text).map_err(|e| anyhow::anyhow!("{}: {e}", at.display()))?;
+                    let frames = spec
+                        .motions
+                        .iter()
+                        .map(|m| sample_at(&m.motion, &times))
+                        .collect();
+                    (None, frames)
+                }
+                (None, None) => bail!("give --fps or --at"),
+            };
             write_atomic(
                 &Destination::from_arg(&output),
                 &[&motion],

@@ -475,3 +475,61 @@ fn bad_flags_and_outputs_are_refused_without_touching_files() {
         .collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
 }
+
+#[test]
+fn frames_at_listed_times() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("t.txt"), "0.5, 1.25\n-1 9\n").unwrap();
+    let spec = fixture("fig1a");
+    let out = ok(
+        dir.path(),
+        &[
+            "frames",
+            "--motion",
+            spec.to_str().unwrap(),
+            "--at",
+            "t.txt",
+            "-o",
+            "-",
+        ],
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["fps"], Value::Null);
+    let frames = doc["motions"][0]["frames"].as_array().unwrap();
+    let times: Vec<f64> = frames.iter().map(|f| f["time"].as_f64().unwrap()).collect();
+    assert_eq!(times, vec![0.5, 1.25, -1.0, 9.0]);
+    // Outside the domain the motion holds its end poses.
+    let grid = ok(
+        dir.path(),
+        &[
+            "frames",
+            "--motion",
+            spec.to_str().unwrap(),
+            "--fps",
+            "4",
+            "-o",
+            "-",
+        ],
+    );
+    let grid: Value = serde_json::from_slice(&grid.stdout).unwrap();
+    let g = grid["motions"][0]["frames"].as_array().unwrap();
+    assert_eq!(frames[0]["translation"], g[2]["translation"]);
+    assert_eq!(frames[2]["translation"], g[0]["translation"]);
+    assert_eq!(frames[3]["translation"], g[8]["translation"]);
+    std::fs::write(dir.path().join("bad.txt"), "0.5 x").unwrap();
+    let r = run(
+        dir.path(),
+        &[
+            "frames",
+            "--motion",
+            spec.to_str().unwrap(),
+            "--at",
+            "bad.txt",
+            "-o",
+            "o.json",
+        ],
+    );
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("bad.txt: time 2 (`x`)"));
+    assert!(!dir.path().join("o.json").exists());
+}

@@ -81,10 +81,16 @@ pub struct Frame {
 /// Samples a motion at the frame times, keeping quaternion signs continuous.
 pub fn sample(motion: &impl Motion, fps: f64) -> Vec<Frame> {
     let (a, b) = motion.domain();
+    sample_at(motion, &frame_times(a, b, fps))
+}
+
+/// Samples a motion at given times (held at its end poses outside its domain), keeping
+/// quaternion signs continuous.
+pub fn sample_at(motion: &impl Motion, times: &[f64]) -> Vec<Frame> {
     let mut prev: Option<glam::DQuat> = None;
-    frame_times(a, b, fps)
-        .into_iter()
-        .map(|time| {
+    times
+        .iter()
+        .map(|&time| {
             let mut pose = motion.pose(time);
             if let Some(p) = prev {
                 if p.dot(pose.rotation) < 0.0 {
@@ -95,6 +101,28 @@ pub fn sample(motion: &impl Motion, fps: f64) -> Vec<Frame> {
             Frame { time, pose }
         })
         .collect()
+}
+
+/// Reads sample times from text: numbers separated by white space or commas, or a JSON array.
+pub fn parse_times(text: &str) -> Result<Vec<f64>, String> {
+    let times: Vec<f64> = text
+        .split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']')
+        .filter(|s| !s.is_empty())
+        .enumerate()
+        .map(|(i, s)| {
+            s.parse::<f64>()
+                .ok()
+                .filter(|t| t.is_finite())
+                .ok_or_else(|| format!("time {} (`{s}`) is not a finite number", i + 1))
+        })
+        .collect::<Result<_, _>>()?;
+    if times.is_empty() {
+        return Err("no times given".into());
+    }
+    if times.len() > MAX_FRAMES {
+        return Err(format!("{} times; the limit is {MAX_FRAMES}", times.len()));
+    }
+    Ok(times)
 }
 
 /// Every motion of a spec, sampled.
@@ -109,7 +137,7 @@ pub fn sample_all(spec: &SpecFile, fps: f64) -> Result<Vec<Vec<Frame>>, FramesEr
 
 #[derive(Serialize)]
 struct JsonFrames<'a> {
-    fps: f64,
+    fps: Option<f64>,
     motions: Vec<JsonMotion<'a>>,
 }
 
@@ -128,11 +156,11 @@ struct JsonFrame {
     matrix: [f64; 16],
 }
 
-/// Writes `{"fps": F, "motions": [{"name", "target", "frames": [...]}]}` with full-precision
+/// Writes `{"fps": F (null for `--at` times), "motions": [{"name", "target", "frames": [...]}]}` with full-precision
 /// numbers (shortest round-trip form).
 pub fn write_json(
     spec: &SpecFile,
-    fps: f64,
+    fps: Option<f64>,
     frames: &[Vec<Frame>],
     out: &mut dyn Write,
 ) -> io::Result<()> {
