@@ -200,6 +200,29 @@ proptest! {
         assert_derivative_matches_fd(&i, a + s * (b - a))?;
     }
 
+    /// The batch path (power form, Horner, unchecked extraction) against the single-pose path
+    /// (Bernstein form, checked extraction); the parallel batch equals the serial one exactly.
+    #[test]
+    fn batch_poses_equal_single_poses(m in bezier(), (b, _k, _d) in bspline()) {
+        for motion in [&m as &dyn Motion, &b as &dyn Motion] {
+            let (a, e) = motion.domain();
+            let times: Vec<f64> = (0..40_000).map(|j| a + (e - a) * f64::from(j) / 39_999.0).collect();
+            let mut out = vec![ratmotion::Pose::IDENTITY; times.len()];
+            motion.poses_into(&times, &mut out);
+            for (k, &t) in times.iter().enumerate().step_by(97) {
+                let p = motion.pose(t);
+                prop_assert!(pose_distance(&p, &out[k]) < 1e-9 * (1.0 + p.translation.length()), "t {t}");
+            }
+        }
+        let (a, e) = m.domain();
+        let times: Vec<f64> = (0..40_000).map(|j| a + (e - a) * f64::from(j) / 39_999.0).collect();
+        let mut serial = vec![ratmotion::Pose::IDENTITY; times.len()];
+        let mut parallel = serial.clone();
+        m.poses_into(&times, &mut serial);
+        m.poses_into_par(&times, &mut parallel);
+        prop_assert!(serial == parallel);
+    }
+
     #[test]
     fn bspline_basis_sums_to_one(p in 1usize..=6, extra in 0usize..=8,
                                  picks in prop::collection::vec(any::<u32>(), 1..8),

@@ -26,16 +26,24 @@ const MIN_DOT: f64 = 0.05;
 /// Why keys could not be placed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KeyError {
-    /// Two keys would round to the same f32 time before the tolerance is met.
+    /// The tolerance is finer than what f32 keys can hold there: two keys would round to one
+    /// f32 time, or the translation's f32 spacing is coarser than the tolerance.
     #[error(
-        "the tolerance {tolerance:.3e} cannot be met near t = {time:.6} s: keys closer than \
-         the f32 time resolution would be needed (use a larger --tolerance)"
+        "the tolerance {tolerance:.3e} cannot be met near t = {time:.6} s with f32 keys: \
+         there f32 times are {time_spacing:.1e} s apart and f32 translations (magnitude \
+         {magnitude:.3e}) {value_spacing:.1e} apart; use a larger --tolerance"
     )]
     TimeResolution {
         /// Where.
         time: f64,
         /// The tolerance asked for (in the frame of the driven node).
         tolerance: f64,
+        /// The spacing of f32 values at that time.
+        time_spacing: f64,
+        /// The largest translation component there.
+        magnitude: f64,
+        /// The spacing of f32 values at that magnitude.
+        value_spacing: f64,
     },
     /// More keys than the limit.
     #[error("more than {0} keys would be needed for one channel (use a larger --tolerance)")]
@@ -67,6 +75,29 @@ pub struct Keys {
     pub max_error: f64,
     /// Where it was measured.
     pub max_error_time: f64,
+}
+
+/// The spacing of f32 numbers near `x`.
+fn f32_spacing(x: f64) -> f64 {
+    #[allow(clippy::cast_possible_truncation)]
+    let v = x.abs() as f32;
+    f64::from(f32::from_bits(v.to_bits() + 1) - v)
+}
+
+fn resolution_error(motion: &impl Motion, time: f64, tolerance: f64) -> KeyError {
+    let (a, b) = motion.domain();
+    let magnitude = motion
+        .pose(time.clamp(a, b))
+        .translation
+        .abs()
+        .max_element();
+    KeyError::TimeResolution {
+        time,
+        tolerance,
+        time_spacing: f32_spacing(time),
+        magnitude,
+        value_spacing: f32_spacing(magnitude),
+    }
 }
 
 fn f32_of(x: f64) -> f64 {
@@ -210,10 +241,7 @@ pub fn place_keys(motion: &impl Motion, job: &KeyJob, breaks: &[f64]) -> Result<
                 }
             }
             let Some((t, k)) = good else {
-                return Err(KeyError::TimeResolution {
-                    time: cur,
-                    tolerance: job.tolerance,
-                });
+                return Err(resolution_error(motion, cur, job.tolerance));
             };
             step = t - cur;
             keys.push(k);
@@ -273,10 +301,7 @@ fn finish(motion: &impl Motion, job: &KeyJob, mut keys: Vec<StoredKey>) -> Resul
         };
         let k = make_key(motion, split, Some(keys[i].rotation));
         if k.time <= keys[i].time || k.time >= keys[i + 1].time {
-            return Err(KeyError::TimeResolution {
-                time: split,
-                tolerance: job.tolerance,
-            });
+            return Err(resolution_error(motion, split, job.tolerance));
         }
         keys.insert(i + 1, k);
         // Signs after the split continue from it.

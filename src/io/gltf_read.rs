@@ -20,7 +20,7 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         source,
     })?;
     let resources = resource_files(&bytes, path);
-    let document = from_bytes(&bytes, path)?;
+    let document = from_vec(bytes, path)?;
     Ok(Loaded {
         document,
         warnings: Vec::new(),
@@ -128,10 +128,33 @@ pub fn split_glb<'a>(
 
 /// Parses glTF JSON or GLB bytes; `file` names the document and is the base of relative URIs.
 pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Document, InputError> {
-    let (json_bytes, glb_bin) = if bytes.starts_with(b"glTF") {
-        split_glb(bytes, file)?
+    from_vec(bytes.to_vec(), file)
+}
+
+/// As [`from_bytes`], taking the bytes: a GLB's BIN chunk becomes the document's buffer in
+/// place, without a copy (what keeps the peak memory of a large passthrough near its size).
+pub fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Document, InputError> {
+    let (json_owned, bin_range) = if bytes.starts_with(b"glTF") {
+        let (json, bin) = split_glb(&bytes, file)?;
+        let range = bin.map(|b| {
+            let start = b.as_ptr() as usize - bytes.as_ptr() as usize;
+            start..start + b.len()
+        });
+        (json.to_vec(), range)
     } else {
-        (bytes, None)
+        (Vec::new(), None)
+    };
+    let is_glb = bytes.starts_with(b"glTF");
+    let (json_bytes, glb_bin): (&[u8], Option<Vec<u8>>) = if is_glb {
+        let bin = bin_range.map(|r| {
+            let mut v = bytes;
+            v.truncate(r.end);
+            v.drain(..r.start);
+            v
+        });
+        (&json_owned, bin)
+    } else {
+        (&bytes, None)
     };
     let gltf_err = |message: String| InputError::Gltf {
         file: file.to_path_buf(),
@@ -140,7 +163,7 @@ pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Document, InputError> {
     let value: Value = serde_json::from_slice(json_bytes).map_err(|e| {
         gltf_err(format!(
             "the glTF JSON does not parse: {e}{}",
-            if glb_bin.is_some() || bytes.starts_with(b"glTF") {
+            if is_glb {
                 " (in the GLB's JSON chunk, which starts at byte 20)"
             } else {
                 ""
@@ -156,7 +179,7 @@ pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Document, InputError> {
     gltf::Document::from_json(root_json).map_err(|e| gltf_err(validation_message(&e)))?;
     let base = file.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&root, glb_bin, base, file)?;
-    let mut doc = consolidate(root, &buffers, file)?;
+    let mut doc = consolidate(root, buffers, file)?;
     embed_image_files(&mut doc, base, file)?;
     check_ranges(&doc, file)?;
     Ok(doc)
@@ -222,7 +245,7 @@ fn read_uri(uri: &str, base: &Path, file: &Path, what: String) -> Result<Vec<u8>
 
 fn load_buffers(
     root: &Map<String, Value>,
-    glb_bin: Option<&[u8]>,
+    mut glb_bin: Option<Vec<u8>>,
     base: &Path,
     file: &Path,
 ) -> Result<Vec<Vec<u8>>, InputError> {
@@ -238,7 +261,7 @@ fn load_buffers(
             let len = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
             let data = match b.get("uri").and_then(Value::as_str) {
                 Some(uri) => read_uri(uri, base, file, what.clone())?,
-                None if i == 0 && glb_bin.is_some() => glb_bin.unwrap_or_default().to_vec(),
+                None if i == 0 && glb_bin.is_some() => glb_bin.take().unwrap_or_default(),
                 None => {
                     return Err(InputError::Gltf {
                         file: file.to_path_buf(),
@@ -263,9 +286,10 @@ fn load_buffers(
 /// Puts every buffer into one, in order, each starting 8-byte aligned, and re-points views.
 fn consolidate(
     mut root: Map<String, Value>,
-    buffers: &[Vec<u8>],
+    buffers: Vec<Vec<u8>>,
     file: &Path,
 ) -> Result<Document, InputError> {
+    let had_buffers = !buffers.is_empty();
     let mut bin = Vec::new();
     let mut bases = Vec::with_capacity(buffers.len());
     for b in buffers {
@@ -273,7 +297,11 @@ fn consolidate(
             bin.push(0);
         }
         bases.push(bin.len());
-        bin.extend_from_slice(b);
+        if bin.is_empty() {
+            bin = b; // the first buffer moves, not copied
+        } else {
+            bin.extend_from_slice(&b);
+        }
     }
     if let Some(Value::Array(views)) = root.get_mut("bufferViews") {
         for (i, v) in views.iter_mut().enumerate() {
@@ -292,7 +320,7 @@ fn consolidate(
         }
     }
     let mut doc = Document { json: root, bin };
-    if !buffers.is_empty() {
+    if had_buffers {
         doc.finish_buffers(None);
     }
     Ok(doc)

@@ -43,24 +43,35 @@ pub fn write(
         Container::Glb => {
             doc.finish_buffers(None);
             let json = pad_json(doc.json_bytes());
-            let has_bin = !doc.bin.is_empty();
-            let glb = gltf::binary::Glb {
-                header: gltf::binary::Header {
-                    magic: *b"glTF",
-                    version: 2,
-                    length: 0,
-                },
-                json: json.into(),
-                bin: has_bin.then_some(std::borrow::Cow::Borrowed(doc.bin.as_slice())),
+            let bin = &doc.bin;
+            let chunk_len = |n: usize| {
+                u32::try_from(n).map_err(|_| OutputError::Io {
+                    path: path.to_path_buf(),
+                    source: std::io::Error::other("a GLB cannot hold more than 4 GiB"),
+                })
             };
-            let bytes = glb.to_vec().map_err(|e| OutputError::Io {
-                path: path.to_path_buf(),
-                source: std::io::Error::other(e.to_string()),
-            })?;
+            let padded_bin = bin.len().div_ceil(4) * 4;
+            let total = 12 + 8 + json.len() + if bin.is_empty() { 0 } else { 8 + padded_bin };
+            let total32 = chunk_len(total)?;
+            let json32 = chunk_len(json.len())?;
+            let bin32 = chunk_len(padded_bin)?;
+            // Streamed: header, JSON chunk, BIN chunk, without assembling a copy in memory.
             write_atomic(&Destination::File(path.to_path_buf()), inputs, |w| {
-                w.write_all(&bytes)
+                w.write_all(b"glTF")?;
+                w.write_all(&2u32.to_le_bytes())?;
+                w.write_all(&total32.to_le_bytes())?;
+                w.write_all(&json32.to_le_bytes())?;
+                w.write_all(b"JSON")?;
+                w.write_all(&json)?;
+                if !bin.is_empty() {
+                    w.write_all(&bin32.to_le_bytes())?;
+                    w.write_all(b"BIN\0")?;
+                    w.write_all(bin)?;
+                    w.write_all(&[0u8; 3][..padded_bin - bin.len()])?;
+                }
+                Ok(())
             })?;
-            files.push((path.to_path_buf(), bytes.len() as u64));
+            files.push((path.to_path_buf(), total as u64));
         }
         Container::Gltf => {
             let bin = bin_path(path);

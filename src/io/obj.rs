@@ -25,7 +25,7 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, materials) = tobj::load_obj_buf(&mut text.as_slice(), &options, |mtl| {
+    let (mut models, materials) = tobj::load_obj_buf(&mut text.as_slice(), &options, |mtl| {
         let full = base.join(mtl);
         match std::fs::read(&full) {
             Ok(bytes) => tobj::load_mtl_buf(&mut bytes.as_slice()),
@@ -43,6 +43,7 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         file: path.to_path_buf(),
         message: format!("cannot parse the OBJ: {e}"),
     })?;
+    drop(text);
     let mut warnings = warnings.into_inner();
     let materials = match materials {
         Ok(m) => m,
@@ -67,13 +68,14 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         let name = models[i].name.clone();
         let mut primitives = Vec::new();
         while i < models.len() && models[i].name == name {
-            let m = &models[i].mesh;
+            // Each mesh's arrays are freed once they are in the buffer.
+            let m = std::mem::take(&mut models[i].mesh);
             i += 1;
             if m.indices.is_empty() {
                 continue;
             }
             check_finite(&m.positions, path)?;
-            primitives.push(add_primitive(&mut doc, m, &material_index));
+            primitives.push(add_primitive(&mut doc, &m, &material_index));
         }
         if primitives.is_empty() {
             continue;

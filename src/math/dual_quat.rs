@@ -82,6 +82,22 @@ impl DualQuat {
         })
     }
 
+    /// The pose, for a dual quaternion known to have `Q != 0` (no checks: the batch path).
+    #[inline]
+    pub fn to_pose_unchecked(&self) -> Pose {
+        let (q, d) = (self.real, self.dual);
+        let n2 = q.length_squared();
+        let inv = 1.0 / n2;
+        let r = q * inv.sqrt();
+        // vec(Q0 Q*) = q.w d.v - d.w q.v - d.v x q.v
+        let (qv, dv) = (q.truncate(), d.truncate());
+        let v = q.w * dv - d.w * qv - dv.cross(qv);
+        Pose {
+            rotation: DQuat::from_vec4(r),
+            translation: v * (2.0 * inv),
+        }
+    }
+
     /// The translation `2 vec(Q0 Q*) / |Q|^2` alone.
     pub fn translation(&self) -> DVec3 {
         2.0 * qmul(self.dual, qconj(self.real)).truncate() / self.real.length_squared()

@@ -116,6 +116,41 @@ pub trait Motion {
         pose_of(&self.eval(t))
     }
 
+    /// The poses at many times, written into `out` (which must be as long as `times`), without
+    /// allocating. Fastest for increasing times.
+    ///
+    /// # Panics
+    /// When `out` is shorter than `times`.
+    fn poses_into(&self, times: &[f64], out: &mut [Pose]) {
+        assert!(out.len() >= times.len(), "out is shorter than times");
+        let curve = self.curve();
+        let pieces = curve.pieces();
+        let mut hint = 0;
+        for (&t, o) in times.iter().zip(out.iter_mut()) {
+            hint = curve.piece_index_near(hint, t);
+            // Construction checked |Q| > 0 on the whole domain.
+            *o = pieces[hint].value(t).to_pose_unchecked();
+        }
+    }
+
+    /// [`Motion::poses_into`] on all cores for large batches (chunks of 16384 times; the
+    /// result is the same whatever the thread count).
+    fn poses_into_par(&self, times: &[f64], out: &mut [Pose])
+    where
+        Self: Sync,
+    {
+        use rayon::prelude::*;
+        const CHUNK: usize = 16384;
+        assert!(out.len() >= times.len(), "out is shorter than times");
+        if times.len() <= CHUNK {
+            return self.poses_into(times, out);
+        }
+        out[..times.len()]
+            .par_chunks_mut(CHUNK)
+            .zip(times.par_chunks(CHUNK))
+            .for_each(|(o, t)| self.poses_into(t, o));
+    }
+
     /// The pose and its time derivative (MATH.md, "Derivatives").
     fn pose_deriv(&self, t: f64, side: Side) -> (Pose, PoseDeriv) {
         let (q, dq) = self.eval_deriv(t, side);

@@ -22,17 +22,47 @@ pub struct BezierPiece {
     /// The weighted control dual quaternions `w^_i q^_i` (degree = `len - 1`).
     pub controls: Vec<DualQuat>,
     hodograph: Vec<DualQuat>,
+    /// Power-basis coefficients in the local parameter, for fast batch evaluation (only for
+    /// degrees up to [`MONOMIAL_MAX_DEGREE`], where their rounding stays near f64 epsilon).
+    monomial: Vec<DualQuat>,
+    inv_len: f64,
+}
+
+/// Up to this degree the batch path evaluates the power form (Horner); above it, the
+/// Bernstein form, whose conditioning does not grow with the degree.
+pub const MONOMIAL_MAX_DEGREE: usize = 8;
+
+fn to_monomial(p: &[DualQuat]) -> Vec<DualQuat> {
+    // a_k = C(n, k) sum_i (-1)^(k-i) C(k, i) p_i
+    let n = p.len() - 1;
+    (0..=n)
+        .map(|k| {
+            let mut acc = DualQuat::ZERO;
+            for (i, &pi) in p.iter().enumerate().take(k + 1) {
+                let sign = if (k - i) % 2 == 0 { 1.0 } else { -1.0 };
+                acc += pi * (sign * bernstein::binomial(k, i));
+            }
+            acc * bernstein::binomial(n, k)
+        })
+        .collect()
 }
 
 impl BezierPiece {
     /// A piece from its interval and control dual quaternions (at least two).
     pub fn new(start: f64, end: f64, controls: Vec<DualQuat>) -> Self {
         let hodograph = bernstein::hodograph(&controls);
+        let monomial = if controls.len() <= MONOMIAL_MAX_DEGREE + 1 {
+            to_monomial(&controls)
+        } else {
+            Vec::new()
+        };
         BezierPiece {
             start,
             end,
             controls,
             hodograph,
+            monomial,
+            inv_len: 1.0 / (end - start),
         }
     }
 
@@ -44,6 +74,23 @@ impl BezierPiece {
     /// The local parameter `u` in `[0, 1]` of time `t`.
     pub fn local(&self, t: f64) -> f64 {
         ((t - self.start) / (self.end - self.start)).clamp(0.0, 1.0)
+    }
+
+    /// `Q^` at time `t`, without the derivative: the power form by Horner's rule for low
+    /// degrees, the Bernstein form otherwise.
+    #[inline]
+    pub fn value(&self, t: f64) -> DualQuat {
+        let u = ((t - self.start) * self.inv_len).clamp(0.0, 1.0);
+        match self.monomial.split_last() {
+            Some((&last, rest)) => {
+                let mut acc = last;
+                for &a in rest.iter().rev() {
+                    acc = DualQuat::new(acc.real * u + a.real, acc.dual * u + a.dual);
+                }
+                acc
+            }
+            None => bernstein::eval(&self.controls, u),
+        }
     }
 
     /// `Q^` and `dQ^/dt` at time `t`.
@@ -94,6 +141,24 @@ impl PiecewiseBezier {
             Side::Before => p.end < t,
         });
         idx.min(n - 1)
+    }
+
+    /// The piece holding `t`, searching forward from `hint` first (cheap for increasing times).
+    #[inline]
+    pub fn piece_index_near(&self, hint: usize, t: f64) -> usize {
+        let n = self.pieces.len();
+        let mut i = hint.min(n - 1);
+        if self.pieces[i].start <= t {
+            while i + 1 < n && self.pieces[i].end <= t {
+                i += 1;
+                if i > hint + 4 {
+                    return self.piece_index(t, Side::After);
+                }
+            }
+            i
+        } else {
+            self.piece_index(t, Side::After)
+        }
     }
 
     /// `Q^(t)` and `dQ^/dt` per second.
