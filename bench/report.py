@@ -107,8 +107,12 @@ if large:
     a, r = large.get("assimp_obj"), large.get("ratmotion_obj")
     if a and r:
         print(f"\nOBJ ({sizes.get('big.obj', 0) / 1e6:.0f} MB, 1M triangles) to GLB: ratmotion takes {r[0] / a[0]:.2f} of assimp's wall time and {r[1] / a[1]:.2f} of its peak memory (targets: at most 0.5 and 0.5).")
-    c, cs, g = large.get("cp_glb"), large.get("cp_sync_glb"), large.get("ratmotion_glb")
+    c, ca, cs, g = large.get("cp_glb"), large.get("cat_glb"), large.get("cp_sync_glb"), large.get("ratmotion_glb")
     if c and g:
         size_mb = sizes.get("big.glb", 0) / 2**20
-        sync_txt = f" and {g[0] / cs[0]:.2f}x that of `cp` followed by `sync` of the copy (the same durability: ratmotion syncs before renaming into place)" if cs else ""
-        print(f"GLB passthrough ({size_mb:.0f} MiB): ratmotion takes {g[0] / c[0]:.2f}x the time of `cp`{sync_txt}, and peaks at {g[1] / size_mb:.2f}x the file's size (targets: at most 2x and 1.5x).")
+        parts = [f"{g[0] / c[0]:.2f}x the time of `cp`"]
+        if ca:
+            parts.append(f"{g[0] / ca[0]:.2f}x that of `cat` into a new file")
+        if cs:
+            parts.append(f"{g[0] / cs[0]:.2f}x that of `cp` then `sync` of the copy (ratmotion syncs before renaming into place)")
+        print(f"GLB passthrough ({size_mb:.0f} MiB): ratmotion takes {', '.join(parts)}, and peaks at {g[1] / size_mb:.2f}x the file's size (targets: at most 2x and 1.5x).")

@@ -83,6 +83,7 @@ else
   median3 "assimp_obj" assimp export "$work/big.obj" "$work/big_assimp.glb" -fglb2 >>"$work/large.txt"
   median3 "obj2gltf_obj" "$here/node_modules/.bin/obj2gltf" -i "$work/big.obj" -o "$work/big_obj2gltf.glb" >>"$work/large.txt"
   median3 "cp_glb" cp "$work/big.glb" "$work/big_copy.glb" >>"$work/large.txt"
+  median3 "cat_glb" sh -c "cat '$work/big.glb' > '$work/big_copy.glb'" >>"$work/large.txt"
   # The same durability as ratmotion's write (synced before it is renamed into place).
   median3 "cp_sync_glb" sh -c "cp '$work/big.glb' '$work/big_copy.glb' && sync '$work/big_copy.glb'" >>"$work/large.txt"
   median3 "ratmotion_glb" "$bin" bake "$work/big.glb" --motion "$root/fixtures/paper/fig5.json" -o "$work/big_baked.glb" --quiet >>"$work/large.txt"

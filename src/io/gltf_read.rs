@@ -19,6 +19,13 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         file: path.to_path_buf(),
         source,
     })?;
+    let is_glb_name = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if is_glb_name && !bytes.starts_with(b"glTF") {
+        // A .glb must be a GLB container: say what is wrong with it, not with its "JSON".
+        split_glb(&bytes, path)?;
+    }
     let resources = resource_files(&bytes, path);
     let document = from_vec(bytes, path)?;
     Ok(Loaded {

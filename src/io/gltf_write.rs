@@ -66,7 +66,10 @@ pub fn write(
                 if !bin.is_empty() {
                     w.write_all(&bin32.to_le_bytes())?;
                     w.write_all(b"BIN\0")?;
-                    w.write_all(bin)?;
+                    // In pieces: one huge write(2) is slower here than a stream of modest ones.
+                    for piece in bin.chunks(1 << 20) {
+                        w.write_all(piece)?;
+                    }
                     w.write_all(&[0u8; 3][..padded_bin - bin.len()])?;
                 }
                 Ok(())

@@ -41,7 +41,7 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
     })
     .map_err(|e| InputError::Obj {
         file: path.to_path_buf(),
-        message: format!("cannot parse the OBJ: {e}"),
+        message: locate_error(&text).unwrap_or_else(|| format!("cannot parse the OBJ: {e}")),
     })?;
     drop(text);
     let mut warnings = warnings.into_inner();
@@ -99,6 +99,76 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         from_obj: true,
         resources: Vec::new(),
     })
+}
+
+/// Finds the line of the first bad number or out-of-range face index (tobj's errors carry no
+/// line): `line N: ...`.
+fn locate_error(text: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(text);
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    for line in text.lines() {
+        match line.split_whitespace().next() {
+            Some("v") => v += 1,
+            Some("vt") => vt += 1,
+            Some("vn") => vn += 1,
+            _ => {}
+        }
+    }
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let (Some(key), rest) = (words.next(), words) else {
+            continue;
+        };
+        match key {
+            "v" | "vt" | "vn" => {
+                for w in rest {
+                    if !w.parse::<f64>().is_ok_and(f64::is_finite) {
+                        return Some(format!(
+                            "line {}: `{key}` has `{w}` where a finite number belongs",
+                            n + 1
+                        ));
+                    }
+                }
+            }
+            "f" => {
+                for w in rest {
+                    for (k, (part, count, what)) in w
+                        .split('/')
+                        .zip([
+                            (v, "vertices"),
+                            (vt, "texture coordinates"),
+                            (vn, "normals"),
+                        ])
+                        .map(|(p, (c, what))| (p, c, what))
+                        .enumerate()
+                    {
+                        if part.is_empty() && k > 0 {
+                            continue;
+                        }
+                        let Ok(i) = part.parse::<i64>() else {
+                            return Some(format!(
+                                "line {}: face index `{w}` is not a whole number",
+                                n + 1
+                            ));
+                        };
+                        let ok = if i > 0 {
+                            i <= count
+                        } else {
+                            i < 0 && -i <= count
+                        };
+                        if !ok {
+                            return Some(format!(
+                                "line {}: face `{w}` refers to {what} {i}, but the file has {count}",
+                                n + 1
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 fn check_finite(values: &[f32], path: &Path) -> Result<(), InputError> {

@@ -24,6 +24,11 @@ use crate::motion::{
     PiecewiseBezier,
 };
 
+/// The largest spec file read.
+pub const MAX_SPEC_BYTES: u64 = 256 << 20;
+
+pub use raw::MAX_POSES;
+
 /// The default degree of B-spline and interpolating motions.
 pub const DEFAULT_DEGREE: usize = 3;
 
@@ -261,8 +266,24 @@ fn motion_error_field(e: &MotionError, kind: Kind) -> String {
 }
 
 impl SpecFile {
-    /// Reads and checks a spec file.
+    /// Reads and checks a spec file (at most [`MAX_SPEC_BYTES`]).
     pub fn load(path: &Path) -> Result<SpecFile, SpecError> {
+        let io = |source| SpecError::Io {
+            file: path.to_path_buf(),
+            source,
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > MAX_SPEC_BYTES {
+            return Err(SpecError::Invalid {
+                file: path.to_path_buf(),
+                line: 0,
+                column: 0,
+                field: String::new(),
+                message: format!(
+                    "the file has {size} bytes; a motion spec may have at most {MAX_SPEC_BYTES}"
+                ),
+            });
+        }
         let bytes = std::fs::read(path).map_err(|source| SpecError::Io {
             file: path.to_path_buf(),
             source,

@@ -33,9 +33,39 @@ pub(crate) struct RawMotion {
     pub degree: Option<usize>,
     pub knots: Option<Vec<f64>>,
     pub keep_signs: Option<bool>,
+    #[serde(default, deserialize_with = "limited_poses")]
     pub poses: Option<Vec<RawPose>>,
     /// Only at the top level of a file: several motions.
     pub motions: Option<Vec<super::MotionSpec>>,
+}
+
+/// The most poses one motion may have: a longer list is refused while it is read, so memory
+/// stays bounded whatever the file holds.
+pub const MAX_POSES: usize = 1_000_000;
+
+fn limited_poses<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<RawPose>>, D::Error> {
+    struct V;
+    impl<'de> Visitor<'de> for V {
+        type Value = Vec<RawPose>;
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a list of poses")
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<RawPose>, A::Error> {
+            let mut out = Vec::new();
+            while let Some(p) = seq.next_element::<RawPose>()? {
+                if out.len() == MAX_POSES {
+                    return Err(de::Error::custom(format!(
+                        "more than {MAX_POSES} poses; the limit is {MAX_POSES} per motion"
+                    )));
+                }
+                out.push(p);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(V).map(Some)
 }
 
 /// One pose as written.
