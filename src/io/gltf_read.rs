@@ -180,6 +180,9 @@ pub fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Document, InputError> {
     let Value::Object(root) = value else {
         return Err(gltf_err("the glTF JSON is not an object".into()));
     };
+    // gltf-json 1.4.1 indexes the POSITION accessor without a bounds check while validating
+    // (a panic on a bad index, found by fuzzing): check it first.
+    check_position_indices(&root, file)?;
     // The gltf crate checks structure and indices.
     let root_json = gltf::json::Root::from_slice(json_bytes)
         .map_err(|e| gltf_err(format!("not a valid glTF 2.0 document: {e}")))?;
@@ -190,6 +193,36 @@ pub fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Document, InputError> {
     embed_image_files(&mut doc, base, file)?;
     check_ranges(&doc, file)?;
     Ok(doc)
+}
+
+fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
+    let accessors = root
+        .get("accessors")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let meshes = root.get("meshes").and_then(Value::as_array);
+    for (i, mesh) in meshes.into_iter().flatten().enumerate() {
+        let prims = mesh.get("primitives").and_then(Value::as_array);
+        for (j, prim) in prims.into_iter().flatten().enumerate() {
+            let Some(pos) = prim.get("attributes").and_then(|a| a.get("POSITION")) else {
+                continue;
+            };
+            let ok = pos
+                .as_u64()
+                .and_then(|v| usize::try_from(v).ok())
+                .is_some_and(|v| v < accessors);
+            if !ok {
+                return Err(InputError::Gltf {
+                    file: file.to_path_buf(),
+                    message: format!(
+                        "invalid glTF: meshes[{i}].primitives[{j}].attributes.POSITION: {pos} \
+                         is not an accessor index (the file has {accessors} accessors)"
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn validation_message(e: &gltf::Error) -> String {
