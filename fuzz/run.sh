@@ -1,30 +1,40 @@
 #!/usr/bin/env bash
-# Fuzz every target for a while: `bash fuzz/run.sh [SECONDS]` (default 20: the CI smoke run).
+# Fuzz every target for a while: `bash fuzz/run.sh SECONDS`, or `bash fuzz/run.sh smoke` (CI:
+# a fixed seed and a fixed number of runs from the seed corpus alone, so that CI repeats
+# exactly what was run before landing).
 # Installs cargo-fuzz from crates.io when missing; runs the stable toolchain's libFuzzer build
 # with RUSTC_BOOTSTRAP=1 (cargo fuzz needs nightly-only flags). Crashes land in
 # fuzz/artifacts/TARGET/ and fail the run; each becomes a regression test in tests/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-secs="${1:-20}"
+mode="${1:-smoke}"
+if [ "$mode" = smoke ]; then
+  corpus=corpus_smoke
+  limits=(-seed=1 -runs=3000)
+  rm -rf "$here/$corpus"
+else
+  corpus=corpus
+  limits=(-max_total_time="$mode")
+fi
 export RUSTC_BOOTSTRAP=1
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked --quiet
 cd "$here"
 # Seeds: the fixture specs and meshes.
-mkdir -p corpus/spec corpus/bake_verify corpus/obj corpus/gltf
+mkdir -p "$corpus/spec" "$corpus/bake_verify" "$corpus/obj" "$corpus/gltf"
 for f in ../fixtures/paper/*.json ../fixtures/hierarchy_targets.json ../bench/specs/*.json; do
-  cp "$f" corpus/spec/
-  { printf '\0'; cat "$f"; } >"corpus/bake_verify/0_$(basename "$f")"
-  { printf '\1'; cat "$f"; } >"corpus/bake_verify/1_$(basename "$f")"
+  cp "$f" "$corpus/spec/"
+  { printf '\0'; cat "$f"; } >"$corpus/bake_verify/0_$(basename "$f")"
+  { printf '\1'; cat "$f"; } >"$corpus/bake_verify/1_$(basename "$f")"
 done
-cp ../tests/bad/*.json corpus/spec/
-head -c 20000 ../fixtures/teapot.obj >corpus/obj/teapot_head.obj
-cp ../tests/bad/*.obj corpus/obj/
-cp ../fixtures/hierarchy.glb ../tests/bad/*.glb corpus/gltf/
+cp ../tests/bad/*.json "$corpus/spec/"
+head -c 20000 ../fixtures/teapot.obj >"$corpus/obj/teapot_head.obj"
+cp ../tests/bad/*.obj "$corpus/obj/"
+cp ../fixtures/hierarchy.glb ../tests/bad/*.glb "$corpus/gltf/"
 cargo fuzz build --release --debug-assertions 2>&1 | tail -1
 status=0
 for t in spec obj gltf bake_verify; do
-  echo "== fuzz $t for ${secs}s"
-  if ! cargo fuzz run --release --debug-assertions "$t" "corpus/$t" -- -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 2>"$here/$t.log"; then
+  echo "== fuzz $t ($mode)"
+  if ! cargo fuzz run --release --debug-assertions "$t" "$corpus/$t" -- "${limits[@]}" -max_len=65536 -rss_limit_mb=4096 2>"$here/$t.log"; then
     status=1
     echo "fuzz $t FAILED: see fuzz/artifacts/$t"
     tail -30 "$here/$t.log"

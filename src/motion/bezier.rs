@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use super::degeneracy::check_nondegenerate;
 use super::piecewise::{BezierPiece, PiecewiseBezier};
-use super::{Motion, MotionError};
+use super::{check_controls, Motion, MotionError};
 use crate::math::bernstein;
 use crate::math::dual::Dual;
 use crate::math::dual_quat::{qconj, qmul, quat_to_vec4, DualQuat};
@@ -31,23 +31,7 @@ impl BezierMotion {
         weights: Vec<Dual>,
         duration: f64,
     ) -> Result<Self, MotionError> {
-        if poses.len() < 2 {
-            return Err(MotionError::TooFewPoses {
-                needed: 2,
-                found: poses.len(),
-            });
-        }
-        if weights.len() != poses.len() {
-            return Err(MotionError::Weight {
-                index: weights.len().min(poses.len()),
-            });
-        }
-        if let Some(index) = weights.iter().position(|w| w.re == 0.0 || !w.is_finite()) {
-            return Err(MotionError::Weight { index });
-        }
-        if !(duration > 0.0 && duration.is_finite()) {
-            return Err(MotionError::Duration(duration));
-        }
+        check_controls(poses.len(), &weights, duration, 2)?;
         let controls = poses
             .iter()
             .zip(&weights)

@@ -3,7 +3,7 @@
 
 use super::degeneracy::check_nondegenerate;
 use super::piecewise::{BezierPiece, PiecewiseBezier};
-use super::{Motion, MotionError};
+use super::{check_controls, Motion, MotionError};
 use crate::math::bspline::{extract_bezier, validate_knots};
 use crate::math::dual::Dual;
 use crate::math::dual_quat::DualQuat;
@@ -33,23 +33,7 @@ impl BSplineMotion {
         if degree == 0 {
             return Err(MotionError::Degree);
         }
-        if poses.len() < degree + 1 {
-            return Err(MotionError::TooFewPoses {
-                needed: degree + 1,
-                found: poses.len(),
-            });
-        }
-        if weights.len() != poses.len() {
-            return Err(MotionError::Weight {
-                index: weights.len().min(poses.len()),
-            });
-        }
-        if let Some(index) = weights.iter().position(|w| w.re == 0.0 || !w.is_finite()) {
-            return Err(MotionError::Weight { index });
-        }
-        if !(duration > 0.0 && duration.is_finite()) {
-            return Err(MotionError::Duration(duration));
-        }
+        check_controls(poses.len(), weights, duration, degree + 1)?;
         validate_knots(knots, degree, poses.len())?;
         let (k0, k1) = (knots[0], knots[knots.len() - 1]);
         let time_knots: Vec<f64> = knots

@@ -20,7 +20,7 @@ pub use degeneracy::{check_nondegenerate, DEGENERACY_THRESHOLD};
 pub use interpolate::{InterpolatingMotion, Key};
 pub use piecewise::{BezierPiece, PiecewiseBezier, Side};
 
-use glam::{DQuat, DVec3};
+use glam::DQuat;
 
 use crate::math::bspline::KnotError;
 use crate::math::dual_quat::{qconj, qmul, DualQuat};
@@ -89,6 +89,34 @@ pub enum MotionError {
     /// A value that is not finite (for example a huge weight times a huge translation).
     #[error("a control value is not finite")]
     NotFinite,
+}
+
+/// The checks control poses with weights share: at least `needed` poses, one weight each with
+/// a non-zero finite real part, and a positive finite duration.
+fn check_controls(
+    poses: usize,
+    weights: &[crate::math::dual::Dual],
+    duration: f64,
+    needed: usize,
+) -> Result<(), MotionError> {
+    if poses < needed {
+        return Err(MotionError::TooFewPoses {
+            needed,
+            found: poses,
+        });
+    }
+    if weights.len() != poses {
+        return Err(MotionError::Weight {
+            index: weights.len().min(poses),
+        });
+    }
+    if let Some(index) = weights.iter().position(|w| w.re == 0.0 || !w.is_finite()) {
+        return Err(MotionError::Weight { index });
+    }
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(MotionError::Duration(duration));
+    }
+    Ok(())
 }
 
 /// A rigid-body motion over a time domain, given as a curve of homogeneous dual quaternions.
@@ -193,13 +221,4 @@ pub fn continuous_signs(rotations: &mut [DQuat]) {
             rotations[i] = -rotations[i];
         }
     }
-}
-
-/// `(rotation, translation)` pairs as poses.
-pub fn poses_from(rotations: &[DQuat], translations: &[DVec3]) -> Vec<Pose> {
-    rotations
-        .iter()
-        .zip(translations)
-        .map(|(&r, &t)| Pose::new(r, t))
-        .collect()
 }
