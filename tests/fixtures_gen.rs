@@ -127,7 +127,8 @@ fn teapot_obj() -> (String, String) {
             for i in 1..=STEPS {
                 for j in 1..=STEPS {
                     let idx = |a: usize, b: usize| base + a * (STEPS + 1) + b + 1;
-                    let q = [idx(i - 1, j - 1), idx(i, j - 1), idx(i, j), idx(i - 1, j)];
+                    // Counter-clockwise seen from outside (glTF's front faces).
+                    let q = [idx(i - 1, j - 1), idx(i - 1, j), idx(i, j), idx(i, j - 1)];
                     faces.push('f');
                     for k in q {
                         faces.push_str(&format!(" {k}/{k}/{k}"));
