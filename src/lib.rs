@@ -29,6 +29,7 @@ pub mod job;
 pub mod math;
 pub mod motion;
 pub mod output;
+pub mod preview;
 pub mod scene;
 pub mod spec;
 pub mod trajectory;

@@ -124,6 +124,49 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw a motion the way the paper does: the mesh at instants, the control poses C_i, the
+    /// affine control structure and exact trajectories (SVG or PNG).
+    Preview {
+        /// The motion spec (JSON); its first motion is drawn.
+        #[arg(long)]
+        motion: PathBuf,
+        /// The mesh (OBJ, glTF or GLB) [default: the built-in Utah teapot].
+        #[arg(long)]
+        mesh: Option<PathBuf>,
+        /// Output: `.svg` or `.png`.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// How many instants to draw.
+        #[arg(long, default_value_t = 9)]
+        instants: usize,
+        /// A model point whose trajectory is drawn (repeatable) [default: the box centre].
+        #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true, action = clap::ArgAction::Append)]
+        point: Vec<f64>,
+        /// A second motion, drawn in another colour in the same frame.
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// `iso`, `front`, `side`, `top`, or a direction `X,Y,Z` (from the scene to the viewer).
+        #[arg(long, default_value = "iso")]
+        view: String,
+        /// Picture size in pixels, `WIDTHxHEIGHT`.
+        #[arg(long, default_value = "1000x750")]
+        size: String,
+    },
+    /// Plot speed against time (linear speed of a point and angular speed) as SVG.
+    Plot {
+        /// The motion spec (JSON).
+        #[arg(long)]
+        motion: PathBuf,
+        /// A second motion to compare.
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// The model point [default: the origin].
+        #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true)]
+        point: Vec<f64>,
+        /// Output `.svg`.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
     /// other speed. Writes a motion spec.
     Reparam {
@@ -328,6 +371,130 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 print_info(&doc);
             }
         }
+        Command::Preview {
+            motion,
+            mesh,
+            output,
+            instants,
+            point,
+            compare,
+            view,
+            size,
+        } => {
+            let spec = SpecFile::load(&motion)?;
+            let other = compare.as_deref().map(SpecFile::load).transpose()?;
+            let mesh_doc = match &mesh {
+                Some(m) => ratmotion::io::load(m)?.document,
+                None => {
+                    ratmotion::io::obj::from_bytes(TEAPOT.to_vec(), Path::new("teapot.obj"))?
+                        .document
+                }
+            };
+            let tris = ratmotion::preview::triangles(&mesh_doc).map_err(anyhow::Error::msg)?;
+            let view = match ratmotion::preview::named_view(&view) {
+                Some(v) => v,
+                None => {
+                    let v: Vec<f64> = view
+                        .split(',')
+                        .map(str::trim)
+                        .map(str::parse)
+                        .collect::<Result<_, _>>()
+                        .map_err(|_| {
+                            anyhow::anyhow!(
+                                "--view: expected iso, front, side, top or X,Y,Z, found `{view}`"
+                            )
+                        })?;
+                    if v.len() != 3 {
+                        bail!("--view: expected three numbers X,Y,Z");
+                    }
+                    DVec3::new(v[0], v[1], v[2])
+                }
+            };
+            let (w, h) = size
+                .split_once('x')
+                .and_then(|(a, b)| Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?)))
+                .filter(|&(a, b)| (16..=8192).contains(&a) && (16..=8192).contains(&b))
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{size}`"
+                    )
+                })?;
+            if instants == 0 || instants > 1000 {
+                bail!("--instants must be 1 to 1000, found {instants}");
+            }
+            let points: Vec<DVec3> = point
+                .chunks(3)
+                .map(|c| DVec3::new(c[0], c[1], c[2]))
+                .collect();
+            let opts = ratmotion::preview::PreviewOptions {
+                instants,
+                points,
+                view,
+                size: (w, h),
+                ..Default::default()
+            };
+            let mut list = vec![&spec.motions[0]];
+            if let Some(o) = &other {
+                list.push(&o.motions[0]);
+            }
+            let pic =
+                ratmotion::preview::preview(&list, &tris, &opts).map_err(anyhow::Error::msg)?;
+            let bytes = match output
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase)
+                .as_deref()
+            {
+                Some("svg") => ratmotion::preview::to_svg(&pic).into_bytes(),
+                Some("png") => ratmotion::preview::to_png(&pic).map_err(anyhow::Error::msg)?,
+                _ => bail!("{}: the output must end in .svg or .png", output.display()),
+            };
+            let mut inputs = vec![motion.as_path()];
+            inputs.extend(mesh.as_deref());
+            inputs.extend(compare.as_deref());
+            write_atomic(&Destination::from_arg(&output), &inputs, |w| {
+                w.write_all(&bytes)
+            })?;
+        }
+        Command::Plot {
+            motion,
+            compare,
+            point,
+            output,
+        } => {
+            let spec = SpecFile::load(&motion)?;
+            let other = compare.as_deref().map(SpecFile::load).transpose()?;
+            let p = if point.is_empty() {
+                DVec3::ZERO
+            } else {
+                DVec3::new(point[0], point[1], point[2])
+            };
+            let label = |f: &Path, s: &SpecFile| {
+                s.motions[0]
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| f.display().to_string())
+            };
+            let mut series = vec![(
+                label(&motion, &spec),
+                ratmotion::preview::plot::speeds(&spec.motions[0].motion, p, 400),
+            )];
+            if let (Some(o), Some(f)) = (&other, &compare) {
+                series.push((
+                    label(f, o),
+                    ratmotion::preview::plot::speeds(&o.motions[0].motion, p, 400),
+                ));
+            }
+            if output.extension().and_then(|e| e.to_str()) != Some("svg") {
+                bail!("{}: the output must end in .svg", output.display());
+            }
+            let svg = ratmotion::preview::plot::plot_svg(&series);
+            let mut inputs = vec![motion.as_path()];
+            inputs.extend(compare.as_deref());
+            write_atomic(&Destination::from_arg(&output), &inputs, |w| {
+                w.write_all(svg.as_bytes())
+            })?;
+        }
         Command::Reparam {
             motion,
             lambda,
@@ -352,6 +519,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// The built-in mesh of `preview`: the generated Utah teapot fixture.
+const TEAPOT: &[u8] = include_bytes!("../fixtures/teapot.obj");
 
 fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
     use std::io::IsTerminal;

@@ -17,6 +17,11 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         file: path.to_path_buf(),
         source,
     })?;
+    from_bytes(text, path)
+}
+
+/// Parses OBJ text; `path` names it in messages and is the base of its MTL and image paths.
+pub fn from_bytes(text: Vec<u8>, path: &Path) -> Result<Loaded, InputError> {
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let warnings = RefCell::new(Vec::new());
     let options = tobj::LoadOptions {
