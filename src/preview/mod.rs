@@ -429,6 +429,23 @@ fn frame(mut groups: Vec<Group>, (w, h): (u32, u32), camera: Camera) -> Picture 
             }
         }
     }
+    // Labels that would overprint an earlier one are left out.
+    let mut kept: Vec<([f64; 2], f64)> = Vec::new();
+    for g in &mut groups {
+        g.items.retain(|it| match it {
+            Item::Text { at, text, size, .. } => {
+                let half = 0.36 * size * text.chars().count() as f64;
+                let clash = kept.iter().any(|(p, hw)| {
+                    (p[0] - at[0]).abs() < half + hw && (p[1] - at[1]).abs() < *size
+                });
+                if !clash {
+                    kept.push((*at, half));
+                }
+                !clash
+            }
+            _ => true,
+        });
+    }
     Picture {
         width: w,
         height: h,
