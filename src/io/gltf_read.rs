@@ -220,6 +220,26 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
                     ),
                 });
             }
+            // The spec requires float VEC3 positions; the gltf crate's reader assumes it.
+            let acc = pos
+                .as_u64()
+                .and_then(|v| usize::try_from(v).ok())
+                .and_then(|v| root.get("accessors")?.as_array()?.get(v));
+            let kind = acc.and_then(|a| a.get("type")).and_then(Value::as_str);
+            let comp = acc
+                .and_then(|a| a.get("componentType"))
+                .and_then(Value::as_u64);
+            if kind != Some("VEC3") || comp != Some(5126) {
+                return Err(InputError::Gltf {
+                    file: file.to_path_buf(),
+                    message: format!(
+                        "invalid glTF: meshes[{i}].primitives[{j}].attributes.POSITION: accessor \
+                         {pos} must be a float VEC3 accessor (type {}, componentType {})",
+                        kind.unwrap_or("?"),
+                        comp.map_or("?".to_string(), |c| c.to_string())
+                    ),
+                });
+            }
         }
     }
     Ok(())
