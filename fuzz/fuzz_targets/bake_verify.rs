@@ -9,7 +9,8 @@ fuzz_target!(|data: &[u8]| {
     if data.len() < 2 {
         return;
     }
-    let Ok(spec) = ratmotion::spec::SpecFile::parse(&data[1..], std::path::Path::new("fuzz.json")) else {
+    let Ok(spec) = ratmotion::spec::SpecFile::parse(&data[1..], std::path::Path::new("fuzz.json"))
+    else {
         return;
     };
     // Keep each run short: skip very long motions.
@@ -20,17 +21,50 @@ fuzz_target!(|data: &[u8]| {
     }) {
         return;
     }
-    let teapot = ratmotion::io::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/teapot.obj"))).expect("teapot");
+    let teapot = ratmotion::io::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/teapot.obj"
+    )))
+    .expect("teapot");
     let opts = BakeOptions {
-        interpolation: if data[0] & 1 == 0 { Interpolation::Linear } else { Interpolation::Cubic },
-        player: if data[0] & 2 == 0 || data[0] & 1 == 1 { Player::Gltf } else { Player::Blender },
+        interpolation: if data[0] & 1 == 0 {
+            Interpolation::Linear
+        } else {
+            Interpolation::Cubic
+        },
+        player: if data[0] & 2 == 0 || data[0] & 1 == 1 {
+            Player::Gltf
+        } else {
+            Player::Blender
+        },
         tolerance: Some(0.05),
         dense_fps: None,
     };
-    let Ok((doc, _)) = bake(teapot.document.clone(), true, &spec, "fuzz", &opts, &mut |_| {}) else {
+    let Ok((doc, _)) = bake(
+        teapot.document.clone(),
+        true,
+        &spec,
+        "fuzz",
+        &opts,
+        &mut |_| {},
+    ) else {
         return; // e.g. a tolerance below what f32 can hold for a far-away motion: an error, fine
     };
-    let report = ratmotion::verify::verify(&doc, &teapot.document, true, &spec, "fuzz", Some(0.05), opts.player)
-        .expect("verify reads what bake wrote");
-    assert!(report.passed(), "verify failed: {} > {} ({:?})", report.max_error, report.tolerance, report.problems);
+    let report = ratmotion::verify::verify(
+        &doc,
+        &teapot.document,
+        true,
+        &spec,
+        "fuzz",
+        Some(0.05),
+        opts.player,
+    )
+    .expect("verify reads what bake wrote");
+    assert!(
+        report.passed(),
+        "verify failed: {} > {} ({:?})",
+        report.max_error,
+        report.tolerance,
+        report.problems
+    );
 });
