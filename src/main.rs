@@ -385,40 +385,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let other = compare.as_deref().map(SpecFile::load).transpose()?;
             let mesh_doc = match &mesh {
                 Some(m) => ratmotion::io::load(m)?.document,
-                None => {
-                    ratmotion::io::obj::from_bytes(TEAPOT.to_vec(), Path::new("teapot.obj"))?
-                        .document
-                }
+                None => ratmotion::preview::builtin_teapot()?,
             };
             let tris = ratmotion::preview::triangles(&mesh_doc).map_err(anyhow::Error::msg)?;
-            let view = match ratmotion::preview::named_view(&view) {
-                Some(v) => v,
-                None => {
-                    let v: Vec<f64> = view
-                        .split(',')
-                        .map(str::trim)
-                        .map(str::parse)
-                        .collect::<Result<_, _>>()
-                        .map_err(|_| {
-                            anyhow::anyhow!(
-                                "--view: expected iso, front, side, top or X,Y,Z, found `{view}`"
-                            )
-                        })?;
-                    if v.len() != 3 {
-                        bail!("--view: expected three numbers X,Y,Z");
-                    }
-                    DVec3::new(v[0], v[1], v[2])
-                }
-            };
-            let (w, h) = size
-                .split_once('x')
-                .and_then(|(a, b)| Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?)))
-                .filter(|&(a, b)| (16..=8192).contains(&a) && (16..=8192).contains(&b))
-                .ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{size}`"
-                    )
-                })?;
+            let view = ratmotion::preview::parse_view(&view).map_err(anyhow::Error::msg)?;
+            let (w, h) = ratmotion::preview::parse_size(&size).map_err(anyhow::Error::msg)?;
             if instants == 0 || instants > 1000 {
                 bail!("--instants must be 1 to 1000, found {instants}");
             }
@@ -519,9 +490,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
-
-/// The built-in mesh of `preview`: the generated Utah teapot fixture.
-const TEAPOT: &[u8] = include_bytes!("../fixtures/teapot.obj");
 
 fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
     use std::io::IsTerminal;

@@ -149,36 +149,31 @@ fn real_weights_change_the_path_of_a_cubic_motion() {
         .into_iter()
         .map(|t| a.pose(t).transform_point(p))
         .collect();
-    let farthest = times(&b, 200)
-        .into_iter()
-        .map(|t| {
-            let q = b.pose(t).transform_point(p);
-            path_a
-                .iter()
-                .map(|x| x.distance(q))
-                .fold(f64::INFINITY, f64::min)
-        })
-        .fold(0.0, f64::max);
+    let farthest = farthest_from(&path_a, &b, p);
     assert!(
         farthest > 0.5,
         "fig2b stays within {farthest} of fig2a's path"
     );
     // While a reparameterization stays on the path (to the sampling resolution).
     let r = a.reparameterize(3.0).unwrap();
-    let farthest_r = times(&r, 200)
-        .into_iter()
-        .map(|t| {
-            let q = r.pose(t).transform_point(p);
-            path_a
-                .iter()
-                .map(|x| x.distance(q))
-                .fold(f64::INFINITY, f64::min)
-        })
-        .fold(0.0, f64::max);
+    let farthest_r = farthest_from(&path_a, &r, p);
     assert!(
         farthest_r < 0.05,
         "reparameterized path strays by {farthest_r}"
     );
+}
+
+/// How far the trajectory of `p` under `m` (200 samples) strays from a sampled path.
+fn farthest_from(path: &[DVec3], m: &BezierMotion, p: DVec3) -> f64 {
+    times(m, 200)
+        .into_iter()
+        .map(|t| {
+            let q = m.pose(t).transform_point(p);
+            path.iter()
+                .map(|x| x.distance(q))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
 }
 
 fn without_dual_parts(m: &BezierMotion) -> BezierMotion {

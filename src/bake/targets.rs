@@ -209,8 +209,8 @@ pub fn resolve(
     Ok(out)
 }
 
-/// The transform from the frame the pose of `driven[me]` acts on to node `d`'s frame, at rest,
-/// or `None` when a driven node lies between (handled by sweeping).
+/// The nodes from just below `top` down to `d` (top first): the chain whose rest transforms
+/// carry the driven frame to `d`'s frame.
 fn chain(graph: &SceneGraph, top: Option<usize>, d: usize) -> Vec<usize> {
     // Nodes from just below `top` down to `d`, top first.
     let mut path = Vec::new();

@@ -132,6 +132,36 @@ pub fn named_view(name: &str) -> Option<DVec3> {
     }
 }
 
+/// A view from `--view`: a name of [`named_view`] or a direction `X,Y,Z`.
+pub fn parse_view(text: &str) -> Result<DVec3, String> {
+    if let Some(v) = named_view(text) {
+        return Ok(v);
+    }
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--view: expected iso, front, side, top or X,Y,Z, found `{text}`"))?;
+    match v.as_slice() {
+        &[x, y, z] => Ok(DVec3::new(x, y, z)),
+        _ => Err("--view: expected three numbers X,Y,Z".to_string()),
+    }
+}
+
+/// A picture size from `--size`: `WIDTHxHEIGHT`, each 16 to 8192 pixels.
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    text.split_once('x')
+        .and_then(|(a, b)| Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?)))
+        .filter(|&(a, b)| (16..=8192).contains(&a) && (16..=8192).contains(&b))
+        .ok_or_else(|| format!("--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{text}`"))
+}
+
+/// The built-in mesh of `preview`: the generated Utah teapot fixture, compiled in.
+pub fn builtin_teapot() -> Result<Document, crate::io::InputError> {
+    const TEAPOT: &[u8] = include_bytes!("../../fixtures/teapot.obj");
+    Ok(crate::io::obj::from_bytes(TEAPOT.to_vec(), std::path::Path::new("teapot.obj"))?.document)
+}
+
 /// What to draw.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreviewOptions {

@@ -31,6 +31,16 @@ fn polyline(points: &[[f64; 2]], close: bool) -> Option<tiny_skia::Path> {
     pb.finish()
 }
 
+fn fill_with(pm: &mut Pixmap, path: &tiny_skia::Path, color: Rgb) {
+    pm.fill_path(
+        path,
+        &paint(color),
+        FillRule::Winding,
+        Transform::identity(),
+        None,
+    );
+}
+
 /// The picture rendered to PNG bytes.
 pub fn to_png(pic: &Picture) -> Result<Vec<u8>, String> {
     let mut pm = Pixmap::new(pic.width, pic.height).ok_or("the picture size is zero")?;
@@ -41,13 +51,7 @@ pub fn to_png(pic: &Picture) -> Result<Vec<u8>, String> {
             match it {
                 Item::Polygon { points, fill } => {
                     if let Some(path) = polyline(points, true) {
-                        pm.fill_path(
-                            &path,
-                            &paint(*fill),
-                            FillRule::Winding,
-                            Transform::identity(),
-                            None,
-                        );
+                        fill_with(&mut pm, &path, *fill);
                         // A hairline of the same colour closes the seams between triangles.
                         let stroke = Stroke {
                             width: 0.6,
@@ -74,13 +78,7 @@ pub fn to_png(pic: &Picture) -> Result<Vec<u8>, String> {
                 }
                 Item::Dot { at, radius, fill } => {
                     if let Some(path) = PathBuilder::from_circle(f(at[0]), f(at[1]), f(*radius)) {
-                        pm.fill_path(
-                            &path,
-                            &paint(*fill),
-                            FillRule::Winding,
-                            Transform::identity(),
-                            None,
-                        );
+                        fill_with(&mut pm, &path, *fill);
                     }
                 }
                 Item::Text {
