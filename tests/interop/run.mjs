@@ -39,7 +39,9 @@ function ratmotion(argv) {
 const modes = {
   linear: [],
   cubic: ['--interpolation', 'cubic'],
-  dense: ['--dense', '--fps', '24'],
+  // One key per frame at 480 fps: dense enough to hold the tolerance between keys too, and
+  // every 24 fps Blender frame lands on a key.
+  dense: ['--dense', '--fps', '480'],
   blender: ['--player', 'blender'],
 };
 const figures = ['fig1a', 'fig1b', 'fig2a', 'fig2b', 'fig3a', 'fig3b', 'fig4', 'fig5', 'fig6'];
@@ -115,22 +117,13 @@ for (const f of files) {
     const play = player(played, clip);
     const pm = meshes(played.scene), em = meshes(exact.scene);
     const tol = f.summary.tolerance;
-    // Dense bakes carry no guarantee between frames: there the bound is the error the bake
-    // itself measured (summed along nested channels); at the keys it is the tolerance.
-    const bakeBound = f.summary.channels.reduce((s, c) => s + c.max_error, 0) * 1.001 + 1e-7;
-    let worstBetween = 0, worstKeys = 0;
+    let worst = 0;
     times.forEach((t, k) => {
       play(t);
       placeExact(exact.scene, frames, nodes, k);
-      const e = maxDistance(cornerPositions(pm), cornerPositions(em));
-      if (k < n) worstBetween = Math.max(worstBetween, e); else worstKeys = Math.max(worstKeys, e);
+      worst = Math.max(worst, maxDistance(cornerPositions(pm), cornerPositions(em)));
     });
-    if (f.mode === 'dense') {
-      record(f.label, 'three.js (between frames)', n, worstBetween, Math.max(tol, bakeBound), 'bound: the bake\'s measured error');
-      record(f.label, 'three.js (at keys)', keys.length, worstKeys, tol);
-    } else {
-      record(f.label, 'three.js', times.length, Math.max(worstBetween, worstKeys), tol);
-    }
+    record(f.label, 'three.js', times.length, worst, tol);
   } catch (e) {
     fail(f.label, 'three.js', String(e));
   }
