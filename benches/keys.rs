@@ -11,10 +11,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ratmotion::bake::player::{Interpolation, Player};
-use ratmotion::bake::{bake, BakeOptions, BakeReport};
-use ratmotion::io::gltf_write::{write, Container};
-use ratmotion::io::{self, Loaded};
+use ratmotion::bake::{bake, BakeOptions, BakeReport, Interpolation, Player};
+use ratmotion::frames::FrameRate;
+use ratmotion::io::{self, write, Container, Document, Loaded};
+use ratmotion::job::placements;
 use ratmotion::spec::{AnyMotion, MotionSpec, SpecFile};
 use ratmotion::{BSplineMotion, BezierMotion, Dual, Pose};
 use serde_json::json;
@@ -28,21 +28,33 @@ fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
         interpolation,
         player: Player::Gltf,
         tolerance: None,
-        dense_fps: dense,
+        dense_fps: dense.map(|f| FrameRate::new(f).expect("a frame rate")),
     }
 }
 
-fn run(teapot: &Loaded, spec: &SpecFile, opts: &BakeOptions) -> BakeReport {
+/// Bakes every motion of `spec` on the teapot, as the `bake` command places them.
+fn bake_on(
+    teapot: &Loaded,
+    spec: &SpecFile,
+    name: &str,
+    opts: &BakeOptions,
+) -> (Document, BakeReport) {
+    let graph = teapot.view.scene_graph(&teapot.document.bin).expect("graph");
+    let placements =
+        placements(spec, teapot.source, std::path::Path::new(name)).expect("placements");
     bake(
         teapot.document.clone(),
-        true,
-        spec,
-        "bench",
+        &graph,
+        &placements,
+        name,
         opts,
         &mut |_| {},
     )
     .expect("bake")
-    .1
+}
+
+fn run(teapot: &Loaded, spec: &SpecFile, opts: &BakeOptions) -> BakeReport {
+    bake_on(teapot, spec, "bench", opts).1
 }
 
 fn keys(r: &BakeReport) -> usize {
@@ -171,15 +183,12 @@ fn main() {
             keys(&lin), err(&lin), keys(&cub), err(&cub), keys(&u30), err(&u30), lin.tolerance
         );
         // A dense 240 fps bake for gltf-transform's resample.
-        let (doc, _) = bake(
-            teapot.document.clone(),
-            true,
+        let (doc, _) = bake_on(
+            &teapot,
             &spec,
             name,
             &options(Interpolation::Linear, Some(240.0)),
-            &mut |_| {},
-        )
-        .expect("dense");
+        );
         let dense = work.join(format!("{name}_dense240.glb"));
         write(doc, &dense, Container::Glb, &[]).expect("write");
         rows.push(json!({

@@ -4,13 +4,23 @@
 //! whose control dual quaternions carry dual weights `w + eps w0`, or a C2 spline through key
 //! poses (Purwar and Ge, J. Mech. Des. 127, 2005). This crate evaluates such motions exactly
 //! (poses, derivatives, the affine control structure and exact point trajectories), reads them
-//! from a JSON motion spec, and writes them as dense per-frame transforms.
+//! from a JSON motion spec, bakes them into glTF animations within a tolerance, and writes
+//! them as dense per-frame transforms and pictures.
 //!
-//! The math core ([`math`], [`motion`]) knows nothing of files; [`spec`] reads and writes the
-//! JSON motion spec; [`bake`] and [`trajectory`] produce the command-line tool's outputs.
+//! The modules, in the order data flows through them: [`math`] (dual numbers, dual
+//! quaternions, poses, Bernstein and B-spline bases; no I/O) and [`motion`] (the [`Motion`]
+//! trait and the Bézier, B-spline and interpolating motions, the control structure) are the
+//! core; [`spec`] reads and writes the JSON motion spec; [`io`] is the only owner of glTF,
+//! reading OBJ, glTF and GLB into a [`Document`] with its validated [`GltfView`] and writing
+//! every output atomically; [`scene`] is a document's node hierarchy at rest; [`bake`]
+//! places motions in a document ([`bake::placement`], shared with `verify`) and keys within
+//! a tolerance; [`verify`] plays a baked file back with a player of its own and compares it
+//! with the exact motions; [`frames`] samples motions frame by frame; [`preview`] draws
+//! pictures and plots; [`cli`] holds the command line's raw arguments and [`job`] turns them
+//! into checked jobs, runs them and prints their outcomes.
 //!
 //! ```
-//! use ratmotion::{spec::SpecFile, Motion, Side};
+//! use ratmotion::{Motion, Side, SpecFile};
 //!
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
 //! let spec = SpecFile::load(path.as_ref())?;
@@ -24,17 +34,20 @@
 //! ```
 
 pub mod bake;
+pub mod cli;
+pub mod frames;
 pub mod io;
 pub mod job;
 pub mod math;
 pub mod motion;
-pub mod output;
 pub mod preview;
 pub mod scene;
 pub mod spec;
-pub mod trajectory;
 pub mod verify;
 
+pub use bake::{bake, BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance};
+pub use frames::FrameRate;
+pub use io::{Document, GltfView, Loaded};
 pub use math::dual::Dual;
 pub use math::dual_quat::DualQuat;
 pub use math::pose::{Pose, PoseDeriv};
@@ -42,4 +55,5 @@ pub use motion::{
     BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier,
     Side,
 };
-pub use spec::{MotionSpec, SpecError, SpecFile};
+pub use spec::{AnyMotion, MotionSpec, SpecError, SpecFile};
+pub use verify::{verify, VerifyReport};

@@ -1,9 +1,18 @@
 //! The node hierarchy of a document at rest: local transforms, parents, world transforms and
-//! the bounding boxes of the meshes, read through the gltf crate.
+//! the bounding boxes of the meshes (read by [`crate::io::GltfView::scene_graph`]).
 
 use glam::{DMat3, DMat4, DQuat, DVec3};
 
-use crate::io::Document;
+/// A hierarchy that is not a forest.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// A node is the child of two nodes.
+    #[error("nodes[{0}] has more than one parent")]
+    TwoParents(usize),
+    /// A node is its own ancestor.
+    #[error("nodes[{0}] is its own ancestor")]
+    Cycle(usize),
+}
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,77 +127,21 @@ pub struct SceneGraph {
 }
 
 impl SceneGraph {
-    /// Reads the hierarchy and mesh boxes. The document must have passed the loader's checks.
-    pub fn of(doc: &Document) -> Result<SceneGraph, String> {
-        let root = gltf::json::Root::from_slice(&doc.json_bytes()).map_err(|e| e.to_string())?;
-        let gdoc = gltf::Document::from_json_without_validation(root);
-        let bin = doc.bin.as_slice();
-        let mut mesh_boxes = Vec::new();
-        for mesh in gdoc.meshes() {
-            let mut b: Option<Aabb> = None;
-            for prim in mesh.primitives() {
-                let reader = prim.reader(|_| Some(bin));
-                let pb = match reader.read_positions() {
-                    Some(it) => {
-                        Aabb::around(it.map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into())))
-                    }
-                    None => {
-                        let bb = prim.bounding_box();
-                        Some(Aabb {
-                            min: DVec3::from_array(bb.min.map(f64::from)),
-                            max: DVec3::from_array(bb.max.map(f64::from)),
-                        })
-                    }
-                };
-                b = match (b, pb) {
-                    (Some(a), Some(c)) => Some(a.union(&c)),
-                    (a, c) => a.or(c),
-                };
-            }
-            mesh_boxes.push(b);
-        }
-        let mut nodes: Vec<Node> = gdoc
-            .nodes()
-            .map(|n| {
-                let local = match n.transform() {
-                    gltf::scene::Transform::Matrix { matrix } => {
-                        Local::Matrix(DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from))))
-                    }
-                    gltf::scene::Transform::Decomposed {
-                        translation,
-                        rotation,
-                        scale,
-                    } => Local::Trs {
-                        t: DVec3::from_array(translation.map(f64::from)),
-                        r: DQuat::from_array(rotation.map(f64::from)).normalize(),
-                        s: DVec3::from_array(scale.map(f64::from)),
-                    },
-                };
-                Node {
-                    name: n.name().map(str::to_string),
-                    parent: None,
-                    children: n.children().map(|c| c.index()).collect(),
-                    local,
-                    mesh_box: n.mesh().and_then(|m| mesh_boxes[m.index()]),
-                }
-            })
-            .collect();
+    /// The graph of `nodes` (their `parent` fields are filled in from the children lists),
+    /// with the default scene's index and roots; refuses a node with two parents or a cycle.
+    pub fn new(
+        mut nodes: Vec<Node>,
+        scene: Option<usize>,
+        roots: Vec<usize>,
+    ) -> Result<SceneGraph, SceneError> {
         for i in 0..nodes.len() {
             for c in nodes[i].children.clone() {
                 if nodes[c].parent.is_some() {
-                    return Err(format!("nodes[{c}] has more than one parent"));
+                    return Err(SceneError::TwoParents(c));
                 }
                 nodes[c].parent = Some(i);
             }
         }
-        let scene = gdoc
-            .default_scene()
-            .map(|s| s.index())
-            .or_else(|| gdoc.scenes().next().map(|s| s.index()));
-        let roots = scene
-            .and_then(|s| gdoc.scenes().nth(s))
-            .map(|s| s.nodes().map(|n| n.index()).collect())
-            .unwrap_or_default();
         let graph = SceneGraph {
             nodes,
             scene,
@@ -198,14 +151,14 @@ impl SceneGraph {
         Ok(graph)
     }
 
-    fn check_acyclic(&self) -> Result<(), String> {
+    fn check_acyclic(&self) -> Result<(), SceneError> {
         for i in 0..self.nodes.len() {
             let mut steps = 0;
             let mut p = self.nodes[i].parent;
             while let Some(q) = p {
                 steps += 1;
                 if steps > self.nodes.len() {
-                    return Err(format!("nodes[{i}] is its own ancestor"));
+                    return Err(SceneError::Cycle(i));
                 }
                 p = self.nodes[q].parent;
             }
@@ -215,13 +168,25 @@ impl SceneGraph {
 
     /// The world transform at rest.
     pub fn world(&self, i: usize) -> DMat4 {
-        let mut m = self.nodes[i].local.matrix();
+        self.world_with(i, &|q| self.nodes[q].local.matrix())
+    }
+
+    /// The world transform of node `i` with the local transforms `local(node)`.
+    fn world_with(&self, i: usize, local: &dyn Fn(usize) -> DMat4) -> DMat4 {
+        let mut m = local(i);
         let mut p = self.nodes[i].parent;
         while let Some(q) = p {
-            m = self.nodes[q].local.matrix() * m;
+            m = local(q) * m;
             p = self.nodes[q].parent;
         }
         m
+    }
+
+    /// The world transforms of every node, given every node's local transform, all under `top`.
+    pub fn worlds(&self, locals: &[DMat4], top: DMat4) -> Vec<DMat4> {
+        (0..self.nodes.len())
+            .map(|i| top * self.world_with(i, &|q| locals[q]))
+            .collect()
     }
 
     /// The world transform of the node's parent (identity for a root).

@@ -12,29 +12,48 @@ use std::collections::BTreeSet;
 use glam::{DMat4, DQuat, DVec3, DVec4};
 use serde::Serialize;
 
-use crate::bake::player::Player;
-use crate::bake::targets::{resolve, Driven, Target};
-use crate::io::Document;
-use crate::motion::Motion;
-use crate::scene::SceneGraph;
-use crate::spec::SpecFile;
+use crate::bake::placement::{default_tolerance, resolve, Driven, Placement, Target, TargetError};
+use crate::bake::{Player, Tolerance};
+use crate::io::{
+    AccessorInfo, ChannelError, ChannelInfo, ChannelValues, GltfView, SamplerInterpolation,
+};
+use crate::scene::{SceneError, SceneGraph};
 
 /// Uniform sample times over the whole animation, besides keys and midpoints.
 pub const DENSE_SAMPLES: usize = 2000;
 
-#[derive(Clone, Debug)]
-enum Values {
-    Translation(Vec<DVec3>),
-    Rotation(Vec<DQuat>),
-    Scale(Vec<DVec3>),
+/// Why a file cannot be verified (as opposed to a verification that fails).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VerifyError {
+    /// The baked file's hierarchy.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// The motions do not fit the input.
+    #[error(transparent)]
+    Target(#[from] TargetError),
+    /// The baked file does not hold the input's nodes.
+    #[error("this is not a bake of that input: {what} (give the --input the file was baked from)")]
+    OtherInput {
+        /// What differs.
+        what: String,
+    },
+    /// No animation of that name.
+    #[error("the file has no animation named `{0}`")]
+    NoAnimation(String),
+    /// The animation has no channels to compare.
+    #[error("animation `{0}` has no channels")]
+    NoChannels(String),
+    /// A channel whose data cannot be read.
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
 }
 
 #[derive(Clone, Debug)]
 struct Channel {
     node: usize,
-    interpolation: gltf::animation::Interpolation,
+    interpolation: SamplerInterpolation,
     times: Vec<f64>,
-    values: Values,
+    values: ChannelValues,
 }
 
 /// What the verification found.
@@ -52,7 +71,7 @@ pub struct VerifyReport {
     pub max_error_time: f64,
     /// Times compared.
     pub samples: usize,
-    /// Keys per channel: (node name, path, interpolation, keys).
+    /// Keys per channel: (node name, path, interpolation as glTF writes it, keys).
     pub channels: Vec<(String, String, String, usize)>,
     /// Structural problems found (validator rules on animation data).
     pub problems: Vec<String>,
@@ -65,141 +84,73 @@ impl VerifyReport {
     }
 }
 
-/// Compares `output` (the baked file) with `input` (the file baked from) under `spec`.
+/// A baked file as `verify` reads it: its typed view and its buffer.
+#[derive(Clone, Copy, Debug)]
+pub struct Baked<'a> {
+    /// The view of the document.
+    pub view: &'a GltfView,
+    /// Its buffer.
+    pub bin: &'a [u8],
+}
+
+/// Compares the baked file with the exact motions placed in the input (whose hierarchy at
+/// rest is `input`).
 pub fn verify(
-    output: &Document,
-    input: &Document,
-    from_obj: bool,
-    spec: &SpecFile,
+    output: Baked,
+    input: &SceneGraph,
+    placements: &[Placement],
     animation_name: &str,
-    tolerance: Option<f64>,
+    tolerance: Option<Tolerance>,
     player: Player,
-) -> Result<VerifyReport, String> {
-    let in_graph = SceneGraph::of(input)?;
-    let out_graph = SceneGraph::of(output)?;
-    let targets = resolve(&in_graph, spec, from_obj).map_err(|e| e.to_string())?;
+) -> Result<VerifyReport, VerifyError> {
+    let out_graph = output.view.scene_graph(output.bin)?;
+    let targets = resolve(input, placements)?;
+    let new_root = targets.iter().any(|t| t.driven == Driven::NewRoot);
+    check_same_nodes(input, &out_graph, new_root)?;
     let tolerance =
-        tolerance.unwrap_or_else(|| crate::bake::targets::default_tolerance(&targets, spec));
-    let root = gltf::json::Root::from_slice(&output.json_bytes()).map_err(|e| e.to_string())?;
-    let gdoc = gltf::Document::from_json_without_validation(root);
-    let anim = gdoc
-        .animations()
-        .filter(|a| a.name() == Some(animation_name))
-        .last()
-        .ok_or_else(|| format!("the file has no animation named `{animation_name}`"))?;
-    let bin = output.bin.as_slice();
+        tolerance.map_or_else(|| default_tolerance(&targets, placements), Tolerance::get);
+    let (animation, anim) = output
+        .view
+        .animations
+        .iter()
+        .enumerate()
+        .rfind(|(_, a)| a.name.as_deref() == Some(animation_name))
+        .ok_or_else(|| VerifyError::NoAnimation(animation_name.to_string()))?;
     let mut problems = Vec::new();
     let mut channels = Vec::new();
     let mut played = Vec::new();
-    for ch in anim.channels() {
-        let reader = ch.reader(|_| Some(bin));
-        let sampler = ch.sampler();
-        let times: Vec<f64> = reader
-            .read_inputs()
-            .ok_or("a sampler has no input data")?
-            .map(f64::from)
-            .collect();
-        check_input(&sampler, &times, &mut problems);
-        let values = match reader
-            .read_outputs()
-            .ok_or("a sampler has no output data")?
-        {
-            gltf::animation::util::ReadOutputs::Translations(it) => {
-                Values::Translation(it.map(|v| DVec3::from_array(v.map(f64::from))).collect())
-            }
-            gltf::animation::util::ReadOutputs::Rotations(r) => Values::Rotation(
-                r.into_f32()
-                    .map(|v| DQuat::from_array(v.map(f64::from)))
-                    .collect(),
-            ),
-            gltf::animation::util::ReadOutputs::Scales(it) => {
-                Values::Scale(it.map(|v| DVec3::from_array(v.map(f64::from))).collect())
-            }
-            gltf::animation::util::ReadOutputs::MorphTargetWeights(_) => continue,
-        };
-        let interpolation = sampler.interpolation();
-        let per_key = if interpolation == gltf::animation::Interpolation::CubicSpline {
-            3
-        } else {
-            1
-        };
-        let count = match &values {
-            Values::Translation(v) | Values::Scale(v) => v.len(),
-            Values::Rotation(v) => v.len(),
-        };
-        if count != times.len() * per_key {
-            problems.push(format!(
-                "a sampler has {count} outputs for {} keys",
-                times.len()
+    for (index, info) in anim.channels.iter().enumerate() {
+        let data = output.view.channel_data(output.bin, animation, index)?;
+        check_input(
+            &output.view.accessors[info.input],
+            &data.times,
+            &mut problems,
+        );
+        if let Some(ch) = checked_channel(info, data, &mut problems) {
+            channels.push((
+                out_graph.nodes[info.node].name.clone().unwrap_or_default(),
+                info.path.name().to_string(),
+                info.interpolation.name().to_string(),
+                ch.times.len(),
             ));
-            continue;
+            played.push(ch);
         }
-        if let Values::Rotation(v) = &values {
-            let step = per_key;
-            let offset = usize::from(per_key == 3);
-            for (k, q) in v.iter().skip(offset).step_by(step).enumerate() {
-                if (q.length() - 1.0).abs() > 0.00769 {
-                    problems.push(format!(
-                        "rotation key {k} is not unit length ({})",
-                        q.length()
-                    ));
-                    break;
-                }
-            }
-        }
-        let node = ch.target().node();
-        let path = match ch.target().property() {
-            gltf::animation::Property::Translation => "translation",
-            gltf::animation::Property::Rotation => "rotation",
-            gltf::animation::Property::Scale => "scale",
-            gltf::animation::Property::MorphTargetWeights => "weights",
-        };
-        channels.push((
-            node.name().unwrap_or("").to_string(),
-            path.to_string(),
-            format!("{interpolation:?}"),
-            times.len(),
-        ));
-        played.push(Channel {
-            node: node.index(),
-            interpolation,
-            times,
-            values,
-        });
     }
     if played.is_empty() {
-        return Err(format!("animation `{animation_name}` has no channels"));
+        return Err(VerifyError::NoChannels(animation_name.to_string()));
     }
-    // Sample times: dense, every key, every midpoint.
-    let mut times: BTreeSet<u64> = BTreeSet::new();
-    let end = played
-        .iter()
-        .filter_map(|c| c.times.last().copied())
-        .fold(0.0f64, f64::max);
-    for j in 0..=DENSE_SAMPLES {
-        times.insert((end * j as f64 / DENSE_SAMPLES as f64).to_bits());
-    }
-    for c in &played {
-        for w in c.times.windows(2) {
-            times.insert(w[0].to_bits());
-            times.insert((0.5 * (w[0] + w[1])).to_bits());
-        }
-        if let Some(&last) = c.times.last() {
-            times.insert(last.to_bits());
-        }
-    }
-    let mesh_nodes: Vec<usize> = in_graph
+    let times = sample_times(&played);
+    let mesh_nodes: Vec<usize> = input
         .scene_nodes()
         .into_iter()
-        .filter(|&n| in_graph.nodes[n].mesh_box.is_some())
+        .filter(|&n| input.nodes[n].mesh_box.is_some())
         .collect();
     let mut worst = (0.0f64, None, 0.0);
-    for &bits in &times {
-        let t = f64::from_bits(bits);
-        let expected = expected_worlds(&in_graph, &targets, spec, t);
+    for &t in &times {
+        let expected = expected_worlds(input, &targets, placements, t);
         let actual = played_worlds(&out_graph, &played, t, player);
         for &n in &mesh_nodes {
-            let bx = in_graph.nodes[n].mesh_box.expect("filtered");
+            let bx = input.nodes[n].mesh_box.expect("filtered");
             for c in bx.corners() {
                 let e = expected[n]
                     .transform_point3(c)
@@ -215,7 +166,7 @@ pub fn verify(
         tolerance,
         max_error: worst.0,
         max_error_node: worst.1.map(|n| {
-            in_graph.nodes[n]
+            input.nodes[n]
                 .name
                 .clone()
                 .unwrap_or_else(|| format!("nodes[{n}]"))
@@ -227,8 +178,115 @@ pub fn verify(
     })
 }
 
+/// The output holds the input's nodes, in order, with their names and children (and the new
+/// root after them when a motion moves the whole model).
+fn check_same_nodes(
+    input: &SceneGraph,
+    output: &SceneGraph,
+    new_root: bool,
+) -> Result<(), VerifyError> {
+    let (n_in, n_out) = (input.nodes.len(), output.nodes.len());
+    let expected = n_in + usize::from(new_root);
+    if n_out != expected {
+        return Err(VerifyError::OtherInput {
+            what: format!(
+                "the input has {n_in} nodes, so its bake has {expected}, but the file has {n_out}"
+            ),
+        });
+    }
+    for (i, (a, b)) in input.nodes.iter().zip(&output.nodes).enumerate() {
+        let label = |n: &Option<String>| {
+            n.as_deref()
+                .map_or("(unnamed)".to_string(), |s| format!("`{s}`"))
+        };
+        if a.name != b.name {
+            return Err(VerifyError::OtherInput {
+                what: format!(
+                    "nodes[{i}] is {} in the input and {} in the file",
+                    label(&a.name),
+                    label(&b.name)
+                ),
+            });
+        }
+        if a.children != b.children || a.mesh_box.is_some() != b.mesh_box.is_some() {
+            return Err(VerifyError::OtherInput {
+                what: format!(
+                    "nodes[{i}] {} has other children or another mesh in the file",
+                    label(&a.name)
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The channel to play, after the validator's rules on its outputs; `None` for a channel
+/// that cannot be played (morph weights, a wrong count).
+fn checked_channel(
+    info: &ChannelInfo,
+    data: crate::io::ChannelData,
+    problems: &mut Vec<String>,
+) -> Option<Channel> {
+    if matches!(data.values, ChannelValues::Weights(_)) {
+        return None;
+    }
+    let per_key = if info.interpolation == SamplerInterpolation::CubicSpline {
+        3
+    } else {
+        1
+    };
+    let count = data.values.len();
+    if count != data.times.len() * per_key || data.times.is_empty() {
+        problems.push(format!(
+            "a sampler has {count} outputs for {} keys",
+            data.times.len()
+        ));
+        return None;
+    }
+    if let ChannelValues::Rotation(v) = &data.values {
+        let offset = usize::from(per_key == 3);
+        for (k, q) in v.iter().skip(offset).step_by(per_key).enumerate() {
+            if (q.length() - 1.0).abs() > 0.00769 {
+                problems.push(format!(
+                    "rotation key {k} is not unit length ({})",
+                    q.length()
+                ));
+                break;
+            }
+        }
+    }
+    Some(Channel {
+        node: info.node,
+        interpolation: info.interpolation,
+        times: data.times,
+        values: data.values,
+    })
+}
+
+/// Sample times: dense, every key, every midpoint.
+fn sample_times(played: &[Channel]) -> Vec<f64> {
+    let mut times: BTreeSet<u64> = BTreeSet::new();
+    let end = played
+        .iter()
+        .filter_map(|c| c.times.last().copied())
+        .fold(0.0f64, f64::max);
+    for j in 0..=DENSE_SAMPLES {
+        times.insert((end * j as f64 / DENSE_SAMPLES as f64).to_bits());
+    }
+    for c in played {
+        for w in c.times.windows(2) {
+            times.insert(w[0].to_bits());
+            times.insert((0.5 * (w[0] + w[1])).to_bits());
+        }
+        if let Some(&last) = c.times.last() {
+            times.insert(last.to_bits());
+        }
+    }
+    times.into_iter().map(f64::from_bits).collect()
+}
+
 /// Validator rules on a sampler's input: strictly increasing, `>= 0`, exact f32 `min`/`max`.
-fn check_input(sampler: &gltf::animation::Sampler, times: &[f64], problems: &mut Vec<String>) {
+fn check_input(input: &AccessorInfo, times: &[f64], problems: &mut Vec<String>) {
     if times.len() < 2 {
         problems.push("a sampler has fewer than 2 keys".into());
     }
@@ -238,31 +296,31 @@ fn check_input(sampler: &gltf::animation::Sampler, times: &[f64], problems: &mut
     if times.windows(2).any(|w| w[1] <= w[0]) {
         problems.push("a sampler input does not increase strictly".into());
     }
-    let input = sampler.input();
-    let min = input
-        .min()
-        .and_then(|v| v.as_array().and_then(|a| a.first()?.as_f64()));
-    let max = input
-        .max()
-        .and_then(|v| v.as_array().and_then(|a| a.first()?.as_f64()));
+    let min = input.min.as_ref().and_then(|v| v.first().copied());
+    let max = input.max.as_ref().and_then(|v| v.first().copied());
     match (min, max, times.first(), times.last()) {
         (Some(a), Some(b), Some(&f), Some(&l)) if a == f && b == l => {}
         _ => problems.push(format!(
             "accessors[{}] (a sampler input) lacks exact min/max",
-            input.index()
+            input.index
         )),
     }
-    if input.view().and_then(|v| v.stride()).is_some() {
-        problems.push(format!("accessors[{}] has a byteStride", input.index()));
+    if input.byte_stride.is_some() {
+        problems.push(format!("accessors[{}] has a byteStride", input.index));
     }
 }
 
 /// World transforms of every input node under the exact motions at time `t`.
-fn expected_worlds(graph: &SceneGraph, targets: &[Target], spec: &SpecFile, t: f64) -> Vec<DMat4> {
+fn expected_worlds(
+    graph: &SceneGraph,
+    targets: &[Target],
+    placements: &[Placement],
+    t: f64,
+) -> Vec<DMat4> {
     let mut locals: Vec<DMat4> = graph.nodes.iter().map(|n| n.local.matrix()).collect();
     let mut top = DMat4::IDENTITY;
     for tg in targets {
-        let p = spec.motions[tg.motion].motion.pose(t);
+        let p = placements[tg.motion].motion.pose(t);
         match tg.driven {
             Driven::NewRoot => top = p.matrix(),
             Driven::Node(n) => {
@@ -271,33 +329,19 @@ fn expected_worlds(graph: &SceneGraph, targets: &[Target], spec: &SpecFile, t: f
             }
         }
     }
-    worlds(graph, &locals, top)
-}
-
-fn worlds(graph: &SceneGraph, locals: &[DMat4], top: DMat4) -> Vec<DMat4> {
-    (0..graph.nodes.len())
-        .map(|i| {
-            let mut m = locals[i];
-            let mut p = graph.nodes[i].parent;
-            while let Some(q) = p {
-                m = locals[q] * m;
-                p = graph.nodes[q].parent;
-            }
-            top * m
-        })
-        .collect()
+    graph.worlds(&locals, top)
 }
 
 /// The value of a channel at `t` by the glTF rules (clamped outside the keys).
 fn sample_vec3(c: &Channel, v: &[DVec3], t: f64) -> DVec3 {
     let (k, u, td) = locate(&c.times, t);
     match c.interpolation {
-        gltf::animation::Interpolation::Step => v[k],
-        gltf::animation::Interpolation::Linear => {
+        SamplerInterpolation::Step => v[k],
+        SamplerInterpolation::Linear => {
             let next = (k + 1).min(c.times.len() - 1);
             v[k] * (1.0 - u) + v[next] * u
         }
-        gltf::animation::Interpolation::CubicSpline => {
+        SamplerInterpolation::CubicSpline => {
             let next = (k + 1).min(c.times.len() - 1);
             let p = bezier_from_hermite(
                 v[3 * k + 1].extend(0.0),
@@ -315,8 +359,8 @@ fn sample_rotation(c: &Channel, v: &[DQuat], t: f64, player: Player) -> DQuat {
     let (k, u, td) = locate(&c.times, t);
     let next = (k + 1).min(c.times.len() - 1);
     match c.interpolation {
-        gltf::animation::Interpolation::Step => v[k].normalize(),
-        gltf::animation::Interpolation::Linear => {
+        SamplerInterpolation::Step => v[k].normalize(),
+        SamplerInterpolation::Linear => {
             let (a, b) = (v[k].normalize(), v[next].normalize());
             match player {
                 Player::Gltf => a.slerp(b, u),
@@ -326,7 +370,7 @@ fn sample_rotation(c: &Channel, v: &[DQuat], t: f64, player: Player) -> DQuat {
                 }
             }
         }
-        gltf::animation::Interpolation::CubicSpline => {
+        SamplerInterpolation::CubicSpline => {
             let p = bezier_from_hermite(
                 DVec4::from(v[3 * k + 1]),
                 DVec4::from(v[3 * k + 2]),
@@ -378,14 +422,15 @@ fn played_worlds(graph: &SceneGraph, channels: &[Channel], t: f64, player: Playe
         let e = &mut trs[c.node];
         e.3 = None;
         match &c.values {
-            Values::Translation(v) => e.0 = sample_vec3(c, v, t),
-            Values::Scale(v) => e.2 = sample_vec3(c, v, t),
-            Values::Rotation(v) => e.1 = sample_rotation(c, v, t, player),
+            ChannelValues::Translation(v) => e.0 = sample_vec3(c, v, t),
+            ChannelValues::Scale(v) => e.2 = sample_vec3(c, v, t),
+            ChannelValues::Rotation(v) => e.1 = sample_rotation(c, v, t, player),
+            ChannelValues::Weights(_) => {}
         }
     }
     let locals: Vec<DMat4> = trs
         .iter()
         .map(|&(t, r, s, m)| m.unwrap_or_else(|| DMat4::from_scale_rotation_translation(s, r, t)))
         .collect();
-    worlds(graph, &locals, DMat4::IDENTITY)
+    graph.worlds(&locals, DMat4::IDENTITY)
 }

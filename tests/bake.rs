@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use ratmotion::bake::player::{Interpolation, Player};
-use ratmotion::bake::BakeOptions;
-use ratmotion::io::gltf_write::Container;
-use ratmotion::job::{run_bake, run_verify, BakeJob, BakeOutcome};
+use ratmotion::bake::{BakeOptions, Interpolation, Player};
+use ratmotion::frames::FrameRate;
+use ratmotion::io::Container;
+use ratmotion::job::{run_bake, run_verify, BakeJob, BakeOutcome, VerifyJob};
 use serde_json::Value;
 
 fn fixture(name: &str) -> PathBuf {
@@ -41,7 +41,7 @@ impl Mode {
             },
             tolerance: None,
             dense_fps: match self {
-                Mode::Dense(f) => Some(f),
+                Mode::Dense(f) => Some(FrameRate::new(f).unwrap()),
                 _ => None,
             },
         }
@@ -71,7 +71,14 @@ fn round_trip(input: &str, spec: &Path, mode: Mode, ext: &str) -> (BakeOutcome, 
         Mode::Blender => Player::Blender,
         _ => Player::Gltf,
     };
-    let report = run_verify(&out, spec, &fixture(input), None, player).unwrap();
+    let report = run_verify(&VerifyJob {
+        output: out.clone(),
+        spec: spec.to_path_buf(),
+        input: fixture(input),
+        tolerance: None,
+        player,
+    })
+    .unwrap();
     assert!(report.problems.is_empty(), "{:?}", report.problems);
     let baked_max = outcome
         .report
@@ -384,7 +391,14 @@ fn verify_catches_a_tampered_key() {
     let v = f32::from_le_bytes(bin[offset..offset + 4].try_into().unwrap()) + 0.01;
     bin[offset..offset + 4].copy_from_slice(&v.to_le_bytes());
     std::fs::write(out.with_extension("bin"), &bin).unwrap();
-    let report = run_verify(&out, &spec, &fixture("teapot.obj"), None, Player::Gltf).unwrap();
+    let report = run_verify(&VerifyJob {
+        output: out.clone(),
+        spec: spec.clone(),
+        input: fixture("teapot.obj"),
+        tolerance: None,
+        player: Player::Gltf,
+    })
+    .unwrap();
     assert!(!report.passed());
     assert!(report.max_error > 0.005, "{}", report.max_error);
 }

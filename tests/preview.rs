@@ -18,10 +18,8 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn teapot() -> Vec<[DVec3; 3]> {
-    let doc = ratmotion::io::load(&fixture("teapot.obj"))
-        .unwrap()
-        .document;
-    triangles(&doc).unwrap()
+    let mesh = ratmotion::io::load(&fixture("teapot.obj")).unwrap();
+    triangles(&mesh.view, &mesh.document.bin).unwrap()
 }
 
 #[test]
@@ -33,7 +31,7 @@ fn svg_parses_with_one_group_per_instant() {
         ..Default::default()
     };
     let pic = preview(&[&spec.motions[0], &other.motions[0]], &teapot(), &opts).unwrap();
-    let svg = to_svg(&pic);
+    let svg = to_svg(&pic.picture);
     let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
     for m in 0..2 {
         for k in 0..7 {
@@ -66,7 +64,7 @@ fn png_pixels_fall_where_the_projected_mesh_is() {
         ..Default::default()
     };
     let pic = preview(&[&spec.motions[0]], &mesh, &opts).unwrap();
-    let png = to_png(&pic).unwrap();
+    let png = to_png(&pic.picture).unwrap();
     let decoder = png::Decoder::new(std::io::Cursor::new(png));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -110,7 +108,7 @@ fn png_pixels_fall_where_the_projected_mesh_is() {
     }
     assert!(covered > 10_000, "{covered} pixels");
     // Inside every large projected front face, the pixel is drawn.
-    let group = &pic.groups[0];
+    let group = &pic.picture.groups[0];
     for it in &group.items {
         if let Item::Polygon { points, .. } = it {
             let [a, b, c] = [points[0], points[1], points[2]];
@@ -134,6 +132,7 @@ fn an_interpolating_trajectory_passes_through_the_projected_key_poses() {
     };
     let pic = preview(&[&spec.motions[0]], &teapot(), &opts).unwrap();
     let traj = pic
+        .picture
         .groups
         .iter()
         .find(|g| g.id == "trajectory-0-0")
@@ -194,7 +193,10 @@ fn speeds_equal_finite_differences_and_the_plot_parses() {
     // Same path, other speed (Fig. 3): the reparameterized motion is faster at the start.
     let sb = speeds(&b.motions[0].motion, p, 50);
     assert!(sb[1].linear > samples[1].linear);
-    let svg = ratmotion::preview::plot::plot_svg(&[("a".into(), samples), ("b".into(), sb)]);
+    let svg = to_svg(&ratmotion::preview::plot::plot(&[
+        ("a".into(), samples),
+        ("b".into(), sb),
+    ]));
     let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
     for id in ["linear-0", "angular-0", "linear-1", "angular-1"] {
         assert!(tree.node_by_id(id).is_some(), "{id}");

@@ -4,12 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glam::{DQuat, DVec3};
-use ratmotion::bake::player::{Interpolation, Player};
-use ratmotion::bake::BakeOptions;
-use ratmotion::io::gltf_write::Container;
-use ratmotion::job::{run_bake, run_verify, BakeJob};
+use ratmotion::bake::{BakeOptions, Interpolation, Player};
+use ratmotion::frames::FrameRate;
+use ratmotion::io::{write_atomic, Container, Destination};
+use ratmotion::job::{run_bake, run_verify, BakeJob, VerifyJob};
 use ratmotion::motion::point_trajectory;
-use ratmotion::output::{write_atomic, Destination};
 use ratmotion::{BezierMotion, Dual, Motion, MotionError, Pose, Side};
 use serde_json::{json, Value};
 
@@ -24,7 +23,7 @@ fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
         interpolation,
         player: Player::Gltf,
         tolerance: None,
-        dense_fps: dense,
+        dense_fps: dense.map(|f| FrameRate::new(f).unwrap()),
     }
 }
 
@@ -42,7 +41,14 @@ fn bake_verify(
         options: opts,
     };
     run_bake(&job, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
-    run_verify(out, spec, input, None, Player::Gltf).unwrap()
+    run_verify(&VerifyJob {
+        output: out.to_path_buf(),
+        spec: spec.to_path_buf(),
+        input: input.to_path_buf(),
+        tolerance: None,
+        player: Player::Gltf,
+    })
+    .unwrap()
 }
 
 /// The teapot and the Fig. 5 motion scaled by `s` (mesh and translations).

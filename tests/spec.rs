@@ -22,7 +22,7 @@ fn err(text: &str) -> (usize, String, String) {
             ..
         }) => {
             assert_eq!(file, Path::new("spec.json"));
-            (line, field, message)
+            (line, field.to_string(), message)
         }
         Err(e) => panic!("unexpected error {e}"),
         Ok(s) => panic!("accepted: {s:?}"),
@@ -235,5 +235,9 @@ fn written_bezier_specs_read_back_to_the_same_motion() {
     }
     // Other kinds are refused.
     let bs = parse(r#"{"kind": "bspline", "poses": [{}, {}, {}]}"#).unwrap();
-    assert!(bs.to_json().unwrap_err().contains("only bezier"));
+    assert!(bs
+        .to_json()
+        .unwrap_err()
+        .to_string()
+        .contains("only bezier"));
 }

@@ -2,8 +2,8 @@
 //! must pass. The mesh is the teapot fixture.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use ratmotion::bake::player::{Interpolation, Player};
-use ratmotion::bake::{bake, BakeOptions};
+use ratmotion::bake::{bake, BakeOptions, Interpolation, Player, Tolerance};
+use ratmotion::verify::{verify, Baked};
 
 fuzz_target!(|data: &[u8]| {
     if data.len() < 2 {
@@ -37,26 +37,38 @@ fuzz_target!(|data: &[u8]| {
         } else {
             Player::Blender
         },
-        tolerance: Some(0.05),
+        tolerance: Some(Tolerance::new(0.05).expect("a tolerance")),
         dense_fps: None,
     };
+    let spec_path = std::path::Path::new("fuzz.json");
+    let Ok(placements) = ratmotion::job::placements(&spec, teapot.source, spec_path) else {
+        return; // several motions, or a target, on an OBJ: an error, fine
+    };
+    let graph = teapot
+        .view
+        .scene_graph(&teapot.document.bin)
+        .expect("graph");
     let Ok((doc, _)) = bake(
         teapot.document.clone(),
-        true,
-        &spec,
+        &graph,
+        &placements,
         "fuzz",
         &opts,
         &mut |_| {},
     ) else {
         return; // e.g. a tolerance below what f32 can hold for a far-away motion: an error, fine
     };
-    let report = ratmotion::verify::verify(
-        &doc,
-        &teapot.document,
-        true,
-        &spec,
+    let view = ratmotion::GltfView::new(&doc).expect("the bake is a valid document");
+    let baked = Baked {
+        view: &view,
+        bin: &doc.bin,
+    };
+    let report = verify(
+        baked,
+        &graph,
+        &placements,
         "fuzz",
-        Some(0.05),
+        opts.tolerance,
         opts.player,
     )
     .expect("verify reads what bake wrote");

@@ -84,7 +84,7 @@ fn f32_spacing(x: f64) -> f64 {
     f64::from(f32::from_bits(v.to_bits() + 1) - v)
 }
 
-fn resolution_error(motion: &impl Motion, time: f64, tolerance: f64) -> KeyError {
+fn resolution_error(motion: &(impl Motion + ?Sized), time: f64, tolerance: f64) -> KeyError {
     let (a, b) = motion.domain();
     let magnitude = motion
         .pose(time.clamp(a, b))
@@ -116,7 +116,7 @@ fn f32_vec4(v: DVec4) -> DVec4 {
 
 /// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
 /// `prev` (and tangents of the same sign).
-pub fn make_key(motion: &impl Motion, t: f64, prev: Option<DVec4>) -> StoredKey {
+pub fn make_key(motion: &(impl Motion + ?Sized), t: f64, prev: Option<DVec4>) -> StoredKey {
     // The value is the exact pose at the time as stored.
     let (a, b) = motion.domain();
     let t = f32_of(t).clamp(a, b);
@@ -145,7 +145,7 @@ pub fn make_key(motion: &impl Motion, t: f64, prev: Option<DVec4>) -> StoredKey 
 /// The largest deviation over the corners between the exact motion and the played segment,
 /// over `samples` interior times (and the ends), with the time where it is largest.
 pub fn segment_error(
-    motion: &impl Motion,
+    motion: &(impl Motion + ?Sized),
     job: &KeyJob,
     k0: &StoredKey,
     k1: &StoredKey,
@@ -167,7 +167,7 @@ pub fn segment_error(
 }
 
 fn feasible(
-    motion: &impl Motion,
+    motion: &(impl Motion + ?Sized),
     job: &KeyJob,
     k0: &StoredKey,
     t: f64,
@@ -184,7 +184,11 @@ fn feasible(
 /// Places keys on `[start, end]` with keys forced at `breaks` (times where the motion is
 /// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
 /// the tolerance at the corners.
-pub fn place_keys(motion: &impl Motion, job: &KeyJob, breaks: &[f64]) -> Result<Keys, KeyError> {
+pub fn place_keys(
+    motion: &(impl Motion + ?Sized),
+    job: &KeyJob,
+    breaks: &[f64],
+) -> Result<Keys, KeyError> {
     let (start, end) = motion.domain();
     let limit = job.tolerance * MARGIN;
     let mut stops: Vec<f64> = breaks
@@ -255,7 +259,7 @@ pub fn place_keys(motion: &impl Motion, job: &KeyJob, breaks: &[f64]) -> Result<
 }
 
 /// Keys at given times (the dense mode), checked like the adaptive ones but never split.
-pub fn keys_at(motion: &impl Motion, job: &KeyJob, times: &[f64]) -> Keys {
+pub fn keys_at(motion: &(impl Motion + ?Sized), job: &KeyJob, times: &[f64]) -> Keys {
     let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
     for &t in times {
         let prev = keys.last().map(|k| k.rotation);
@@ -273,7 +277,7 @@ pub fn keys_at(motion: &impl Motion, job: &KeyJob, times: &[f64]) -> Keys {
     }
 }
 
-fn check_all(motion: &impl Motion, job: &KeyJob, keys: &[StoredKey]) -> (f64, f64) {
+fn check_all(motion: &(impl Motion + ?Sized), job: &KeyJob, keys: &[StoredKey]) -> (f64, f64) {
     keys.windows(2)
         .map(|w| segment_error(motion, job, &w[0], &w[1], CHECK_SAMPLES))
         .fold((0.0, keys[0].time), |a, b| if b.0 > a.0 { b } else { a })
@@ -281,7 +285,11 @@ fn check_all(motion: &impl Motion, job: &KeyJob, keys: &[StoredKey]) -> (f64, f6
 
 /// The final check of every segment against the stored keys; failing segments are split at
 /// their worst time until every one passes.
-fn finish(motion: &impl Motion, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
+fn finish(
+    motion: &(impl Motion + ?Sized),
+    job: &KeyJob,
+    mut keys: Vec<StoredKey>,
+) -> Result<Keys, KeyError> {
     let mut i = 0;
     let mut worst = (0.0f64, keys[0].time);
     while i + 1 < keys.len() {

@@ -1,21 +1,49 @@
-//! Baking motions into glTF animation channels, and dense per-frame transforms.
+//! Baking motions into glTF animation channels: where each motion goes ([`placement`],
+//! shared with `verify`), keys placed within a tolerance ([`keys`]), measured against how
+//! glTF consumers play them ([`player`]).
 
-pub mod frames;
-pub mod keys;
+mod keys;
+pub mod placement;
 pub mod player;
-pub mod targets;
 
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::io::document::min_max;
-use crate::io::Document;
+use crate::frames::{frame_times, FrameRate};
+use crate::io::{min_max, Document};
 use crate::motion::Motion;
 use crate::scene::SceneGraph;
-use crate::spec::{AnyMotion, SpecFile};
-use keys::{keys_at, place_keys, KeyError, KeyJob, Keys};
-use player::{Interpolation, Player, StoredKey};
-use targets::{default_tolerance, resolve, Driven, Target, TargetError};
+use keys::{keys_at, place_keys, KeyJob, Keys};
+pub use keys::{KeyError, MAX_KEYS};
+use placement::{default_tolerance, resolve, Driven, Target};
+pub use placement::{Place, Placement, TargetError};
+use player::StoredKey;
+pub use player::{Interpolation, Player};
+
+/// A tolerance: a positive finite length in scene units.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct Tolerance(f64);
+
+/// A tolerance that is not a positive finite number.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the tolerance must be a positive number of scene units, found {0}")]
+pub struct ToleranceError(pub f64);
+
+impl Tolerance {
+    /// A tolerance of `t` scene units.
+    pub fn new(t: f64) -> Result<Tolerance, ToleranceError> {
+        if t > 0.0 && t.is_finite() {
+            Ok(Tolerance(t))
+        } else {
+            Err(ToleranceError(t))
+        }
+    }
+
+    /// The length in scene units.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
 
 /// How to bake.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,15 +53,48 @@ pub struct BakeOptions {
     /// Whose playback the tolerance holds for.
     pub player: Player,
     /// Absolute tolerance in scene units; `None`: the default.
-    pub tolerance: Option<f64>,
+    pub tolerance: Option<Tolerance>,
     /// `Some(fps)`: one LINEAR key per frame at the `frames` times, no reduction.
-    pub dense_fps: Option<f64>,
+    pub dense_fps: Option<FrameRate>,
+}
+
+/// Options that do not go together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum OptionsError {
+    /// Blender's playback with CUBICSPLINE keys.
+    #[error(
+        "Blender's playback refuses CUBICSPLINE keys: its importer discards their tangents \
+         (it makes Bezier keys with automatic handles), so no tolerance could hold; bake LINEAR \
+         keys for Blender"
+    )]
+    BlenderCubic,
+    /// Dense keys with CUBICSPLINE.
+    #[error("dense keys are one LINEAR key per frame; they do not go with CUBICSPLINE keys")]
+    DenseCubic,
+}
+
+impl BakeOptions {
+    /// Refuses options that do not go together.
+    pub fn check(&self) -> Result<(), OptionsError> {
+        if self.interpolation == Interpolation::Cubic {
+            if self.player == Player::Blender {
+                return Err(OptionsError::BlenderCubic);
+            }
+            if self.dense_fps.is_some() {
+                return Err(OptionsError::DenseCubic);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Why a bake failed.
 #[derive(Debug, thiserror::Error)]
 pub enum BakeError {
-    /// The spec does not fit the document.
+    /// Options that do not go together.
+    #[error(transparent)]
+    Options(#[from] OptionsError),
+    /// The motions do not fit the document.
     #[error(transparent)]
     Target(#[from] TargetError),
     /// Keys could not meet the tolerance.
@@ -44,18 +105,28 @@ pub enum BakeError {
         /// Why.
         source: KeyError,
     },
-    /// Options that do not go together, or out of range.
-    #[error("{0}")]
-    Options(String),
-    /// The document's hierarchy cannot be used.
-    #[error("{0}")]
-    Scene(String),
+    /// Dense keys beyond the limit.
+    #[error(
+        "motions[{motion}]: {count:.0} frames at {fps} frames per second; the limit is {}",
+        MAX_KEYS
+    )]
+    TooManyFrames {
+        /// Motion index.
+        motion: usize,
+        /// Frames asked for.
+        count: f64,
+        /// The frame rate.
+        fps: f64,
+    },
+    /// A node that is not a JSON object.
+    #[error("nodes[{0}] is not an object")]
+    NotAnObject(usize),
 }
 
 /// What one motion's channels hold.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ChannelReport {
-    /// Index of the motion in the spec.
+    /// Index of the motion in the list baked (the spec's order).
     pub motion: usize,
     /// The motion's name.
     pub name: Option<String>,
@@ -85,6 +156,8 @@ pub struct BakeReport {
     pub player: &'static str,
     /// Whether the keys are one per frame.
     pub dense: bool,
+    /// Whether every channel's largest error is within the tolerance (always, unless dense).
+    pub within_tolerance: bool,
     /// One entry per motion.
     pub channels: Vec<ChannelReport>,
 }
@@ -96,87 +169,107 @@ impl BakeReport {
     }
 }
 
-/// Places keys for every motion of `spec` in `doc` and adds the animation. `progress` is
-/// called with the number of motions done.
+/// Places keys for every motion in `doc` (whose hierarchy at rest is `graph`) and adds the
+/// animation. `progress` is called with the number of motions done.
 pub fn bake(
     mut doc: Document,
-    from_obj: bool,
-    spec: &SpecFile,
+    graph: &SceneGraph,
+    placements: &[Placement],
     animation_name: &str,
     opts: &BakeOptions,
     progress: &mut dyn FnMut(usize),
 ) -> Result<(Document, BakeReport), BakeError> {
-    if opts.player == Player::Blender && opts.interpolation == Interpolation::Cubic {
-        return Err(BakeError::Options(
-            "--player blender refuses --interpolation cubic: Blender's importer discards \
-             CUBICSPLINE tangents (it makes Bezier keys with automatic handles), so no \
-             tolerance could hold; use linear"
-                .into(),
-        ));
-    }
-    if opts.dense_fps.is_some() && opts.interpolation == Interpolation::Cubic {
-        return Err(BakeError::Options(
-            "--dense writes one LINEAR key per frame; it does not go with --interpolation cubic"
-                .into(),
-        ));
-    }
-    if let Some(t) = opts.tolerance {
-        if !(t > 0.0 && t.is_finite()) {
-            return Err(BakeError::Options(format!(
-                "--tolerance must be a positive number, found {t}"
-            )));
-        }
-    }
-    if let Some(fps) = opts.dense_fps {
-        if !(fps > 0.0 && fps.is_finite()) {
-            return Err(BakeError::Options(format!(
-                "--fps must be a positive number, found {fps}"
-            )));
-        }
-    }
-    let graph = SceneGraph::of(&doc).map_err(BakeError::Scene)?;
-    let targets = resolve(&graph, spec, from_obj)?;
+    opts.check()?;
+    let targets = resolve(graph, placements)?;
     let tolerance = opts
         .tolerance
-        .unwrap_or_else(|| default_tolerance(&targets, spec));
+        .map_or_else(|| default_tolerance(&targets, placements), Tolerance::get);
     let mut placed: Vec<Keys> = Vec::new();
     for (done, t) in targets.iter().enumerate() {
-        let m = &spec.motions[t.motion].motion;
-        let job = KeyJob {
-            corners: &t.corners,
-            tolerance: tolerance / (t.stretch.max(1e-300) * t.depth as f64),
-            interpolation: opts.interpolation,
-            player: opts.player,
-        };
-        let keys = match opts.dense_fps {
-            Some(fps) => {
-                let (a, b) = m.domain();
-                let count = (b - a) * fps;
-                if count > keys::MAX_KEYS as f64 {
-                    return Err(BakeError::Options(format!(
-                        "motions[{}]: {count:.0} frames at --fps {fps}; the limit is {}",
-                        t.motion,
-                        keys::MAX_KEYS
-                    )));
-                }
-                keys_at(m, &job, &frames::frame_times(a, b, fps))
-            }
-            None => place_keys(m, &job, &breaks(m, opts.interpolation)).map_err(|source| {
-                BakeError::Keys {
-                    motion: t.motion,
-                    source,
-                }
-            })?,
-        };
-        placed.push(keys);
+        placed.push(keys_for(placements[t.motion].motion, t, tolerance, opts)?);
         progress(done + 1);
     }
+    let channels = write_animation(
+        &mut doc,
+        graph,
+        placements,
+        &targets,
+        &placed,
+        animation_name,
+        opts,
+    )?;
+    let mut report = BakeReport {
+        animation: animation_name.to_string(),
+        tolerance,
+        interpolation: interpolation_name(opts.interpolation),
+        player: match opts.player {
+            Player::Gltf => "gltf",
+            Player::Blender => "blender",
+        },
+        dense: opts.dense_fps.is_some(),
+        within_tolerance: true,
+        channels,
+    };
+    report.within_tolerance = report.within_tolerance();
+    Ok((doc, report))
+}
+
+/// The keys of one motion: adaptive, or one per frame.
+fn keys_for(
+    m: &(dyn Motion + Sync),
+    t: &Target,
+    tolerance: f64,
+    opts: &BakeOptions,
+) -> Result<Keys, BakeError> {
+    let job = KeyJob {
+        corners: &t.corners,
+        tolerance: tolerance / (t.stretch.max(1e-300) * t.depth as f64),
+        interpolation: opts.interpolation,
+        player: opts.player,
+    };
+    match opts.dense_fps {
+        Some(fps) => {
+            let (a, b) = m.domain();
+            let count = (b - a) * fps.get();
+            if count > MAX_KEYS as f64 {
+                return Err(BakeError::TooManyFrames {
+                    motion: t.motion,
+                    count,
+                    fps: fps.get(),
+                });
+            }
+            Ok(keys_at(m, &job, &frame_times(a, b, fps.get())))
+        }
+        None => {
+            let order = match opts.interpolation {
+                Interpolation::Linear => 0,
+                Interpolation::Cubic => 1,
+            };
+            place_keys(m, &job, &m.breaks(order)).map_err(|source| BakeError::Keys {
+                motion: t.motion,
+                source,
+            })
+        }
+    }
+}
+
+/// Writes the keys and the animation into the document; returns the channel reports.
+fn write_animation(
+    doc: &mut Document,
+    graph: &SceneGraph,
+    placements: &[Placement],
+    targets: &[Target],
+    placed: &[Keys],
+    animation_name: &str,
+    opts: &BakeOptions,
+) -> Result<Vec<ChannelReport>, BakeError> {
     let mut channels = Vec::new();
     let mut anim_samplers = Vec::new();
     let mut anim_channels = Vec::new();
-    for (t, keys) in targets.iter().zip(&placed) {
-        let node = apply_node(&mut doc, &graph, t, spec, &keys.keys[0])?;
-        let (input, t_out, r_out) = write_keys(&mut doc, &keys.keys, opts.interpolation);
+    for (t, keys) in targets.iter().zip(placed) {
+        let name = placements[t.motion].name;
+        let node = apply_node(doc, graph, t, name, &keys.keys[0])?;
+        let (input, t_out, r_out) = write_keys(doc, &keys.keys, opts.interpolation);
         let interp = interpolation_name(opts.interpolation);
         for (path, output) in [("translation", t_out), ("rotation", r_out)] {
             anim_samplers.push(json!({"input": input, "output": output, "interpolation": interp}));
@@ -185,10 +278,9 @@ pub fn bake(
                 "target": {"node": node, "path": path},
             }));
         }
-        let m = &spec.motions[t.motion];
         channels.push(ChannelReport {
             motion: t.motion,
-            name: m.name.clone(),
+            name: name.map(str::to_string),
             node,
             node_name: doc.array("nodes")[node]
                 .get("name")
@@ -204,18 +296,7 @@ pub fn bake(
         json!({"name": animation_name, "channels": anim_channels, "samplers": anim_samplers}),
     );
     doc.finish_buffers(None);
-    let report = BakeReport {
-        animation: animation_name.to_string(),
-        tolerance,
-        interpolation: interpolation_name(opts.interpolation),
-        player: match opts.player {
-            Player::Gltf => "gltf",
-            Player::Blender => "blender",
-        },
-        dense: opts.dense_fps.is_some(),
-        channels,
-    };
-    Ok((doc, report))
+    Ok(channels)
 }
 
 fn interpolation_name(i: Interpolation) -> &'static str {
@@ -223,25 +304,6 @@ fn interpolation_name(i: Interpolation) -> &'static str {
         Interpolation::Linear => "LINEAR",
         Interpolation::Cubic => "CUBICSPLINE",
     }
-}
-
-/// Times that must carry a key: where the motion is only C0 (a corner) for LINEAR, and also
-/// C1 for CUBICSPLINE (where in- and out-tangents differ or the curvature jumps).
-fn breaks(m: &AnyMotion, interpolation: Interpolation) -> Vec<f64> {
-    let AnyMotion::BSpline(b) = m else {
-        return Vec::new();
-    };
-    let needed = match interpolation {
-        Interpolation::Linear => 0,
-        Interpolation::Cubic => 1,
-    };
-    let mut out: Vec<f64> = m
-        .curve()
-        .breakpoints()
-        .filter(|&t| b.continuity_at(t).is_some_and(|c| c <= needed))
-        .collect();
-    out.dedup();
-    out
 }
 
 fn f32s(v: &[f64]) -> Vec<f32> {
@@ -299,17 +361,14 @@ fn apply_node(
     doc: &mut Document,
     graph: &SceneGraph,
     t: &Target,
-    spec: &SpecFile,
+    name: Option<&str>,
     first: &StoredKey,
 ) -> Result<usize, BakeError> {
     let translation = first.translation.to_array();
     let rotation = first.rotation.to_array();
     match t.driven {
         Driven::NewRoot => {
-            let name = spec.motions[t.motion]
-                .name
-                .clone()
-                .unwrap_or_else(|| "motion".to_string());
+            let name = name.unwrap_or("motion");
             let node = doc.push(
                 "nodes",
                 json!({"name": name, "children": graph.roots, "translation": translation, "rotation": rotation}),
@@ -324,7 +383,7 @@ fn apply_node(
         Driven::Node(n) => {
             let node = &mut doc.array_mut("nodes")[n];
             let Value::Object(obj) = node else {
-                return Err(BakeError::Scene(format!("nodes[{n}] is not an object")));
+                return Err(BakeError::NotAnObject(n));
             };
             if obj.remove("matrix").is_some() && t.scale != glam::DVec3::ONE {
                 obj.insert("scale".into(), json!(t.scale.to_array()));

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine;
 use serde_json::{json, Map, Value};
 
-use super::{image_mime, Document, InputError, Loaded};
+use super::{image_mime, Document, GltfView, InputError, Loaded, Source};
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
@@ -26,29 +26,11 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         // A .glb must be a GLB container: say what is wrong with it, not with its "JSON".
         split_glb(&bytes, path)?;
     }
-    let resources = resource_files(&bytes, path);
-    let document = from_vec(bytes, path)?;
-    Ok(Loaded {
-        document,
-        warnings: Vec::new(),
-        from_obj: false,
-        resources,
-    })
+    from_vec(bytes, path)
 }
 
 /// The files a document's buffers and images name (relative URIs), for the no-overwrite check.
-fn resource_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
-    let json = if bytes.starts_with(b"glTF") {
-        match split_glb(bytes, path) {
-            Ok((j, _)) => j,
-            Err(_) => return Vec::new(),
-        }
-    } else {
-        bytes
-    };
-    let Ok(Value::Object(root)) = serde_json::from_slice::<Value>(json) else {
-        return Vec::new();
-    };
+fn resource_files(root: &Map<String, Value>, path: &Path) -> Vec<PathBuf> {
     let base = path.parent().unwrap_or(Path::new("."));
     ["buffers", "images"]
         .iter()
@@ -61,7 +43,7 @@ fn resource_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
 }
 
 /// Splits a GLB file into its JSON and BIN chunks, checking every length against the data.
-pub fn split_glb<'a>(
+pub(crate) fn split_glb<'a>(
     bytes: &'a [u8],
     file: &Path,
 ) -> Result<(&'a [u8], Option<&'a [u8]>), InputError> {
@@ -134,40 +116,37 @@ pub fn split_glb<'a>(
 }
 
 /// Parses glTF JSON or GLB bytes; `file` names the document and is the base of relative URIs.
-pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Document, InputError> {
+pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Loaded, InputError> {
     from_vec(bytes.to_vec(), file)
 }
 
 /// As [`from_bytes`], taking the bytes: a GLB's BIN chunk becomes the document's buffer in
 /// place, without a copy (what keeps the peak memory of a large passthrough near its size).
-pub fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Document, InputError> {
-    let (json_owned, bin_range) = if bytes.starts_with(b"glTF") {
+/// The JSON text is parsed once; the gltf crate validates the value once, for the view.
+fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
+    let is_glb = bytes.starts_with(b"glTF");
+    let gltf_err = |message: String| InputError::Gltf {
+        file: file.to_path_buf(),
+        message,
+    };
+    let (value, glb_bin) = if is_glb {
         let (json, bin) = split_glb(&bytes, file)?;
         let range = bin.map(|b| {
             let start = b.as_ptr() as usize - bytes.as_ptr() as usize;
             start..start + b.len()
         });
-        (json.to_vec(), range)
-    } else {
-        (Vec::new(), None)
-    };
-    let is_glb = bytes.starts_with(b"glTF");
-    let (json_bytes, glb_bin): (&[u8], Option<Vec<u8>>) = if is_glb {
-        let bin = bin_range.map(|r| {
+        let value = serde_json::from_slice::<Value>(json);
+        let bin = range.map(|r| {
             let mut v = bytes;
             v.truncate(r.end);
             v.drain(..r.start);
             v
         });
-        (&json_owned, bin)
+        (value, bin)
     } else {
-        (&bytes, None)
+        (serde_json::from_slice::<Value>(&bytes), None)
     };
-    let gltf_err = |message: String| InputError::Gltf {
-        file: file.to_path_buf(),
-        message,
-    };
-    let value: Value = serde_json::from_slice(json_bytes).map_err(|e| {
+    let value = value.map_err(|e| {
         gltf_err(format!(
             "the glTF JSON does not parse: {e}{}",
             if is_glb {
@@ -180,19 +159,23 @@ pub fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Document, InputError> {
     let Value::Object(root) = value else {
         return Err(gltf_err("the glTF JSON is not an object".into()));
     };
+    let resources = resource_files(&root, file);
     // gltf-json 1.4.1 indexes the POSITION accessor without a bounds check while validating
     // (a panic on a bad index, found by fuzzing): check it first.
     check_position_indices(&root, file)?;
-    // The gltf crate checks structure and indices.
-    let root_json = gltf::json::Root::from_slice(json_bytes)
-        .map_err(|e| gltf_err(format!("not a valid glTF 2.0 document: {e}")))?;
-    gltf::Document::from_json(root_json).map_err(|e| gltf_err(validation_message(&e)))?;
     let base = file.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&root, glb_bin, base, file)?;
     let mut doc = consolidate(root, buffers, file)?;
     embed_image_files(&mut doc, base, file)?;
+    let view = GltfView::new(&doc).map_err(|e| gltf_err(e.to_string()))?;
     check_ranges(&doc, file)?;
-    Ok(doc)
+    Ok(Loaded {
+        document: doc,
+        view,
+        warnings: Vec::new(),
+        source: Source::Gltf,
+        resources,
+    })
 }
 
 fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
@@ -243,20 +226,6 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
         }
     }
     Ok(())
-}
-
-fn validation_message(e: &gltf::Error) -> String {
-    match e {
-        gltf::Error::Validation(list) => {
-            let items: Vec<String> = list
-                .iter()
-                .take(10)
-                .map(|(path, err)| format!("{}: {err}", path.as_str()))
-                .collect();
-            format!("invalid glTF: {}", items.join("; "))
-        }
-        other => format!("invalid glTF: {other}"),
-    }
 }
 
 fn decode_data_uri(uri: &str) -> Option<Vec<u8>> {

@@ -1,11 +1,23 @@
-//! Reading meshes (OBJ, glTF, GLB) into a [`Document`], and writing documents out.
+//! The only owner of glTF: reading meshes (OBJ, glTF, GLB) into a [`Document`] with its
+//! validated [`GltfView`], and writing documents (and every other output) safely.
 
-pub mod document;
-pub mod gltf_read;
-pub mod gltf_write;
-pub mod obj;
+mod atomic;
+mod document;
+mod gltf_read;
+mod gltf_write;
+mod obj;
+mod view;
 
+pub use atomic::{same_file, write_atomic, Destination, OutputError};
+pub(crate) use document::min_max;
 pub use document::Document;
+pub use gltf_read::from_bytes;
+pub use gltf_write::{bin_path, write, Container, Written};
+pub use obj::from_bytes as obj_from_bytes;
+pub use view::{
+    AccessorInfo, AnimationInfo, ChannelData, ChannelError, ChannelInfo, ChannelValues,
+    ComponentType, ElementType, GltfView, Path as ChannelPath, SamplerInterpolation, ViewError,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -66,36 +78,94 @@ pub enum InputError {
     },
 }
 
-/// A loaded input: the document and the warnings met while loading it.
+/// What kind of file a document came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// An OBJ file: every object is a child of one root node, this one.
+    Obj {
+        /// The index of the root node.
+        root: usize,
+    },
+    /// A glTF or GLB file.
+    Gltf,
+}
+
+/// A loaded input: the document, its typed view and the warnings met while loading it.
 #[derive(Debug)]
 pub struct Loaded {
     /// The document.
     pub document: Document,
+    /// Its validated view.
+    pub view: GltfView,
     /// Problems that did not stop the load (a missing .mtl or texture image).
     pub warnings: Vec<String>,
-    /// Whether the input was an OBJ (whose root node the motion drives).
-    pub from_obj: bool,
+    /// What kind of file it was.
+    pub source: Source,
     /// Other files the input refers to (buffers, images, material libraries).
     pub resources: Vec<PathBuf>,
 }
 
+impl Loaded {
+    /// The node hierarchy at rest, with the mesh boxes; `file` names the document in errors.
+    pub fn scene_graph(&self, file: &Path) -> Result<crate::scene::SceneGraph, InputError> {
+        self.view
+            .scene_graph(&self.document.bin)
+            .map_err(|e| InputError::Gltf {
+                file: file.to_path_buf(),
+                message: e.to_string(),
+            })
+    }
+}
+
 /// Loads `.obj`, `.gltf` or `.glb` by extension.
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("obj") => obj::load(path),
-        Some("gltf") | Some("glb") => gltf_read::load(path),
+    match Extension::of(path) {
+        Some(Extension::Obj) => obj::load(path),
+        Some(Extension::Gltf | Extension::Glb) => gltf_read::load(path),
         _ => Err(InputError::Extension {
             file: path.to_path_buf(),
         }),
     }
 }
 
+/// The input kinds a file name can have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extension {
+    /// `.obj`.
+    Obj,
+    /// `.gltf`.
+    Gltf,
+    /// `.glb`.
+    Glb,
+    /// `.json`.
+    Json,
+    /// `.csv`.
+    Csv,
+    /// `.svg`.
+    Svg,
+    /// `.png`.
+    Png,
+}
+
+impl Extension {
+    /// The extension of `path`, compared without regard to case; `None` for any other.
+    pub fn of(path: &Path) -> Option<Extension> {
+        let e = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match e.as_str() {
+            "obj" => Extension::Obj,
+            "gltf" => Extension::Gltf,
+            "glb" => Extension::Glb,
+            "json" => Extension::Json,
+            "csv" => Extension::Csv,
+            "svg" => Extension::Svg,
+            "png" => Extension::Png,
+            _ => return None,
+        })
+    }
+}
+
 /// The MIME type of image bytes, from their magic numbers, else from the file extension.
-pub fn image_mime(bytes: &[u8], name: &str) -> &'static str {
+pub(crate) fn image_mime(bytes: &[u8], name: &str) -> &'static str {
     if bytes.starts_with(b"\x89PNG") {
         "image/png"
     } else if bytes.starts_with(&[0xff, 0xd8]) {

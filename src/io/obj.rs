@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Value};
 
 use super::document::min_max;
-use super::{image_mime, Document, InputError, Loaded};
+use super::{image_mime, Document, GltfView, InputError, Loaded, Source};
 
 /// Loads an OBJ file (and its MTL files and texture images).
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
@@ -98,10 +98,15 @@ pub fn from_bytes(text: Vec<u8>, path: &Path) -> Result<Loaded, InputError> {
     doc.push("scenes", json!({"nodes": [root]}));
     doc.json.insert("scene".into(), json!(0));
     doc.finish_buffers(None);
+    let view = GltfView::new(&doc).map_err(|e| InputError::Gltf {
+        file: path.to_path_buf(),
+        message: format!("the document made from the OBJ is not valid: {e}"),
+    })?;
     Ok(Loaded {
         document: doc,
+        view,
         warnings,
-        from_obj: true,
+        source: Source::Obj { root },
         resources: Vec::new(),
     })
 }

@@ -110,4 +110,14 @@ impl Motion for BSplineMotion {
     fn curve(&self) -> &PiecewiseBezier {
         &self.curve
     }
+
+    fn breaks(&self, order: usize) -> Vec<f64> {
+        let mut out: Vec<f64> = self
+            .curve
+            .breakpoints()
+            .filter(|&t| self.continuity_at(t).is_some_and(|c| c <= order))
+            .collect();
+        out.dedup();
+        out
+    }
 }

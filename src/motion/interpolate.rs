@@ -97,4 +97,8 @@ impl Motion for InterpolatingMotion {
     fn curve(&self) -> &PiecewiseBezier {
         self.spline.curve()
     }
+
+    fn breaks(&self, order: usize) -> Vec<f64> {
+        self.spline.breaks(order)
+    }
 }

@@ -19,6 +19,7 @@ pub use control::{control_matrices, point_trajectory, RationalBezierPiece};
 pub use degeneracy::{check_nondegenerate, DEGENERACY_THRESHOLD};
 pub use interpolate::{InterpolatingMotion, Key};
 pub use piecewise::{BezierPiece, PiecewiseBezier, Side};
+pub use reparam::check_lambda;
 
 use glam::DQuat;
 
@@ -80,15 +81,26 @@ pub enum MotionError {
     /// The interpolation system could not be solved.
     #[error("the interpolation system is singular at key {0}")]
     Singular(usize),
-    /// A reparameterization factor that is not positive and finite.
-    #[error(
-        "lambda must be a positive finite number, found {0} (a negative lambda runs the \
-         parameter through infinity: another path, not a reparameterization)"
-    )]
+    /// A reparameterization factor that is not positive and finite (zero has a message of
+    /// its own).
+    #[error("{}", lambda_message(*.0))]
     Lambda(f64),
     /// A value that is not finite (for example a huge weight times a huge translation).
     #[error("a control value is not finite")]
     NotFinite,
+}
+
+fn lambda_message(lambda: f64) -> String {
+    if lambda == 0.0 {
+        "lambda must not be 0: it makes every weight but the last zero (w_i -> 0^(n-i) w_i), \
+         and the motion collapses onto its end pose"
+            .to_string()
+    } else {
+        format!(
+            "lambda must be a positive finite number, found {lambda} (a negative lambda runs \
+             the parameter through infinity: another path, not a reparameterization)"
+        )
+    }
 }
 
 /// The checks control poses with weights share: at least `needed` poses, one weight each with
@@ -127,6 +139,14 @@ pub trait Motion {
     /// The time domain `[start, end]` in seconds.
     fn domain(&self) -> (f64, f64) {
         self.curve().domain()
+    }
+
+    /// Times inside the domain where the motion is only `C^k` for some `k <= order`: where
+    /// a key must sit (order 0, the corners, for LINEAR keys; order 1 for CUBICSPLINE keys,
+    /// whose tangents jump there). Default: none, the motion is smooth.
+    fn breaks(&self, order: usize) -> Vec<f64> {
+        let _ = order;
+        Vec::new()
     }
 
     /// The homogeneous dual quaternion `Q^(t)` (time clamped to the domain).

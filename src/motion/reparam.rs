@@ -12,9 +12,7 @@ impl BezierMotion {
     /// infinity to 1, covering the rest of the projective curve, which is another path (and
     /// the paper's identity holds only for `s` in `[0, 1]`).
     pub fn reparameterize(&self, lambda: f64) -> Result<BezierMotion, MotionError> {
-        if lambda <= 0.0 || !lambda.is_finite() {
-            return Err(MotionError::Lambda(lambda));
-        }
+        check_lambda(lambda)?;
         let n = self.degree();
         let weights = self
             .weights()
@@ -23,5 +21,14 @@ impl BezierMotion {
             .map(|(i, &w)| w * lambda.powi(i32::try_from(n - i).unwrap_or(i32::MAX)))
             .collect();
         BezierMotion::try_new(self.poses().to_vec(), weights, self.duration())
+    }
+}
+
+/// Refuses a reparameterization factor that is zero, negative or not finite.
+pub fn check_lambda(lambda: f64) -> Result<(), MotionError> {
+    if lambda > 0.0 && lambda.is_finite() {
+        Ok(())
+    } else {
+        Err(MotionError::Lambda(lambda))
     }
 }

@@ -10,17 +10,42 @@ mod svg;
 
 use glam::DVec3;
 
-use crate::io::Document;
+use crate::io::{GltfView, InputError, Loaded};
 use crate::motion::{control_matrices, point_trajectory, Motion};
-use crate::scene::{Aabb, SceneGraph};
+use crate::scene::{Aabb, SceneError};
 use crate::spec::{AnyMotion, MotionSpec};
 
-pub use raster::to_png;
+pub use raster::{to_png, RenderError};
 pub use svg::to_svg;
+
+/// Why a preview cannot be drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PreviewError {
+    /// The view direction is the zero vector.
+    #[error("the view direction is zero")]
+    ZeroView,
+    /// Nothing to draw.
+    #[error("the mesh has no triangles")]
+    NoTriangles,
+    /// The mesh's hierarchy.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
 
 /// An sRGB colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Rgb(pub u8, pub u8, pub u8);
+
+/// Where a label sits relative to its anchor point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anchor {
+    /// The text starts there.
+    Start,
+    /// The text is centred there.
+    Middle,
+    /// The text ends there.
+    End,
+}
 
 /// One thing drawn, in picture coordinates (pixels, y down) once framed.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,18 +77,21 @@ pub enum Item {
     },
     /// A label.
     Text {
-        /// Baseline start.
+        /// Baseline anchor point.
         at: [f64; 2],
-        /// The text.
+        /// The text (`C_i` is drawn with the index as a subscript).
         text: String,
         /// Colour.
         color: Rgb,
         /// Height in pixels.
         size: f64,
+        /// How the text sits on `at`.
+        anchor: Anchor,
     },
 }
 
-/// A named group of items (`instant-M-K`, `controls-M`, `structure-M`, `trajectory-M-J`).
+/// A named group of items (`instant-M-K`, `controls-M`, `structure-M`, `trajectory-M-J`;
+/// `axes-R`, `linear-M`, `angular-M`, `legend-M` in plots).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
     /// Its id.
@@ -72,7 +100,7 @@ pub struct Group {
     pub items: Vec<Item>,
 }
 
-/// A framed picture.
+/// A picture in pixels, written as SVG ([`to_svg`]) or PNG ([`to_png`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Picture {
     /// Width in pixels.
@@ -83,6 +111,13 @@ pub struct Picture {
     pub background: Rgb,
     /// Groups, drawn in order.
     pub groups: Vec<Group>,
+}
+
+/// A preview: the picture, and how scene points land on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Preview {
+    /// The picture.
+    pub picture: Picture,
     /// The framing: pixel = (scale * x + dx, dy - scale * y) for projected (x, y).
     pub framing: (f64, f64, f64),
     /// The camera.
@@ -132,34 +167,10 @@ pub fn named_view(name: &str) -> Option<DVec3> {
     }
 }
 
-/// A view from `--view`: a name of [`named_view`] or a direction `X,Y,Z`.
-pub fn parse_view(text: &str) -> Result<DVec3, String> {
-    if let Some(v) = named_view(text) {
-        return Ok(v);
-    }
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("--view: expected iso, front, side, top or X,Y,Z, found `{text}`"))?;
-    match v.as_slice() {
-        &[x, y, z] => Ok(DVec3::new(x, y, z)),
-        _ => Err("--view: expected three numbers X,Y,Z".to_string()),
-    }
-}
-
-/// A picture size from `--size`: `WIDTHxHEIGHT`, each 16 to 8192 pixels.
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    text.split_once('x')
-        .and_then(|(a, b)| Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?)))
-        .filter(|&(a, b)| (16..=8192).contains(&a) && (16..=8192).contains(&b))
-        .ok_or_else(|| format!("--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{text}`"))
-}
-
 /// The built-in mesh of `preview`: the generated Utah teapot fixture, compiled in.
-pub fn builtin_teapot() -> Result<Document, crate::io::InputError> {
+pub fn builtin_teapot() -> Result<Loaded, InputError> {
     const TEAPOT: &[u8] = include_bytes!("../../fixtures/teapot.obj");
-    Ok(crate::io::obj::from_bytes(TEAPOT.to_vec(), std::path::Path::new("teapot.obj"))?.document)
+    crate::io::obj_from_bytes(TEAPOT.to_vec(), std::path::Path::new("teapot.obj"))
 }
 
 /// What to draw.
@@ -197,39 +208,16 @@ impl Default for PreviewOptions {
 }
 
 /// The triangles of every mesh of a document's default scene, in scene space.
-pub fn triangles(doc: &Document) -> Result<Vec<[DVec3; 3]>, String> {
-    let graph = SceneGraph::of(doc)?;
-    let root = gltf::json::Root::from_slice(&doc.json_bytes()).map_err(|e| e.to_string())?;
-    let gdoc = gltf::Document::from_json_without_validation(root);
-    let bin = doc.bin.as_slice();
+pub fn triangles(view: &GltfView, bin: &[u8]) -> Result<Vec<[DVec3; 3]>, PreviewError> {
+    let graph = view.scene_graph(bin)?;
     let mut out = Vec::new();
     for n in graph.scene_nodes() {
-        let Some(mesh) = gdoc.nodes().nth(n).and_then(|node| node.mesh()) else {
-            continue;
-        };
         let world = graph.world(n);
-        for prim in mesh.primitives() {
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                continue;
-            }
-            let reader = prim.reader(|_| Some(bin));
-            let Some(pos) = reader.read_positions() else {
-                continue;
-            };
-            let pos: Vec<DVec3> = pos
-                .map(|p| world.transform_point3(DVec3::new(p[0].into(), p[1].into(), p[2].into())))
-                .collect();
-            let idx: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..u32::try_from(pos.len()).unwrap_or(0)).collect(),
-            };
-            for t in idx.chunks_exact(3) {
-                let g = |i: u32| pos.get(i as usize).copied();
-                if let (Some(a), Some(b), Some(c)) = (g(t[0]), g(t[1]), g(t[2])) {
-                    out.push([a, b, c]);
-                }
-            }
-        }
+        out.extend(
+            view.triangles(bin, n)
+                .into_iter()
+                .map(|t| t.map(|p| world.transform_point3(p))),
+        );
     }
     Ok(out)
 }
@@ -248,25 +236,36 @@ pub fn labelled_poses(m: &AnyMotion) -> Vec<crate::Pose> {
     }
 }
 
+/// What every part of a drawing needs to know.
+struct Scene<'a> {
+    camera: Camera,
+    bbox: Aabb,
+    points: Vec<DVec3>,
+    mesh: &'a [[DVec3; 3]],
+}
+
 /// Draws motions (the first in the main colours, a second as the comparison) on a mesh.
 pub fn preview(
     motions: &[&MotionSpec],
     mesh: &[[DVec3; 3]],
     opts: &PreviewOptions,
-) -> Result<Picture, String> {
-    let camera = Camera::new(opts.view).ok_or("the view direction is zero")?;
-    let bbox = Aabb::around(mesh.iter().flatten().copied()).ok_or("the mesh has no triangles")?;
+) -> Result<Preview, PreviewError> {
+    let camera = Camera::new(opts.view).ok_or(PreviewError::ZeroView)?;
+    let bbox = Aabb::around(mesh.iter().flatten().copied()).ok_or(PreviewError::NoTriangles)?;
     let points = if opts.points.is_empty() {
         vec![0.5 * (bbox.min + bbox.max)]
     } else {
         opts.points.clone()
     };
-    let axis = 0.2 * bbox.diagonal();
-    let light = (camera.dir + 0.5 * camera.up + 0.3 * camera.right).normalize();
+    let scene = Scene {
+        camera,
+        bbox,
+        points,
+        mesh,
+    };
     let mut groups: Vec<(f64, Group)> = Vec::new();
     let mut overlays: Vec<Group> = Vec::new();
     for (mi, spec) in motions.iter().enumerate() {
-        let (base, ink) = PALETTE[mi.min(1)];
         let m = &spec.motion;
         let (a, b) = m.domain();
         let n = opts.instants.max(1);
@@ -276,136 +275,16 @@ pub fn preview(
             } else {
                 a + (b - a) * k as f64 / (n - 1) as f64
             };
-            let pose = m.pose(t);
-            let mut tris: Vec<(f64, Item)> = Vec::new();
-            let mut top = f64::NEG_INFINITY;
-            let mut mid = [0.0, 0.0];
-            let mut depth_sum = 0.0;
-            for tri in mesh {
-                let w = tri.map(|p| pose.transform_point(p));
-                let pr = w.map(|p| camera.project(p));
-                let (p0, p1, p2) = (pr[0].0, pr[1].0, pr[2].0);
-                let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
-                if area <= 0.0 {
-                    continue; // back face (glTF's front faces are counter-clockwise)
-                }
-                let normal = (w[1] - w[0]).cross(w[2] - w[0]).normalize_or_zero();
-                let shade = 0.35 + 0.65 * normal.dot(light).abs();
-                let fill = Rgb(
-                    scale(base.0, shade),
-                    scale(base.1, shade),
-                    scale(base.2, shade),
-                );
-                let depth = (pr[0].1 + pr[1].1 + pr[2].1) / 3.0;
-                depth_sum += depth;
-                for p in [p0, p1, p2] {
-                    if p[1] > top {
-                        top = p[1];
-                        mid = p;
-                    }
-                }
-                tris.push((
-                    depth,
-                    Item::Polygon {
-                        points: vec![p0, p1, p2],
-                        fill,
-                    },
-                ));
-            }
-            tris.sort_by(|x, y| x.0.total_cmp(&y.0));
-            let count = tris.len().max(1) as f64;
-            let mut items: Vec<Item> = tris.into_iter().map(|x| x.1).collect();
-            // Times are labelled on the main motion only (the comparison shares them).
-            if mi == 0 {
-                items.push(Item::Text {
-                    at: [mid[0], mid[1] + 0.04 * bbox.diagonal()],
-                    text: format!("t = {t:.2} s"),
-                    color: ink,
-                    size: 14.0,
-                });
-            }
-            groups.push((
-                depth_sum / count,
-                Group {
-                    id: format!("instant-{mi}-{k}"),
-                    items,
-                },
-            ));
+            groups.push(instant(&scene, m, mi, k, t));
         }
         if opts.controls {
-            let mut items = Vec::new();
-            for (i, p) in labelled_poses(m).iter().enumerate() {
-                let o = camera.project(p.translation).0;
-                for (e, c) in [
-                    (DVec3::X, Rgb(200, 40, 40)),
-                    (DVec3::Y, Rgb(40, 160, 40)),
-                    (DVec3::Z, Rgb(40, 80, 220)),
-                ] {
-                    let tip = camera.project(p.translation + p.rotation * (e * axis)).0;
-                    items.push(Item::Line {
-                        points: vec![o, tip],
-                        stroke: c,
-                        width: 2.0,
-                    });
-                }
-                items.push(Item::Text {
-                    at: [o[0], o[1] - 0.05 * bbox.diagonal()],
-                    text: format!("C_{i}"),
-                    color: ink,
-                    size: 14.0,
-                });
-            }
-            overlays.push(Group {
-                id: format!("controls-{mi}"),
-                items,
-            });
+            overlays.push(controls(&scene, m, mi));
         }
         if opts.structure {
-            let p = points[0].extend(1.0);
-            let mut items = Vec::new();
-            for piece in m.curve().pieces() {
-                let pts: Vec<[f64; 2]> = control_matrices(&piece.controls)
-                    .into_iter()
-                    .map(|h| h * p)
-                    .filter(|h| h.w.abs() > 1e-12)
-                    .map(|h| camera.project(h.truncate() / h.w).0)
-                    .collect();
-                for &q in &pts {
-                    items.push(Item::Dot {
-                        at: q,
-                        radius: 3.0,
-                        fill: ink,
-                    });
-                }
-                items.push(Item::Line {
-                    points: pts,
-                    stroke: ink,
-                    width: 1.0,
-                });
-            }
-            overlays.push(Group {
-                id: format!("structure-{mi}"),
-                items,
-            });
+            overlays.push(structure(&scene, m, mi));
         }
         if opts.trajectories {
-            for (j, &p) in points.iter().enumerate() {
-                let mut pts = Vec::new();
-                for piece in point_trajectory(m.curve(), p) {
-                    for s in 0..=200 {
-                        let t = piece.start + (piece.end - piece.start) * f64::from(s) / 200.0;
-                        pts.push(camera.project(piece.eval(t)).0);
-                    }
-                }
-                overlays.push(Group {
-                    id: format!("trajectory-{mi}-{j}"),
-                    items: vec![Item::Line {
-                        points: pts,
-                        stroke: ink,
-                        width: 1.5,
-                    }],
-                });
-            }
+            overlays.extend(trajectories(&scene, m, mi));
         }
     }
     // Far instants first, then the overlays on top.
@@ -413,6 +292,159 @@ pub fn preview(
     let mut all: Vec<Group> = groups.into_iter().map(|g| g.1).collect();
     all.extend(overlays);
     Ok(frame(all, opts.size, camera))
+}
+
+/// The mesh at time `t`, shaded, back faces left out, far triangles first; with its mean
+/// depth (to sort instants).
+fn instant(scene: &Scene, m: &AnyMotion, mi: usize, k: usize, t: f64) -> (f64, Group) {
+    let (base, ink) = PALETTE[mi.min(1)];
+    let camera = scene.camera;
+    let light = (camera.dir + 0.5 * camera.up + 0.3 * camera.right).normalize();
+    let pose = m.pose(t);
+    let mut tris: Vec<(f64, Item)> = Vec::new();
+    let mut top = f64::NEG_INFINITY;
+    let mut mid = [0.0, 0.0];
+    let mut depth_sum = 0.0;
+    for tri in scene.mesh {
+        let w = tri.map(|p| pose.transform_point(p));
+        let pr = w.map(|p| camera.project(p));
+        let (p0, p1, p2) = (pr[0].0, pr[1].0, pr[2].0);
+        let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
+        if area <= 0.0 {
+            continue; // back face (glTF's front faces are counter-clockwise)
+        }
+        let normal = (w[1] - w[0]).cross(w[2] - w[0]).normalize_or_zero();
+        let shade = 0.35 + 0.65 * normal.dot(light).abs();
+        let fill = Rgb(
+            scale(base.0, shade),
+            scale(base.1, shade),
+            scale(base.2, shade),
+        );
+        let depth = (pr[0].1 + pr[1].1 + pr[2].1) / 3.0;
+        depth_sum += depth;
+        for p in [p0, p1, p2] {
+            if p[1] > top {
+                top = p[1];
+                mid = p;
+            }
+        }
+        tris.push((
+            depth,
+            Item::Polygon {
+                points: vec![p0, p1, p2],
+                fill,
+            },
+        ));
+    }
+    tris.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let count = tris.len().max(1) as f64;
+    let mut items: Vec<Item> = tris.into_iter().map(|x| x.1).collect();
+    // Times are labelled on the main motion only (the comparison shares them).
+    if mi == 0 {
+        items.push(Item::Text {
+            at: [mid[0], mid[1] + 0.04 * scene.bbox.diagonal()],
+            text: format!("t = {t:.2} s"),
+            color: ink,
+            size: 14.0,
+            anchor: Anchor::Middle,
+        });
+    }
+    let group = Group {
+        id: format!("instant-{mi}-{k}"),
+        items,
+    };
+    (depth_sum / count, group)
+}
+
+/// The control or key poses as small frames labelled `C_i`.
+fn controls(scene: &Scene, m: &AnyMotion, mi: usize) -> Group {
+    let ink = PALETTE[mi.min(1)].1;
+    let axis = 0.2 * scene.bbox.diagonal();
+    let mut items = Vec::new();
+    for (i, p) in labelled_poses(m).iter().enumerate() {
+        let o = scene.camera.project(p.translation).0;
+        for (e, c) in [
+            (DVec3::X, Rgb(200, 40, 40)),
+            (DVec3::Y, Rgb(40, 160, 40)),
+            (DVec3::Z, Rgb(40, 80, 220)),
+        ] {
+            let tip = scene
+                .camera
+                .project(p.translation + p.rotation * (e * axis))
+                .0;
+            items.push(Item::Line {
+                points: vec![o, tip],
+                stroke: c,
+                width: 2.0,
+            });
+        }
+        items.push(Item::Text {
+            at: [o[0], o[1] - 0.05 * scene.bbox.diagonal()],
+            text: format!("C_{i}"),
+            color: ink,
+            size: 14.0,
+            anchor: Anchor::Middle,
+        });
+    }
+    Group {
+        id: format!("controls-{mi}"),
+        items,
+    }
+}
+
+/// The affine control structure of the first point: the points `H_k P`, joined by lines.
+fn structure(scene: &Scene, m: &AnyMotion, mi: usize) -> Group {
+    let ink = PALETTE[mi.min(1)].1;
+    let p = scene.points[0].extend(1.0);
+    let mut items = Vec::new();
+    for piece in m.curve().pieces() {
+        let pts: Vec<[f64; 2]> = control_matrices(&piece.controls)
+            .into_iter()
+            .map(|h| h * p)
+            .filter(|h| h.w.abs() > 1e-12)
+            .map(|h| scene.camera.project(h.truncate() / h.w).0)
+            .collect();
+        for &q in &pts {
+            items.push(Item::Dot {
+                at: q,
+                radius: 3.0,
+                fill: ink,
+            });
+        }
+        items.push(Item::Line {
+            points: pts,
+            stroke: ink,
+            width: 1.0,
+        });
+    }
+    Group {
+        id: format!("structure-{mi}"),
+        items,
+    }
+}
+
+/// The exact trajectory of every point, 200 steps per piece.
+fn trajectories(scene: &Scene, m: &AnyMotion, mi: usize) -> Vec<Group> {
+    let ink = PALETTE[mi.min(1)].1;
+    let mut out = Vec::new();
+    for (j, &p) in scene.points.iter().enumerate() {
+        let mut pts = Vec::new();
+        for piece in point_trajectory(m.curve(), p) {
+            for s in 0..=200 {
+                let t = piece.start + (piece.end - piece.start) * f64::from(s) / 200.0;
+                pts.push(scene.camera.project(piece.eval(t)).0);
+            }
+        }
+        out.push(Group {
+            id: format!("trajectory-{mi}-{j}"),
+            items: vec![Item::Line {
+                points: pts,
+                stroke: ink,
+                width: 1.5,
+            }],
+        });
+    }
+    out
 }
 
 fn scale(c: u8, s: f64) -> u8 {
@@ -423,7 +455,7 @@ fn scale(c: u8, s: f64) -> u8 {
 }
 
 /// Maps projected coordinates onto the picture with a margin, keeping the aspect ratio.
-fn frame(mut groups: Vec<Group>, (w, h): (u32, u32), camera: Camera) -> Picture {
+fn frame(mut groups: Vec<Group>, (w, h): (u32, u32), camera: Camera) -> Preview {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
     let mut visit = |p: &[f64; 2]| {
@@ -476,17 +508,22 @@ fn frame(mut groups: Vec<Group>, (w, h): (u32, u32), camera: Camera) -> Picture 
             _ => true,
         });
     }
-    Picture {
-        width: w,
-        height: h,
-        background: Rgb(250, 248, 243),
-        groups,
+    Preview {
+        picture: Picture {
+            width: w,
+            height: h,
+            background: BACKGROUND,
+            groups,
+        },
         framing: (s, dx, dy),
         camera,
     }
 }
 
-impl Picture {
+/// The background of every picture.
+pub(crate) const BACKGROUND: Rgb = Rgb(250, 248, 243);
+
+impl Preview {
     /// Where a scene point lands in the picture.
     pub fn to_pixels(&self, p: DVec3) -> [f64; 2] {
         let (s, dx, dy) = self.framing;

@@ -1,10 +1,9 @@
 //! Speed against time (the paper's Figs. 1 and 3: the same path at another speed): the linear
 //! speed of a model point and the angular speed, from the exact derivatives.
 
-use std::fmt::Write;
-
 use glam::DVec3;
 
+use super::{Anchor, Group, Item, Picture, Rgb, BACKGROUND};
 use crate::math::dual_quat::{pure, qconj, qmul, quat_to_vec4};
 use crate::motion::{Motion, Side};
 
@@ -21,7 +20,7 @@ pub struct SpeedSample {
 
 /// Speeds of `point` under `motion` at `count + 1` uniform times, from the exact derivatives
 /// (`d/dt (q p q*) = q' p q* + q p q'*`).
-pub fn speeds(motion: &impl Motion, point: DVec3, count: usize) -> Vec<SpeedSample> {
+pub fn speeds(motion: &(impl Motion + ?Sized), point: DVec3, count: usize) -> Vec<SpeedSample> {
     let (a, b) = motion.domain();
     (0..=count)
         .map(|j| {
@@ -42,18 +41,24 @@ pub fn speeds(motion: &impl Motion, point: DVec3, count: usize) -> Vec<SpeedSamp
         .collect()
 }
 
-const COLORS: [&str; 2] = ["#1e3c8c", "#aa2828"];
+const COLORS: [Rgb; 2] = [Rgb(30, 60, 140), Rgb(170, 40, 40)];
+const INK: Rgb = Rgb(51, 51, 51);
+
+fn label(at: [f64; 2], text: String, size: f64, color: Rgb, anchor: Anchor) -> Item {
+    Item::Text {
+        at,
+        text,
+        color,
+        size,
+        anchor,
+    }
+}
 
 /// Two charts stacked, linear speed above, angular speed (degrees per second) below, one
-/// polyline per motion (`linear-M`, `angular-M`), with axes and ticks.
-pub fn plot_svg(series: &[(String, Vec<SpeedSample>)]) -> String {
-    let (w, h) = (800.0, 560.0);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#
-    );
-    let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#faf8f3"/>"##);
+/// polyline per motion (groups `linear-M`, `angular-M`), with axes and ticks (`axes-R`) and
+/// the motions' names (`legend-M`); written as SVG or PNG like any picture.
+pub fn plot(series: &[(String, Vec<SpeedSample>)]) -> Picture {
+    let w = 800.0;
     let t0 = series
         .iter()
         .flat_map(|x| x.1.first())
@@ -64,19 +69,13 @@ pub fn plot_svg(series: &[(String, Vec<SpeedSample>)]) -> String {
         .flat_map(|x| x.1.last())
         .map(|x| x.time)
         .fold(f64::NEG_INFINITY, f64::max);
-    for (row, (name, unit, get)) in [
-        (
-            "linear speed",
-            "units/s",
-            (|x: &SpeedSample| x.linear) as fn(&SpeedSample) -> f64,
-        ),
-        ("angular speed", "deg/s", |x: &SpeedSample| {
-            x.angular.to_degrees()
-        }),
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    type Row = (&'static str, &'static str, fn(&SpeedSample) -> f64);
+    let rows: [Row; 2] = [
+        ("linear speed", "units/s", |x| x.linear),
+        ("angular speed", "deg/s", |x| x.angular.to_degrees()),
+    ];
+    let mut groups = Vec::new();
+    for (row, (name, unit, get)) in rows.into_iter().enumerate() {
         let top = 30.0 + row as f64 * 270.0;
         let (left, right, bottom) = (70.0, w - 20.0, top + 210.0);
         let vmax = series
@@ -87,54 +86,68 @@ pub fn plot_svg(series: &[(String, Vec<SpeedSample>)]) -> String {
             * 1.05;
         let x = |t: f64| left + (right - left) * (t - t0) / (t1 - t0).max(1e-12);
         let y = |v: f64| bottom - (bottom - top) * v / vmax;
-        let _ = writeln!(
-            s,
-            r##"<g id="axes-{row}"><polyline points="{left},{top} {left},{bottom} {right},{bottom}" fill="none" stroke="#333"/>"##
-        );
+        let mut axes = vec![Item::Line {
+            points: vec![[left, top], [left, bottom], [right, bottom]],
+            stroke: INK,
+            width: 1.0,
+        }];
         for k in 0..=4 {
             let v = vmax * f64::from(k) / 4.0;
             let tt = t0 + (t1 - t0) * f64::from(k) / 4.0;
-            let _ = writeln!(
-                s,
-                r##"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="12" text-anchor="end" fill="#333">{v:.3}</text>"##,
-                left - 6.0,
-                y(v) + 4.0
-            );
-            let _ = writeln!(
-                s,
-                r##"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="12" text-anchor="middle" fill="#333">{tt:.2} s</text>"##,
-                x(tt),
-                bottom + 16.0
-            );
+            axes.push(label(
+                [left - 6.0, y(v) + 4.0],
+                format!("{v:.3}"),
+                12.0,
+                INK,
+                Anchor::End,
+            ));
+            axes.push(label(
+                [x(tt), bottom + 16.0],
+                format!("{tt:.2} s"),
+                12.0,
+                INK,
+                Anchor::Middle,
+            ));
         }
-        let _ = writeln!(
-            s,
-            r##"<text x="{left}" y="{:.1}" font-family="sans-serif" font-size="14" fill="#333">{name} ({unit})</text></g>"##,
-            top - 8.0
-        );
-        for (m, (label, samples)) in series.iter().enumerate() {
-            let pts: Vec<String> = samples
-                .iter()
-                .map(|p| format!("{:.1},{:.1}", x(p.time), y(get(p))))
-                .collect();
+        axes.push(label(
+            [left, top - 8.0],
+            format!("{name} ({unit})"),
+            14.0,
+            INK,
+            Anchor::Start,
+        ));
+        groups.push(Group {
+            id: format!("axes-{row}"),
+            items: axes,
+        });
+        for (m, (name, samples)) in series.iter().enumerate() {
             let c = COLORS[m.min(1)];
-            let _ = writeln!(
-                s,
-                r#"<polyline id="{}-{m}" points="{}" fill="none" stroke="{c}" stroke-width="2"/>"#,
-                if row == 0 { "linear" } else { "angular" },
-                pts.join(" ")
-            );
+            groups.push(Group {
+                id: format!("{}-{m}", if row == 0 { "linear" } else { "angular" }),
+                items: vec![Item::Line {
+                    points: samples.iter().map(|p| [x(p.time), y(get(p))]).collect(),
+                    stroke: c,
+                    width: 2.0,
+                }],
+            });
             if row == 0 {
-                let _ = writeln!(
-                    s,
-                    r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="13" fill="{c}" text-anchor="end">{}</text>"#,
-                    right,
-                    top + 16.0 + 16.0 * m as f64,
-                    label.replace('&', "&amp;").replace('<', "&lt;")
-                );
+                groups.push(Group {
+                    id: format!("legend-{m}"),
+                    items: vec![label(
+                        [right, top + 16.0 + 16.0 * m as f64],
+                        name.clone(),
+                        13.0,
+                        c,
+                        Anchor::End,
+                    )],
+                });
             }
         }
     }
-    s.push_str("</svg>\n");
-    s
+    Picture {
+        width: 800,
+        height: 560,
+        background: BACKGROUND,
+        groups,
+    }
 }

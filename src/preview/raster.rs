@@ -4,7 +4,18 @@ use tiny_skia::{
     Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
 };
 
-use super::{font, Item, Picture, Rgb};
+use super::{font, Anchor, Item, Picture, Rgb};
+
+/// Why a picture cannot be rendered.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RenderError {
+    /// A picture of zero pixels.
+    #[error("the picture size is zero")]
+    Empty,
+    /// PNG encoding failed.
+    #[error("cannot encode the PNG: {0}")]
+    Encode(String),
+}
 
 fn paint(c: Rgb) -> Paint<'static> {
     let mut p = Paint::default();
@@ -42,8 +53,8 @@ fn fill_with(pm: &mut Pixmap, path: &tiny_skia::Path, color: Rgb) {
 }
 
 /// The picture rendered to PNG bytes.
-pub fn to_png(pic: &Picture) -> Result<Vec<u8>, String> {
-    let mut pm = Pixmap::new(pic.width, pic.height).ok_or("the picture size is zero")?;
+pub fn to_png(pic: &Picture) -> Result<Vec<u8>, RenderError> {
+    let mut pm = Pixmap::new(pic.width, pic.height).ok_or(RenderError::Empty)?;
     let bg = pic.background;
     pm.fill(Color::from_rgba8(bg.0, bg.1, bg.2, 255));
     for g in &pic.groups {
@@ -86,11 +97,32 @@ pub fn to_png(pic: &Picture) -> Result<Vec<u8>, String> {
                     text,
                     color,
                     size,
-                } => draw_text(&mut pm, at, text, *color, *size),
+                    anchor,
+                } => {
+                    let shift = match anchor {
+                        Anchor::Start => 0.5,
+                        Anchor::Middle => 0.0,
+                        Anchor::End => -0.5,
+                    };
+                    let width = text_width(text, *size);
+                    draw_text(
+                        &mut pm,
+                        &[at[0] + shift * width, at[1]],
+                        text,
+                        *color,
+                        *size,
+                    );
+                }
             }
         }
     }
-    pm.encode_png().map_err(|e| e.to_string())
+    pm.encode_png()
+        .map_err(|e| RenderError::Encode(e.to_string()))
+}
+
+/// The width of a label in the stroke font.
+fn text_width(text: &str, size: f64) -> f64 {
+    5.0 * size / 7.0 * text.chars().count() as f64
 }
 
 fn draw_text(pm: &mut Pixmap, at: &[f64; 2], text: &str, color: Rgb, size: f64) {

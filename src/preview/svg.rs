@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::{Item, Picture, Rgb};
+use super::{Anchor, Item, Picture, Rgb};
 
 fn hex(c: Rgb) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
@@ -16,6 +16,7 @@ fn points(p: &[[f64; 2]]) -> String {
     s.trim_end().to_string()
 }
 
+/// Text as SVG character data.
 fn escape(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -74,7 +75,13 @@ pub fn to_svg(pic: &Picture) -> String {
                     text,
                     color,
                     size,
+                    anchor,
                 } => {
+                    let anchor = match anchor {
+                        Anchor::Start => "start",
+                        Anchor::Middle => "middle",
+                        Anchor::End => "end",
+                    };
                     let label = match text.strip_prefix("C_") {
                         Some(i) => format!(
                             "C<tspan baseline-shift=\"sub\" font-size=\"{:.0}\">{}</tspan>",
@@ -85,7 +92,7 @@ pub fn to_svg(pic: &Picture) -> String {
                     };
                     let _ = writeln!(
                         s,
-                        r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="{size}" fill="{}" text-anchor="middle">{label}</text>"#,
+                        r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="{size}" fill="{}" text-anchor="{anchor}">{label}</text>"#,
                         at[0],
                         at[1],
                         hex(*color)

@@ -5,6 +5,7 @@
 //! `motions[1].poses[3].weight`) and what was expected. Unknown fields are errors. The field
 //! reference is in the README.
 
+mod field;
 mod raw;
 
 use std::path::{Path, PathBuf};
@@ -13,6 +14,8 @@ use glam::DQuat;
 use serde::Deserialize;
 use serde_json::{json, Value};
 
+use field::FieldError;
+pub use field::{FieldPath, Segment};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -52,19 +55,39 @@ pub enum SpecError {
         line: usize,
         /// Column (1-based) where the problem was seen.
         column: usize,
-        /// The field, as a JSON path like `motions[1].poses[3].weight` (empty: the top level).
-        field: String,
+        /// The field, a JSON path like `motions[1].poses[3].weight` (empty: the top level).
+        field: FieldPath,
         /// What is wrong and what was expected.
         message: String,
     },
 }
 
-fn field_prefix(field: &str) -> String {
-    if field.is_empty() {
+fn field_prefix(field: &FieldPath) -> String {
+    if field.is_root() {
         String::new()
     } else {
         format!("{field}: ")
     }
+}
+
+/// A spec that cannot be written back.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "motions[{motion}]: only bezier motions can be written back as control poses (this one \
+     is a {kind} motion)"
+)]
+pub struct WriteBackError {
+    /// The motion's index.
+    pub motion: usize,
+    /// Its kind.
+    pub kind: Kind,
+}
+
+thread_local! {
+    /// The structured error of the last motion of a list that failed its cross-field checks:
+    /// serde carries only a message out of a `try_from`, so the place travels beside it.
+    static LIST_FAILURE: std::cell::RefCell<Option<FieldError>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Any of the three kinds of motion.
@@ -84,6 +107,14 @@ impl Motion for AnyMotion {
             AnyMotion::Bezier(m) => m.curve(),
             AnyMotion::BSpline(m) => m.curve(),
             AnyMotion::Interpolate(m) => m.curve(),
+        }
+    }
+
+    fn breaks(&self, order: usize) -> Vec<f64> {
+        match self {
+            AnyMotion::Bezier(m) => m.breaks(order),
+            AnyMotion::BSpline(m) => m.breaks(order),
+            AnyMotion::Interpolate(m) => m.breaks(order),
         }
     }
 }
@@ -120,29 +151,45 @@ pub struct SpecFile {
     pub single: bool,
 }
 
-/// A field-path-prefixed message from the cross-field checks: `.field: message`.
-fn at(field: impl std::fmt::Display, message: impl std::fmt::Display) -> String {
-    format!(".{field}: {message}")
+/// The error at the member `key` of the motion.
+fn at(key: &str, message: impl std::fmt::Display) -> FieldError {
+    FieldError::at(FieldPath::key(key), message)
+}
+
+/// The error at `poses[index].key`.
+fn at_pose(index: usize, key: &str, message: impl std::fmt::Display) -> FieldError {
+    FieldError::at(
+        FieldPath::key("poses").then_index(index).then_key(key),
+        message,
+    )
 }
 
 impl TryFrom<RawMotion> for MotionSpec {
-    type Error = String;
+    type Error = FieldError;
 
-    fn try_from(raw: RawMotion) -> Result<Self, String> {
-        if raw.motions.is_some() {
-            return Err(at(
+    fn try_from(raw: RawMotion) -> Result<Self, FieldError> {
+        let built = if raw.motions.is_some() {
+            Err(at(
                 "motions",
                 "only a file's top level may hold a list of motions",
-            ));
+            ))
+        } else {
+            build_motion(raw)
+        };
+        if let Err(e) = &built {
+            LIST_FAILURE.with(|f| *f.borrow_mut() = Some(e.clone()));
         }
-        build_motion(raw)
+        built
     }
 }
 
-fn build_motion(raw: RawMotion) -> Result<MotionSpec, String> {
+fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
     let kind = raw.kind.unwrap_or_default();
     let Some(raw_poses) = raw.poses else {
-        return Err("missing field `poses` (a motion needs at least 2 poses)".to_string());
+        return Err(FieldError::at(
+            FieldPath::root(),
+            "missing field `poses` (a motion needs at least 2 poses)",
+        ));
     };
     if raw_poses.len() < 2 {
         return Err(at(
@@ -163,8 +210,9 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, String> {
     let n = poses.len();
     if kind != Kind::Interpolate {
         if let Some(i) = raw_poses.iter().position(|p| p.time.is_some()) {
-            return Err(at(
-                format!("poses[{i}].time"),
+            return Err(at_pose(
+                i,
+                "time",
                 "`time` belongs to interpolate motions; bezier and bspline use `duration`",
             ));
         }
@@ -223,8 +271,9 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, String> {
             let mut keys = Vec::with_capacity(n);
             for (i, (p, w)) in poses.iter().zip(&weights).enumerate() {
                 let Some(time) = raw_poses[i].time else {
-                    return Err(at(
-                        format!("poses[{i}].time"),
+                    return Err(at_pose(
+                        i,
+                        "time",
                         "missing: every pose of an interpolate motion needs a time in seconds",
                     ));
                 };
@@ -246,21 +295,19 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, String> {
 }
 
 /// Places a motion-construction error on the field it comes from.
-fn motion_error_field(e: &MotionError, kind: Kind) -> String {
+fn motion_error_field(e: &MotionError, kind: Kind) -> FieldError {
     match e {
-        MotionError::Weight { index } => at(format!("poses[{index}].weight"), e),
-        MotionError::Times { index, .. } => at(format!("poses[{index}].time"), e),
+        MotionError::Weight { index } => at_pose(*index, "weight", e),
+        MotionError::Times { index, .. } => at_pose(*index, "time", e),
         MotionError::Knots(_) => at("knots", e),
         MotionError::Duration(_) => at("duration", e),
         MotionError::Degree => at("degree", e),
         MotionError::TooFewPoses { .. } | MotionError::Singular(_) => at("poses", e),
         MotionError::Degenerate { .. } | MotionError::NotFinite | MotionError::Lambda(_) => {
-            let kind = match kind {
-                Kind::Bezier => "bezier",
-                Kind::Bspline => "bspline",
-                Kind::Interpolate => "interpolate",
-            };
-            format!("this {kind} motion is not valid: {e}")
+            FieldError::at(
+                FieldPath::root(),
+                format!("this {kind} motion is not valid: {e}"),
+            )
         }
     }
 }
@@ -278,36 +325,48 @@ impl SpecFile {
                 file: path.to_path_buf(),
                 line: 0,
                 column: 0,
-                field: String::new(),
+                field: FieldPath::root(),
                 message: format!(
                     "the file has {size} bytes; a motion spec may have at most {MAX_SPEC_BYTES}"
                 ),
             });
         }
-        let bytes = std::fs::read(path).map_err(|source| SpecError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = std::fs::read(path).map_err(io)?;
         Self::parse(&bytes, path)
     }
 
     /// Parses and checks spec text; `file` names it in errors.
     pub fn parse(bytes: &[u8], file: &Path) -> Result<SpecFile, SpecError> {
+        let invalid = |line, column, field, message| SpecError::Invalid {
+            file: file.to_path_buf(),
+            line,
+            column,
+            field,
+            message,
+        };
+        LIST_FAILURE.with(|f| f.borrow_mut().take());
         let mut de = serde_json::Deserializer::from_slice(bytes);
         let raw: RawMotion = match serde_path_to_error::deserialize(&mut de) {
             Ok(raw) => raw,
-            Err(e) => return Err(invalid(file, e.path().to_string(), e.into_inner())),
+            Err(e) => {
+                let path = FieldPath::from_serde(e.path());
+                let e = e.into_inner();
+                let (line, column) = (e.line(), e.column());
+                // A motion of a list that failed its cross-field checks: its own place.
+                return Err(match LIST_FAILURE.with(|f| f.borrow_mut().take()) {
+                    Some(f) => invalid(line, column, path.join(f.path), f.message),
+                    None => invalid(line, column, path, serde_message(&e)),
+                });
+            }
         };
         if let Err(e) = de.end() {
-            return Err(invalid(file, String::new(), e));
+            return Err(invalid(
+                e.line(),
+                e.column(),
+                FieldPath::root(),
+                serde_message(&e),
+            ));
         }
-        let located = |message: String| SpecError::Invalid {
-            file: file.to_path_buf(),
-            line: 1,
-            column: 1,
-            field: String::new(),
-            message,
-        };
         match raw.motions {
             Some(motions) => {
                 let has_motion_fields = raw.name.is_some()
@@ -319,20 +378,22 @@ impl SpecFile {
                     || raw.keep_signs.is_some()
                     || raw.poses.is_some();
                 if has_motion_fields {
-                    return Err(located(
+                    return Err(invalid(
+                        1,
+                        1,
+                        FieldPath::root(),
                         "a file holds one motion object or {\"motions\": [...]}, not both: \
                          move the motion fields into the list"
                             .to_string(),
                     ));
                 }
                 if motions.is_empty() {
-                    return Err(SpecError::Invalid {
-                        file: file.to_path_buf(),
-                        line: 1,
-                        column: 1,
-                        field: "motions".to_string(),
-                        message: "the list of motions is empty".to_string(),
-                    });
+                    return Err(invalid(
+                        1,
+                        1,
+                        FieldPath::key("motions"),
+                        "the list of motions is empty".to_string(),
+                    ));
                 }
                 Ok(SpecFile {
                     motions,
@@ -340,10 +401,10 @@ impl SpecFile {
                 })
             }
             None => {
-                let motion = build_motion(raw).map_err(|message| {
+                let motion = build_motion(raw).map_err(|f| {
                     // Cross-field errors of a single-motion file are placed at its end.
                     let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
-                    split_field(file, String::new(), lines, 1, message)
+                    invalid(lines, 1, f.path, f.message)
                 })?;
                 Ok(SpecFile {
                     motions: vec![motion],
@@ -356,12 +417,17 @@ impl SpecFile {
     /// The spec as JSON: Bézier motions are written in full (control poses as unit
     /// quaternions, weights as `[w, w0]`, `keep_signs: true` so that the signs are kept as
     /// written). Other kinds are refused, naming the motion.
-    pub fn to_json(&self) -> Result<Value, String> {
+    pub fn to_json(&self) -> Result<Value, WriteBackError> {
         let motions = self
             .motions
             .iter()
             .enumerate()
-            .map(|(i, m)| motion_to_json(m).map_err(|e| format!("motions[{i}]: {e}")))
+            .map(|(i, m)| {
+                motion_to_json(m).ok_or(WriteBackError {
+                    motion: i,
+                    kind: m.motion.kind(),
+                })
+            })
             .collect::<Result<Vec<_>, _>>()?;
         if self.single {
             Ok(motions.into_iter().next().unwrap_or(Value::Null))
@@ -371,9 +437,10 @@ impl SpecFile {
     }
 }
 
-fn motion_to_json(m: &MotionSpec) -> Result<Value, String> {
+/// A Bézier motion as JSON; `None` for the other kinds.
+fn motion_to_json(m: &MotionSpec) -> Option<Value> {
     let AnyMotion::Bezier(b) = &m.motion else {
-        return Err("only bezier motions can be written back as control poses".to_string());
+        return None;
     };
     let poses: Vec<Value> = b
         .poses()
@@ -399,40 +466,13 @@ fn motion_to_json(m: &MotionSpec) -> Result<Value, String> {
     obj.insert("duration".into(), json!(b.duration()));
     obj.insert("keep_signs".into(), json!(true));
     obj.insert("poses".into(), Value::Array(poses));
-    Ok(Value::Object(obj))
+    Some(Value::Object(obj))
 }
 
-fn invalid(file: &Path, path: String, e: serde_json::Error) -> SpecError {
-    let (line, column) = (e.line(), e.column());
+/// serde_json's message without the ` at line L column C` it appends (the error carries
+/// the line and column themselves).
+fn serde_message(e: &serde_json::Error) -> String {
     let text = e.to_string();
-    let suffix = format!(" at line {line} column {column}");
-    let message = text.strip_suffix(&suffix).unwrap_or(&text).to_string();
-    let path = if path == "." || path == "?" {
-        String::new()
-    } else {
-        path
-    };
-    split_field(file, path, line, column, message)
-}
-
-/// Joins a cross-field message `.field: message` onto the path it was raised at.
-fn split_field(
-    file: &Path,
-    path: String,
-    line: usize,
-    column: usize,
-    message: String,
-) -> SpecError {
-    let (field, message) = match message.strip_prefix('.').and_then(|m| m.split_once(": ")) {
-        Some((sub, rest)) if path.is_empty() => (sub.to_string(), rest.to_string()),
-        Some((sub, rest)) => (format!("{path}.{sub}"), rest.to_string()),
-        None => (path, message),
-    };
-    SpecError::Invalid {
-        file: file.to_path_buf(),
-        line,
-        column,
-        field,
-        message,
-    }
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&suffix).unwrap_or(&text).to_string()
 }

@@ -9,7 +9,7 @@ use serde::Deserialize;
 
 use crate::math::dual::Dual;
 
-/// `"bezier"`, `"bspline"` or `"interpolate"`.
+/// `"bezier"`, `"bspline"` or `"interpolate"` (displayed as the spec writes it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
@@ -20,6 +20,16 @@ pub enum Kind {
     Bspline,
     /// A C2 interpolating motion through key poses.
     Interpolate,
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Kind::Bezier => "bezier",
+            Kind::Bspline => "bspline",
+            Kind::Interpolate => "interpolate",
+        })
+    }
 }
 
 /// One motion object as written, before the checks that span several fields.

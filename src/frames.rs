@@ -7,25 +7,70 @@ use serde::Serialize;
 
 use crate::math::pose::Pose;
 use crate::motion::Motion;
-use crate::spec::SpecFile;
 
 /// The largest number of frames one motion may ask for (a guard against `--fps 1e9`).
 pub const MAX_FRAMES: usize = 10_000_000;
 
+/// A frame rate: a positive finite number of frames per second.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct FrameRate(f64);
+
+/// A frame rate that is not a positive finite number.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the frame rate must be a positive number of frames per second, found {0}")]
+pub struct FrameRateError(pub f64);
+
+impl FrameRate {
+    /// A frame rate of `fps` frames per second.
+    pub fn new(fps: f64) -> Result<FrameRate, FrameRateError> {
+        if fps > 0.0 && fps.is_finite() {
+            Ok(FrameRate(fps))
+        } else {
+            Err(FrameRateError(fps))
+        }
+    }
+
+    /// Frames per second.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
 /// Why frames cannot be produced.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FramesError {
-    /// `fps` is not a positive finite number.
-    #[error("--fps must be a positive number, found {0}")]
-    Fps(f64),
     /// Too many frames.
-    #[error("motion {index} would need {count} frames at this rate; the limit is {MAX_FRAMES}")]
+    #[error(
+        "motions[{index}] would need {count:.0} frames at {fps} frames per second; the limit \
+         is {MAX_FRAMES}"
+    )]
     TooMany {
         /// The motion's index.
         index: usize,
         /// Frames it would need.
         count: f64,
+        /// The frame rate.
+        fps: f64,
     },
+}
+
+/// Sample times that cannot be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TimesError {
+    /// An entry that is not a finite number.
+    #[error("time {index} (`{text}`) is not a finite number")]
+    NotANumber {
+        /// 1-based position in the list.
+        index: usize,
+        /// The entry as written.
+        text: String,
+    },
+    /// No entries.
+    #[error("no times given")]
+    Empty,
+    /// Too many entries.
+    #[error("{0} times; the limit is {MAX_FRAMES}")]
+    TooMany(usize),
 }
 
 /// The sample times on `[start, end]`: `start + k / fps` for `k = 0, 1, ...` up to the end,
@@ -55,15 +100,21 @@ pub fn frame_times(start: f64, end: f64, fps: f64) -> Vec<f64> {
     times
 }
 
-fn check_frame_count(spec: &SpecFile, fps: f64) -> Result<(), FramesError> {
-    if !(fps > 0.0 && fps.is_finite()) {
-        return Err(FramesError::Fps(fps));
-    }
-    for (index, m) in spec.motions.iter().enumerate() {
-        let (a, b) = m.motion.domain();
-        let count = (b - a) * fps + 2.0;
-        if count > MAX_FRAMES as f64 {
-            return Err(FramesError::TooMany { index, count });
+/// Refuses a motion that would need more than `limit` frames at `fps`.
+pub fn check_frame_count(
+    motions: &[&(dyn Motion + Sync)],
+    fps: FrameRate,
+    limit: usize,
+) -> Result<(), FramesError> {
+    for (index, m) in motions.iter().enumerate() {
+        let (a, b) = m.domain();
+        let count = (b - a) * fps.0 + 2.0;
+        if count > limit as f64 {
+            return Err(FramesError::TooMany {
+                index,
+                count,
+                fps: fps.0,
+            });
         }
     }
     Ok(())
@@ -79,14 +130,14 @@ pub struct Frame {
 }
 
 /// Samples a motion at the frame times, keeping quaternion signs continuous.
-pub fn sample(motion: &impl Motion, fps: f64) -> Vec<Frame> {
+pub fn sample(motion: &(impl Motion + ?Sized), fps: FrameRate) -> Vec<Frame> {
     let (a, b) = motion.domain();
-    sample_at(motion, &frame_times(a, b, fps))
+    sample_at(motion, &frame_times(a, b, fps.0))
 }
 
 /// Samples a motion at given times (held at its end poses outside its domain), keeping
 /// quaternion signs continuous.
-pub fn sample_at(motion: &impl Motion, times: &[f64]) -> Vec<Frame> {
+pub fn sample_at(motion: &(impl Motion + ?Sized), times: &[f64]) -> Vec<Frame> {
     let mut prev: Option<glam::DQuat> = None;
     times
         .iter()
@@ -104,7 +155,7 @@ pub fn sample_at(motion: &impl Motion, times: &[f64]) -> Vec<Frame> {
 }
 
 /// Reads sample times from text: numbers separated by white space or commas, or a JSON array.
-pub fn parse_times(text: &str) -> Result<Vec<f64>, String> {
+pub fn parse_times(text: &str) -> Result<Vec<f64>, TimesError> {
     let times: Vec<f64> = text
         .split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']')
         .filter(|s| !s.is_empty())
@@ -113,26 +164,30 @@ pub fn parse_times(text: &str) -> Result<Vec<f64>, String> {
             s.parse::<f64>()
                 .ok()
                 .filter(|t| t.is_finite())
-                .ok_or_else(|| format!("time {} (`{s}`) is not a finite number", i + 1))
+                .ok_or_else(|| TimesError::NotANumber {
+                    index: i + 1,
+                    text: s.to_string(),
+                })
         })
         .collect::<Result<_, _>>()?;
     if times.is_empty() {
-        return Err("no times given".into());
+        return Err(TimesError::Empty);
     }
     if times.len() > MAX_FRAMES {
-        return Err(format!("{} times; the limit is {MAX_FRAMES}", times.len()));
+        return Err(TimesError::TooMany(times.len()));
     }
     Ok(times)
 }
 
-/// Every motion of a spec, sampled.
-pub fn sample_all(spec: &SpecFile, fps: f64) -> Result<Vec<Vec<Frame>>, FramesError> {
-    check_frame_count(spec, fps)?;
-    Ok(spec
-        .motions
-        .iter()
-        .map(|m| sample(&m.motion, fps))
-        .collect())
+/// One motion's frames with its name and target, for the writers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampled<'a> {
+    /// The motion's name.
+    pub name: Option<&'a str>,
+    /// The node it drives.
+    pub target: Option<&'a str>,
+    /// Its frames.
+    pub frames: Vec<Frame>,
 }
 
 #[derive(Serialize)]
@@ -156,24 +211,18 @@ struct JsonFrame {
     matrix: [f64; 16],
 }
 
-/// Writes `{"fps": F (null for `--at` times), "motions": [{"name", "target", "frames": [...]}]}` with full-precision
-/// numbers (shortest round-trip form).
-pub fn write_json(
-    spec: &SpecFile,
-    fps: Option<f64>,
-    frames: &[Vec<Frame>],
-    out: &mut dyn Write,
-) -> io::Result<()> {
+/// Writes `{"fps": F (null for `--at` times), "motions": [{"name", "target", "frames": [...]}]}`
+/// with full-precision numbers (shortest round-trip form).
+pub fn write_json(fps: Option<f64>, motions: &[Sampled], out: &mut dyn Write) -> io::Result<()> {
     let doc = JsonFrames {
         fps,
-        motions: spec
-            .motions
+        motions: motions
             .iter()
-            .zip(frames)
-            .map(|(m, fr)| JsonMotion {
-                name: m.name.as_deref(),
-                target: m.target.as_deref(),
-                frames: fr
+            .map(|m| JsonMotion {
+                name: m.name,
+                target: m.target,
+                frames: m
+                    .frames
                     .iter()
                     .map(|f| JsonFrame {
                         time: f.time,
@@ -190,10 +239,10 @@ pub fn write_json(
 }
 
 /// Writes CSV with the header `motion,time,tx,ty,tz,qx,qy,qz,qw` (`motion` is the index).
-pub fn write_csv(frames: &[Vec<Frame>], out: &mut dyn Write) -> io::Result<()> {
+pub fn write_csv(motions: &[Sampled], out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "motion,time,tx,ty,tz,qx,qy,qz,qw")?;
-    for (i, fr) in frames.iter().enumerate() {
-        for f in fr {
+    for (i, m) in motions.iter().enumerate() {
+        for f in &m.frames {
             let (t, q) = (f.pose.translation, f.pose.rotation);
             writeln!(
                 out,

@@ -1,16 +1,48 @@
-//! Where each motion of a spec goes in a document (the contract of the bake issue), and the
-//! points at which its error is measured.
+//! Where each motion goes in a document, and the points at which its error is measured:
+//! shared by the bake and by `verify`.
 //!
-//! - OBJ input: the motion drives the root node named after the file's stem.
-//! - glTF input, no `target`: a new root node named after the motion wraps the scene's roots.
-//! - glTF input, `target`: that node's translation and rotation, in its parent's frame; its
-//!   scale is kept.
+//! - [`Place::NewRoot`]: a new root node wraps the default scene's roots.
+//! - [`Place::Named`]: that node's translation and rotation, in its parent's frame; its scale
+//!   is kept.
+//! - [`Place::Node`]: the same, for a node given by index (the root an OBJ's objects hang
+//!   from).
 
 use glam::{DMat4, DVec3};
 
 use crate::motion::Motion;
 use crate::scene::{decompose, max_stretch, Aabb, Local, SceneGraph};
-use crate::spec::SpecFile;
+
+/// Where a motion goes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Place {
+    /// A new root node that wraps the default scene's roots: the whole model moves.
+    NewRoot,
+    /// The node of this name (which must be unique).
+    Named(String),
+    /// The node of this index.
+    Node(usize),
+}
+
+/// A motion and where it goes.
+#[derive(Clone)]
+pub struct Placement<'a> {
+    /// Where it goes.
+    pub place: Place,
+    /// The motion.
+    pub motion: &'a (dyn Motion + Sync),
+    /// Its name (the name of a new root; shown in reports).
+    pub name: Option<&'a str>,
+}
+
+impl std::fmt::Debug for Placement<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Placement")
+            .field("place", &self.place)
+            .field("domain", &self.motion.domain())
+            .field("name", &self.name)
+            .finish()
+    }
+}
 
 /// The node a motion drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,7 +56,7 @@ pub enum Driven {
 /// A motion's place in the document and what its error is measured on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
-    /// The motion's index in the spec.
+    /// The index of its placement in the list given to [`resolve`].
     pub motion: usize,
     /// The node it drives.
     pub driven: Driven,
@@ -64,9 +96,14 @@ pub enum TargetError {
         /// How many nodes have it.
         count: usize,
     },
-    /// An OBJ input takes one motion without target.
-    #[error("an OBJ input takes a spec with exactly one motion and no `target` ({0})")]
-    Obj(String),
+    /// A node index past the end.
+    #[error("motions[{motion}]: there is no nodes[{node}]")]
+    NoNode {
+        /// Motion index.
+        motion: usize,
+        /// The index.
+        node: usize,
+    },
     /// Two motions drive one node.
     #[error("motions[{a}] and motions[{b}] drive the same node")]
     Twice {
@@ -90,72 +127,53 @@ fn node_label(graph: &SceneGraph, i: usize) -> String {
         .unwrap_or_else(|| format!("nodes[{i}]"))
 }
 
+/// The node of a [`Place::Named`], or an error that lists the names there are.
+fn find_named(graph: &SceneGraph, motion: usize, name: &str) -> Result<usize, TargetError> {
+    let hits: Vec<usize> = (0..graph.nodes.len())
+        .filter(|&n| graph.nodes[n].name.as_deref() == Some(name))
+        .collect();
+    match hits.len() {
+        1 => Ok(hits[0]),
+        0 => {
+            let mut names: Vec<String> =
+                graph.nodes.iter().filter_map(|n| n.name.clone()).collect();
+            names.sort();
+            names.dedup();
+            let available = if names.is_empty() {
+                "(no node has a name)".to_string()
+            } else {
+                names
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            Err(TargetError::Missing {
+                motion,
+                name: name.to_string(),
+                available,
+            })
+        }
+        count => Err(TargetError::Ambiguous {
+            motion,
+            name: name.to_string(),
+            count,
+        }),
+    }
+}
+
 /// Resolves where every motion goes.
-pub fn resolve(
-    graph: &SceneGraph,
-    spec: &SpecFile,
-    from_obj: bool,
-) -> Result<Vec<Target>, TargetError> {
+pub fn resolve(graph: &SceneGraph, placements: &[Placement]) -> Result<Vec<Target>, TargetError> {
     let mut driven = Vec::new();
-    for (i, m) in spec.motions.iter().enumerate() {
-        if m.motion.domain().0 < 0.0 {
+    for (i, p) in placements.iter().enumerate() {
+        if p.motion.domain().0 < 0.0 {
             return Err(TargetError::NegativeTime(i));
         }
-        let d = if from_obj {
-            if spec.motions.len() != 1 {
-                return Err(TargetError::Obj(format!(
-                    "this spec has {} motions",
-                    spec.motions.len()
-                )));
-            }
-            if m.target.is_some() {
-                return Err(TargetError::Obj("this motion has a target".into()));
-            }
-            Driven::Node(
-                *graph
-                    .roots
-                    .first()
-                    .ok_or_else(|| TargetError::Obj("the OBJ produced no root node".into()))?,
-            )
-        } else {
-            match &m.target {
-                None => Driven::NewRoot,
-                Some(name) => {
-                    let hits: Vec<usize> = (0..graph.nodes.len())
-                        .filter(|&n| graph.nodes[n].name.as_deref() == Some(name.as_str()))
-                        .collect();
-                    match hits.len() {
-                        1 => Driven::Node(hits[0]),
-                        0 => {
-                            let mut names: Vec<String> =
-                                graph.nodes.iter().filter_map(|n| n.name.clone()).collect();
-                            names.sort();
-                            names.dedup();
-                            let available = if names.is_empty() {
-                                "(no node has a name)".to_string()
-                            } else {
-                                names
-                                    .iter()
-                                    .map(|n| format!("`{n}`"))
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            };
-                            return Err(TargetError::Missing {
-                                motion: i,
-                                name: name.clone(),
-                                available,
-                            });
-                        }
-                        count => {
-                            return Err(TargetError::Ambiguous {
-                                motion: i,
-                                name: name.clone(),
-                                count,
-                            })
-                        }
-                    }
-                }
-            }
+        let d = match &p.place {
+            Place::NewRoot => Driven::NewRoot,
+            Place::Named(name) => Driven::Node(find_named(graph, i, name)?),
+            &Place::Node(node) if node < graph.nodes.len() => Driven::Node(node),
+            &Place::Node(node) => return Err(TargetError::NoNode { motion: i, node }),
         };
         if let Some(a) = driven.iter().position(|&x| x == d) {
             return Err(TargetError::Twice { a, b: i });
@@ -195,7 +213,7 @@ pub fn resolve(
                 (s, graph.parent_world(n))
             }
         };
-        let corners = corners(graph, spec, &driven, i, scale);
+        let corners = corners(graph, placements, &driven, i, scale);
         out.push(Target {
             motion: i,
             driven: d,
@@ -228,7 +246,7 @@ fn chain(graph: &SceneGraph, top: Option<usize>, d: usize) -> Vec<usize> {
 
 fn corners(
     graph: &SceneGraph,
-    spec: &SpecFile,
+    placements: &[Placement],
     driven: &[Driven],
     me: usize,
     scale: DVec3,
@@ -264,7 +282,7 @@ fn corners(
                     .iter()
                     .position(|&x| x == Driven::Node(q))
                     .expect("found above");
-                let motion = &spec.motions[j].motion;
+                let motion = placements[j].motion;
                 let inner_scale = match graph.nodes[q].local {
                     Local::Trs { s, .. } => s,
                     Local::Matrix(m) => decompose(&m).map_or(DVec3::ONE, |x| x.2),
@@ -305,10 +323,10 @@ fn corners(
 
 /// The default tolerance: `1e-4` of the diagonal of the scene-space box of the driven meshes
 /// at the start of each motion.
-pub fn default_tolerance(targets: &[Target], spec: &SpecFile) -> f64 {
+pub fn default_tolerance(targets: &[Target], placements: &[Placement]) -> f64 {
     let mut bx: Option<Aabb> = None;
     for t in targets {
-        let m = &spec.motions[t.motion].motion;
+        let m = placements[t.motion].motion;
         let p = m.pose(m.domain().0);
         let pts: Vec<DVec3> = t
             .corners

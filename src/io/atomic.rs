@@ -15,6 +15,18 @@ pub enum OutputError {
         /// The path.
         path: PathBuf,
     },
+    /// The folder the output goes in does not exist (as the user wrote it).
+    #[error("{}: the output folder does not exist", folder.display())]
+    NoFolder {
+        /// The folder, as written.
+        folder: PathBuf,
+    },
+    /// Standard output cannot be written.
+    #[error("cannot write to standard output: {source}")]
+    Stdout {
+        /// What the system said.
+        source: io::Error,
+    },
     /// The system refused a step of the write.
     #[error("{}: cannot write the output: {source}", path.display())]
     Io {
@@ -45,7 +57,8 @@ impl Destination {
     }
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+/// Whether two paths name one existing file.
+pub fn same_file(a: &Path, b: &Path) -> bool {
     match (fs::canonicalize(a), fs::canonicalize(b)) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,
@@ -53,7 +66,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Refuses a destination that is one of `inputs`.
-pub fn check_not_input(dest: &Destination, inputs: &[&Path]) -> Result<(), OutputError> {
+pub(crate) fn check_not_input(dest: &Destination, inputs: &[&Path]) -> Result<(), OutputError> {
     if let Destination::File(path) = dest {
         if inputs.iter().any(|i| same_file(i, path)) {
             return Err(OutputError::SameAsInput { path: path.clone() });
@@ -64,7 +77,8 @@ pub fn check_not_input(dest: &Destination, inputs: &[&Path]) -> Result<(), Outpu
 
 /// Writes through `body` to the destination. For a file: a temporary file in the same
 /// folder, flushed and synced, then renamed over the target; on any error the temporary file
-/// is removed and the target is untouched. A broken pipe on standard output is not an error.
+/// is removed and the target is untouched. Standard output that cannot be written (a closed
+/// pipe, a full disk) is an error like any other.
 pub fn write_atomic(
     dest: &Destination,
     inputs: &[&Path],
@@ -75,13 +89,9 @@ pub fn write_atomic(
         Destination::Stdout => {
             let stdout = io::stdout();
             let mut w = BufWriter::new(stdout.lock());
-            match body(&mut w).and_then(|()| w.flush()) {
-                Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
-                r => r.map_err(|source| OutputError::Io {
-                    path: PathBuf::from("-"),
-                    source,
-                }),
-            }
+            body(&mut w)
+                .and_then(|()| w.flush())
+                .map_err(|source| OutputError::Stdout { source })
         }
         Destination::File(path) => {
             let io_err = |source| OutputError::Io {
@@ -92,6 +102,9 @@ pub fn write_atomic(
                 Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
                 _ => PathBuf::from("."),
             };
+            if !dir.is_dir() {
+                return Err(OutputError::NoFolder { folder: dir });
+            }
             let mut builder = tempfile::Builder::new();
             builder.prefix(".ratmotion-").suffix(".tmp");
             #[cfg(unix)]
@@ -99,7 +112,10 @@ pub fn write_atomic(
                 use std::os::unix::fs::PermissionsExt;
                 builder.permissions(fs::Permissions::from_mode(0o644));
             }
-            let tmp = builder.tempfile_in(&dir).map_err(io_err)?;
+            // tempfile's errors name the temporary file: keep only what went wrong.
+            let tmp = builder
+                .tempfile_in(&dir)
+                .map_err(|e| io_err(io::Error::from(e.kind())))?;
             {
                 let mut w = BufWriter::new(tmp.as_file());
                 body(&mut w).and_then(|()| w.flush()).map_err(io_err)?;

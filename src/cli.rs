@@ -1,0 +1,238 @@
+//! The command line's arguments as clap parses them, before any check: the raw half of
+//! ripgrep's split. [`crate::job`] turns each command into a checked job, deciding every
+//! check, extension and format once, and adds the flags' names to the library's errors.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// `ratmotion`'s arguments.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ratmotion",
+    version,
+    about = "Exact rational rigid-body motions"
+)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Dense per-frame transforms of every motion of a spec, as JSON or CSV.
+    Frames(FramesArgs),
+    /// The exact trajectory of model points, as rational Bézier pieces of degree 2n (JSON).
+    Trajectory(TrajectoryArgs),
+    /// Bake the motions of a spec into a glTF animation on a mesh (OBJ, glTF or GLB).
+    Bake(BakeArgs),
+    /// Re-import a baked file and compare it with the exact motion (exit 1 beyond tolerance).
+    Verify(VerifyArgs),
+    /// Nodes, animations, channels, key counts, interpolation and duration of a glTF file.
+    Info(InfoArgs),
+    /// Draw a motion the way the paper does: the mesh at instants, the control poses C_i, the
+    /// affine control structure and exact trajectories (SVG or PNG).
+    Preview(PreviewArgs),
+    /// Plot speed against time (linear speed of a point and angular speed) as SVG or PNG.
+    Plot(PlotArgs),
+    /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
+    /// other speed. Writes a motion spec.
+    Reparam(ReparamArgs),
+}
+
+/// `frames`.
+#[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("times").required(true).args(["fps", "at"]))]
+pub struct FramesArgs {
+    /// The motion spec (JSON).
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// Frames per second.
+    #[arg(long, allow_negative_numbers = true)]
+    pub fps: Option<f64>,
+    /// Sample at the times listed in this file (numbers separated by white space or commas,
+    /// or a JSON array) instead of on the --fps grid.
+    #[arg(long, conflicts_with = "fps")]
+    pub at: Option<PathBuf>,
+    /// Output file (`.json` or `.csv`), or `-` for standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Output format; default: from the output's extension (JSON for `-`).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+}
+
+/// `trajectory`.
+#[derive(Debug, Args)]
+pub struct TrajectoryArgs {
+    /// The motion spec (JSON).
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// A model point (repeatable: every point's trajectory is written).
+    #[arg(long, required = true, num_args = 3, value_names = ["X", "Y", "Z"],
+          allow_negative_numbers = true, action = clap::ArgAction::Append)]
+    pub point: Vec<f64>,
+    /// Output file, or `-` for standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// `bake`.
+#[derive(Debug, Args)]
+pub struct BakeArgs {
+    /// The mesh: `.obj`, `.gltf` or `.glb`.
+    pub input: PathBuf,
+    /// The motion spec (JSON).
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// Output: `.glb`, or `.gltf` with a `.bin` beside it.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Sampler interpolation: adaptive LINEAR keys, or CUBICSPLINE with exact tangents.
+    #[arg(long, value_enum, default_value = "linear")]
+    pub interpolation: InterpolationArg,
+    /// Largest vertex deviation from the exact motion, in scene units
+    /// [default: 1e-4 of the driven meshes' bounding-box diagonal].
+    #[arg(long, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// Whose playback the tolerance holds for: the glTF spec (slerp) or Blender (nlerp).
+    #[arg(long, value_enum, default_value = "gltf")]
+    pub player: PlayerArg,
+    /// One LINEAR key per frame at the `frames` times (needs --fps), no reduction.
+    #[arg(long, requires = "fps")]
+    pub dense: bool,
+    /// Frames per second for --dense.
+    #[arg(long, requires = "dense", allow_negative_numbers = true)]
+    pub fps: Option<f64>,
+    /// Put the buffer into the .gltf as a data URI instead of a .bin file.
+    #[arg(long)]
+    pub embed: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `verify`.
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// The baked file.
+    pub output: PathBuf,
+    /// The motion spec it was baked from.
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// The mesh file it was baked from.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Tolerance in scene units [default: as `bake`'s].
+    #[arg(long, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// Whose playback to check.
+    #[arg(long, value_enum, default_value = "gltf")]
+    pub player: PlayerArg,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// A `.gltf` or `.glb` file.
+    pub file: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `preview`.
+#[derive(Debug, Args)]
+pub struct PreviewArgs {
+    /// The motion spec (JSON); its first motion is drawn.
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// The mesh (OBJ, glTF or GLB) [default: the built-in Utah teapot].
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
+    /// Output: `.svg` or `.png`.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// How many instants to draw (1 to 1000).
+    #[arg(long, default_value_t = 9)]
+    pub instants: usize,
+    /// A model point whose trajectory is drawn (repeatable) [default: the box centre].
+    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true,
+          action = clap::ArgAction::Append)]
+    pub point: Vec<f64>,
+    /// A second motion, drawn in another colour in the same frame.
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
+    /// `iso`, `front`, `side`, `top`, or a direction `X,Y,Z` (from the scene to the viewer).
+    #[arg(long, default_value = "iso")]
+    pub view: String,
+    /// Picture size in pixels, `WIDTHxHEIGHT`.
+    #[arg(long, default_value = "1000x750")]
+    pub size: String,
+}
+
+/// `plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The motion spec (JSON).
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// A second motion to compare.
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
+    /// The model point [default: the origin].
+    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true)]
+    pub point: Vec<f64>,
+    /// Output: `.svg` or `.png`.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// `reparam`.
+#[derive(Debug, Args)]
+pub struct ReparamArgs {
+    /// The motion spec (JSON); every motion must be a bezier.
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// The factor lambda (positive: lambda < 1 speeds up the start, lambda > 1 slows it).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Output spec file, or `-` for standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// `--interpolation`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum InterpolationArg {
+    /// LINEAR samplers.
+    Linear,
+    /// CUBICSPLINE samplers.
+    Cubic,
+}
+
+/// `--player`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PlayerArg {
+    /// The glTF specification (slerp).
+    Gltf,
+    /// Blender (nlerp).
+    Blender,
+}
+
+/// `--format`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum FormatArg {
+    /// JSON.
+    Json,
+    /// CSV.
+    Csv,
+}

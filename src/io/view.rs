@@ -1,0 +1,453 @@
+//! The one typed view of a glTF document that the rest of the crate reads.
+//!
+//! A [`GltfView`] is made once per document, after the loader's checks, by the gltf crate's
+//! validation; it hands out the scene graph ([`GltfView::scene_graph`]), mesh triangles,
+//! animation channels and accessors as types of this crate. gltf and gltf-json types stay in
+//! this module.
+
+use glam::{DMat4, DQuat, DVec3};
+use serde::Deserialize;
+
+use super::Document;
+use crate::scene::{Aabb, Local, Node, SceneError, SceneGraph};
+
+/// Why a document cannot be viewed: the gltf crate's validation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ViewError(String);
+
+/// How an accessor's components are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ComponentType {
+    /// `BYTE` (5120).
+    I8,
+    /// `UNSIGNED_BYTE` (5121).
+    U8,
+    /// `SHORT` (5122).
+    I16,
+    /// `UNSIGNED_SHORT` (5123).
+    U16,
+    /// `UNSIGNED_INT` (5125).
+    U32,
+    /// `FLOAT` (5126).
+    F32,
+}
+
+/// How many components an accessor's elements have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementType {
+    /// `SCALAR`.
+    Scalar,
+    /// `VEC2`.
+    Vec2,
+    /// `VEC3`.
+    Vec3,
+    /// `VEC4`.
+    Vec4,
+    /// `MAT2`.
+    Mat2,
+    /// `MAT3`.
+    Mat3,
+    /// `MAT4`.
+    Mat4,
+}
+
+/// One accessor, as declared.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccessorInfo {
+    /// Its index.
+    pub index: usize,
+    /// The component type.
+    pub component: ComponentType,
+    /// The element type.
+    pub element: ElementType,
+    /// Number of elements.
+    pub count: usize,
+    /// Whether integer components are normalized.
+    pub normalized: bool,
+    /// The declared `min`, when every entry is a number.
+    pub min: Option<Vec<f64>>,
+    /// The declared `max`, when every entry is a number.
+    pub max: Option<Vec<f64>>,
+    /// The `byteStride` of its buffer view, if any.
+    pub byte_stride: Option<usize>,
+}
+
+/// An animated property.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Path {
+    /// `translation`.
+    Translation,
+    /// `rotation`.
+    Rotation,
+    /// `scale`.
+    Scale,
+    /// `weights`.
+    Weights,
+}
+
+impl Path {
+    /// The name glTF writes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Path::Translation => "translation",
+            Path::Rotation => "rotation",
+            Path::Scale => "scale",
+            Path::Weights => "weights",
+        }
+    }
+}
+
+/// A sampler's interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplerInterpolation {
+    /// `STEP`.
+    Step,
+    /// `LINEAR`.
+    Linear,
+    /// `CUBICSPLINE`.
+    CubicSpline,
+}
+
+impl SamplerInterpolation {
+    /// The name glTF writes.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerInterpolation::Step => "STEP",
+            SamplerInterpolation::Linear => "LINEAR",
+            SamplerInterpolation::CubicSpline => "CUBICSPLINE",
+        }
+    }
+}
+
+/// One animation channel with its sampler.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelInfo {
+    /// The node it drives.
+    pub node: usize,
+    /// The property.
+    pub path: Path,
+    /// The sampler's interpolation.
+    pub interpolation: SamplerInterpolation,
+    /// The sampler's input accessor (times).
+    pub input: usize,
+    /// The sampler's output accessor (values).
+    pub output: usize,
+}
+
+/// One animation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnimationInfo {
+    /// Its name.
+    pub name: Option<String>,
+    /// Its channels.
+    pub channels: Vec<ChannelInfo>,
+}
+
+/// A channel's values, widened to f64 (integer rotations dequantized).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ChannelValues {
+    /// Translations.
+    Translation(Vec<DVec3>),
+    /// Rotations `(x, y, z, w)`.
+    Rotation(Vec<DQuat>),
+    /// Scales.
+    Scale(Vec<DVec3>),
+    /// Morph target weights (flattened).
+    Weights(Vec<f64>),
+}
+
+impl ChannelValues {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            ChannelValues::Translation(v) | ChannelValues::Scale(v) => v.len(),
+            ChannelValues::Rotation(v) => v.len(),
+            ChannelValues::Weights(v) => v.len(),
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A channel's key times and values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelData {
+    /// Key times in seconds, as stored (f32, widened).
+    pub times: Vec<f64>,
+    /// The values (three per key for CUBICSPLINE: in-tangent, value, out-tangent).
+    pub values: ChannelValues,
+}
+
+/// Why a channel's data cannot be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChannelError {
+    /// The input accessor has no data to read.
+    #[error("animations[{animation}].channels[{channel}]: the sampler input has no data")]
+    Input {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
+    /// The output accessor has no data to read.
+    #[error("animations[{animation}].channels[{channel}]: the sampler output has no data")]
+    Output {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
+}
+
+/// The typed view of a validated document.
+#[derive(Clone, Debug)]
+pub struct GltfView {
+    gltf: gltf::Document,
+    /// The accessors.
+    pub accessors: Vec<AccessorInfo>,
+    /// The animations.
+    pub animations: Vec<AnimationInfo>,
+}
+
+impl GltfView {
+    /// Validates the document's JSON with the gltf crate and makes the view (one pass over
+    /// the JSON value, no text).
+    pub fn new(doc: &Document) -> Result<GltfView, ViewError> {
+        let root = gltf::json::Root::deserialize(&doc.json)
+            .map_err(|e| ViewError(format!("not a valid glTF 2.0 document: {e}")))?;
+        let gltf =
+            gltf::Document::from_json(root).map_err(|e| ViewError(validation_message(&e)))?;
+        let accessors = gltf.accessors().map(accessor_info).collect();
+        let animations = gltf
+            .animations()
+            .map(|a| AnimationInfo {
+                name: a.name().map(str::to_string),
+                channels: a.channels().map(channel_info).collect(),
+            })
+            .collect();
+        Ok(GltfView {
+            gltf,
+            accessors,
+            animations,
+        })
+    }
+
+    /// The node hierarchy at rest with the boxes of the meshes (from the vertex positions in
+    /// `bin`, else from the accessors' `min`/`max`).
+    pub fn scene_graph(&self, bin: &[u8]) -> Result<SceneGraph, SceneError> {
+        let mesh_boxes: Vec<Option<Aabb>> = self.gltf.meshes().map(|m| mesh_box(&m, bin)).collect();
+        let nodes: Vec<Node> = self
+            .gltf
+            .nodes()
+            .map(|n| Node {
+                name: n.name().map(str::to_string),
+                parent: None,
+                children: n.children().map(|c| c.index()).collect(),
+                local: local_of(n.transform()),
+                mesh_box: n.mesh().and_then(|m| mesh_boxes[m.index()]),
+            })
+            .collect();
+        let scene = self
+            .gltf
+            .default_scene()
+            .map(|s| s.index())
+            .or_else(|| self.gltf.scenes().next().map(|s| s.index()));
+        let roots = scene
+            .and_then(|s| self.gltf.scenes().nth(s))
+            .map(|s| s.nodes().map(|n| n.index()).collect())
+            .unwrap_or_default();
+        SceneGraph::new(nodes, scene, roots)
+    }
+
+    /// The index of a node's mesh.
+    pub fn node_mesh(&self, node: usize) -> Option<usize> {
+        self.gltf.nodes().nth(node)?.mesh().map(|m| m.index())
+    }
+
+    /// The triangles of a node's mesh in the node's frame (none when it has no mesh).
+    pub fn triangles(&self, bin: &[u8], node: usize) -> Vec<[DVec3; 3]> {
+        let Some(mesh) = self.gltf.nodes().nth(node).and_then(|n| n.mesh()) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let reader = prim.reader(|_| Some(bin));
+            let Some(pos) = reader.read_positions() else {
+                continue;
+            };
+            let pos: Vec<DVec3> = pos.map(|p| DVec3::from_array(p.map(f64::from))).collect();
+            let idx: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..u32::try_from(pos.len()).unwrap_or(0)).collect(),
+            };
+            for t in idx.chunks_exact(3) {
+                let g = |i: u32| pos.get(i as usize).copied();
+                if let (Some(a), Some(b), Some(c)) = (g(t[0]), g(t[1]), g(t[2])) {
+                    out.push([a, b, c]);
+                }
+            }
+        }
+        out
+    }
+
+    /// The key times and values of channel `channel` of animation `animation`.
+    ///
+    /// # Panics
+    /// When the indices are out of range.
+    pub fn channel_data(
+        &self,
+        bin: &[u8],
+        animation: usize,
+        channel: usize,
+    ) -> Result<ChannelData, ChannelError> {
+        use gltf::animation::util::ReadOutputs;
+        let anim = self.gltf.animations().nth(animation).expect("an animation");
+        let ch = anim.channels().nth(channel).expect("a channel");
+        let reader = ch.reader(|_| Some(bin));
+        let times: Vec<f64> = reader
+            .read_inputs()
+            .ok_or(ChannelError::Input { animation, channel })?
+            .map(f64::from)
+            .collect();
+        let widen3 = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
+        let values = match reader
+            .read_outputs()
+            .ok_or(ChannelError::Output { animation, channel })?
+        {
+            ReadOutputs::Translations(it) => ChannelValues::Translation(it.map(widen3).collect()),
+            ReadOutputs::Rotations(r) => ChannelValues::Rotation(
+                r.into_f32()
+                    .map(|v| DQuat::from_array(v.map(f64::from)))
+                    .collect(),
+            ),
+            ReadOutputs::Scales(it) => ChannelValues::Scale(it.map(widen3).collect()),
+            ReadOutputs::MorphTargetWeights(w) => {
+                ChannelValues::Weights(w.into_f32().map(f64::from).collect())
+            }
+        };
+        Ok(ChannelData { times, values })
+    }
+}
+
+fn validation_message(e: &gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(list) => {
+            let items: Vec<String> = list
+                .iter()
+                .take(10)
+                .map(|(path, err)| format!("{}: {err}", path.as_str()))
+                .collect();
+            format!("invalid glTF: {}", items.join("; "))
+        }
+        other => format!("invalid glTF: {other}"),
+    }
+}
+
+fn accessor_info(a: gltf::Accessor) -> AccessorInfo {
+    use gltf::accessor::{DataType, Dimensions};
+    let numbers = |v: Option<serde_json::Value>| -> Option<Vec<f64>> {
+        v?.as_array()?
+            .iter()
+            .map(serde_json::Value::as_f64)
+            .collect()
+    };
+    AccessorInfo {
+        index: a.index(),
+        component: match a.data_type() {
+            DataType::I8 => ComponentType::I8,
+            DataType::U8 => ComponentType::U8,
+            DataType::I16 => ComponentType::I16,
+            DataType::U16 => ComponentType::U16,
+            DataType::U32 => ComponentType::U32,
+            DataType::F32 => ComponentType::F32,
+        },
+        element: match a.dimensions() {
+            Dimensions::Scalar => ElementType::Scalar,
+            Dimensions::Vec2 => ElementType::Vec2,
+            Dimensions::Vec3 => ElementType::Vec3,
+            Dimensions::Vec4 => ElementType::Vec4,
+            Dimensions::Mat2 => ElementType::Mat2,
+            Dimensions::Mat3 => ElementType::Mat3,
+            Dimensions::Mat4 => ElementType::Mat4,
+        },
+        count: a.count(),
+        normalized: a.normalized(),
+        min: numbers(a.min()),
+        max: numbers(a.max()),
+        byte_stride: a.view().and_then(|v| v.stride()),
+    }
+}
+
+fn channel_info(c: gltf::animation::Channel) -> ChannelInfo {
+    use gltf::animation::{Interpolation, Property};
+    let sampler = c.sampler();
+    ChannelInfo {
+        node: c.target().node().index(),
+        path: match c.target().property() {
+            Property::Translation => Path::Translation,
+            Property::Rotation => Path::Rotation,
+            Property::Scale => Path::Scale,
+            Property::MorphTargetWeights => Path::Weights,
+        },
+        interpolation: match sampler.interpolation() {
+            Interpolation::Step => SamplerInterpolation::Step,
+            Interpolation::Linear => SamplerInterpolation::Linear,
+            Interpolation::CubicSpline => SamplerInterpolation::CubicSpline,
+        },
+        input: sampler.input().index(),
+        output: sampler.output().index(),
+    }
+}
+
+fn local_of(t: gltf::scene::Transform) -> Local {
+    match t {
+        gltf::scene::Transform::Matrix { matrix } => {
+            Local::Matrix(DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from))))
+        }
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => Local::Trs {
+            t: DVec3::from_array(translation.map(f64::from)),
+            r: DQuat::from_array(rotation.map(f64::from)).normalize(),
+            s: DVec3::from_array(scale.map(f64::from)),
+        },
+    }
+}
+
+fn mesh_box(mesh: &gltf::Mesh, bin: &[u8]) -> Option<Aabb> {
+    let mut b: Option<Aabb> = None;
+    for prim in mesh.primitives() {
+        let Some(accessor) = prim.get(&gltf::Semantic::Positions) else {
+            continue;
+        };
+        let reader = prim.reader(|_| Some(bin));
+        let pb = match reader.read_positions() {
+            Some(it) => Aabb::around(it.map(|p| DVec3::from_array(p.map(f64::from)))),
+            // No readable data: the declared bounds (which glTF requires on POSITION).
+            None => {
+                let info = accessor_info(accessor);
+                match (info.min.as_deref(), info.max.as_deref()) {
+                    (Some(&[a, b, c]), Some(&[x, y, z])) => Some(Aabb {
+                        min: DVec3::new(a, b, c),
+                        max: DVec3::new(x, y, z),
+                    }),
+                    _ => None,
+                }
+            }
+        };
+        b = match (b, pb) {
+            (Some(a), Some(c)) => Some(a.union(&c)),
+            (a, c) => a.or(c),
+        };
+    }
+    b
+}

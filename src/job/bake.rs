@@ -1,0 +1,239 @@
+//! The `bake` job: a mesh and a spec in, a glTF file and a summary out.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::{JobError, UsageError};
+use crate::bake::{
+    bake, BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance,
+};
+use crate::cli::{BakeArgs, InterpolationArg, PlayerArg};
+use crate::frames::FrameRate;
+use crate::io::{self, bin_path, same_file, write, Container, Extension, OutputError, Source};
+use crate::spec::SpecFile;
+
+/// A checked bake job.
+#[derive(Clone, Debug)]
+pub struct BakeJob {
+    /// The mesh file.
+    pub input: PathBuf,
+    /// The motion spec.
+    pub spec: PathBuf,
+    /// The output file.
+    pub output: PathBuf,
+    /// The container, from the output's extension and `--embed`.
+    pub container: Container,
+    /// How to bake.
+    pub options: BakeOptions,
+}
+
+impl From<InterpolationArg> for Interpolation {
+    fn from(i: InterpolationArg) -> Interpolation {
+        match i {
+            InterpolationArg::Linear => Interpolation::Linear,
+            InterpolationArg::Cubic => Interpolation::Cubic,
+        }
+    }
+}
+
+impl From<PlayerArg> for Player {
+    fn from(p: PlayerArg) -> Player {
+        match p {
+            PlayerArg::Gltf => Player::Gltf,
+            PlayerArg::Blender => Player::Blender,
+        }
+    }
+}
+
+/// The tolerance of `--tolerance`, checked.
+pub(super) fn tolerance(t: Option<f64>) -> Result<Option<Tolerance>, UsageError> {
+    Ok(t.map(Tolerance::new).transpose()?)
+}
+
+impl TryFrom<BakeArgs> for BakeJob {
+    type Error = UsageError;
+
+    fn try_from(a: BakeArgs) -> Result<BakeJob, UsageError> {
+        let container = match (Extension::of(&a.output), a.embed) {
+            (Some(Extension::Glb), true) => return Err(UsageError::Embed),
+            (Some(Extension::Glb), false) => Container::Glb,
+            (Some(Extension::Gltf), true) => Container::GltfEmbedded,
+            (Some(Extension::Gltf), false) => Container::Gltf,
+            _ => {
+                return Err(UsageError::Extension {
+                    path: a.output,
+                    expected: ".glb or .gltf",
+                })
+            }
+        };
+        let options = BakeOptions {
+            interpolation: a.interpolation.into(),
+            player: a.player.into(),
+            tolerance: tolerance(a.tolerance)?,
+            dense_fps: if a.dense {
+                a.fps.map(FrameRate::new).transpose()?
+            } else {
+                None
+            },
+        };
+        options.check().map_err(|source| UsageError::Options {
+            flags: match source {
+                crate::bake::OptionsError::BlenderCubic => "--player blender --interpolation cubic",
+                crate::bake::OptionsError::DenseCubic => "--dense --interpolation cubic",
+            },
+            source,
+        })?;
+        Ok(BakeJob {
+            input: a.input,
+            spec: a.motion,
+            output: a.output,
+            container,
+            options,
+        })
+    }
+}
+
+/// What a bake wrote.
+#[derive(Clone, Debug, Serialize)]
+pub struct BakeOutcome {
+    /// The report of the key placement.
+    #[serde(flatten)]
+    pub report: BakeReport,
+    /// The files written and their sizes in bytes.
+    pub files: Vec<(PathBuf, u64)>,
+    /// Warnings met while loading and baking.
+    pub warnings: Vec<String>,
+}
+
+/// The animation name: the spec file's stem.
+pub fn animation_name(spec: &Path) -> String {
+    spec.file_stem().map_or_else(
+        || "motion".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// Where the motions of `spec` go in a file of this source: an OBJ's root for its one motion;
+/// in a glTF, the new root for a motion without `target`, else the named node.
+pub fn placements<'a>(
+    spec: &'a SpecFile,
+    source: Source,
+    spec_path: &Path,
+) -> Result<Vec<Placement<'a>>, JobError> {
+    let obj = |why: String| JobError::Obj {
+        spec: spec_path.to_path_buf(),
+        why,
+    };
+    spec.motions
+        .iter()
+        .map(|m| {
+            let place = match (source, &m.target) {
+                (Source::Obj { .. }, _) if spec.motions.len() != 1 => {
+                    return Err(obj(format!("this spec has {} motions", spec.motions.len())))
+                }
+                (Source::Obj { .. }, Some(_)) => {
+                    return Err(obj("this motion has a target".to_string()))
+                }
+                (Source::Obj { root }, None) => Place::Node(root),
+                (Source::Gltf, None) => Place::NewRoot,
+                (Source::Gltf, Some(name)) => Place::Named(name.clone()),
+            };
+            Ok(Placement {
+                place,
+                motion: &m.motion,
+                name: m.name.as_deref(),
+            })
+        })
+        .collect()
+}
+
+/// Loads, bakes and writes. `progress(done, total)` is called as motions are placed.
+pub fn run_bake(
+    job: &BakeJob,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<BakeOutcome, JobError> {
+    let spec = SpecFile::load(&job.spec)?;
+    let loaded = io::load(&job.input)?;
+    let placements = placements(&spec, loaded.source, &job.spec)?;
+    let graph = loaded.scene_graph(&job.input)?;
+    let total = placements.len();
+    let (doc, report) = bake(
+        loaded.document,
+        &graph,
+        &placements,
+        &animation_name(&job.spec),
+        &job.options,
+        &mut |done| progress(done, total),
+    )
+    .map_err(|source| JobError::Bake {
+        spec: job.spec.clone(),
+        source,
+    })?;
+    let mut inputs: Vec<PathBuf> = vec![job.input.clone(), job.spec.clone()];
+    inputs.extend(loaded.resources);
+    let bin = bin_path(&job.output);
+    if job.container == Container::Gltf && inputs.iter().any(|i| same_file(&bin, i)) {
+        return Err(JobError::Output(OutputError::SameAsInput { path: bin }));
+    }
+    let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    let written = write(doc, &job.output, job.container, &refs)?;
+    let mut warnings = loaded.warnings;
+    if !report.within_tolerance {
+        warnings.push(format!(
+            "the dense keys depart from the exact motion by up to {:.3e}, beyond the tolerance \
+             {:.3e}; the file is written, one key per frame as asked",
+            largest_error(&report),
+            report.tolerance
+        ));
+    }
+    Ok(BakeOutcome {
+        report,
+        files: written.files,
+        warnings,
+    })
+}
+
+fn largest_error(r: &BakeReport) -> f64 {
+    r.channels.iter().map(|c| c.max_error).fold(0.0, f64::max)
+}
+
+/// The summary: per motion the node it drives, its keys per channel and its largest error,
+/// then the files written.
+pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Result<()> {
+    let r = &o.report;
+    writeln!(
+        out,
+        "animation `{}`: {}{}, player {}, tolerance {:.3e}",
+        r.animation,
+        r.interpolation,
+        if r.dense { " (dense)" } else { "" },
+        r.player,
+        r.tolerance
+    )?;
+    for c in &r.channels {
+        writeln!(
+            out,
+            "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s",
+            c.motion,
+            c.name.as_deref().map_or(String::new(), |n| format!(" `{n}`")),
+            c.node_name.as_deref().unwrap_or("-"),
+            c.keys,
+            c.max_error,
+            c.max_error_time
+        )?;
+    }
+    if !r.within_tolerance {
+        writeln!(
+            out,
+            "  beyond the tolerance: largest error {:.3e} > {:.3e}",
+            largest_error(r),
+            r.tolerance
+        )?;
+    }
+    for (f, size) in &o.files {
+        writeln!(out, "  wrote {} ({size} bytes)", f.display())?;
+    }
+    Ok(())
+}

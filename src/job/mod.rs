@@ -1,0 +1,357 @@
+//! Checked jobs and their outcomes: the high-level half of the command line.
+//!
+//! Each command's parsed arguments ([`crate::cli`]) become a checked job once
+//! (`TryFrom<cli::…Args>`), where every check, extension and format is decided and a flag's
+//! name is put in front of the library's message about a quantity; [`Job::run`] runs it and
+//! returns an [`Outcome`], which prints itself and gives the exit code.
+
+mod bake;
+mod frames;
+mod info;
+mod picture;
+mod reparam;
+mod verify;
+
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
+pub use frames::{FramesJob, Times, TrajectoryJob};
+pub use info::{info, InfoJob};
+pub use picture::{PictureFormat, PlotJob, PreviewJob};
+pub use reparam::ReparamJob;
+pub use verify::{run_verify, VerifyJob};
+
+use crate::bake::{BakeError, OptionsError, ToleranceError};
+use crate::cli::Command;
+use crate::frames::{FrameRateError, FramesError, TimesError};
+use crate::io::{InputError, OutputError};
+use crate::motion::MotionError;
+use crate::preview::{PreviewError, RenderError};
+use crate::spec::{SpecError, WriteBackError};
+use crate::verify::{VerifyError, VerifyReport};
+
+/// Arguments that cannot make a job (exit code 2), named by their flags.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UsageError {
+    /// `--tolerance`.
+    #[error("--tolerance: {0}")]
+    Tolerance(#[from] ToleranceError),
+    /// `--fps`.
+    #[error("--fps: {0}")]
+    Fps(#[from] FrameRateError),
+    /// `--player`, `--interpolation` and `--dense` that do not go together.
+    #[error("{flags}: {source}")]
+    Options {
+        /// The flags as given.
+        flags: &'static str,
+        /// Why.
+        source: OptionsError,
+    },
+    /// `--embed` with a `.glb` output.
+    #[error("--embed applies to .gltf outputs; a .glb holds its buffer")]
+    Embed,
+    /// An output whose extension the command does not write.
+    #[error("{}: the output must end in {expected}", path.display())]
+    Extension {
+        /// The output as given.
+        path: PathBuf,
+        /// What it may end in.
+        expected: &'static str,
+    },
+    /// `frames` cannot tell the format.
+    #[error(
+        "{}: cannot tell the format from the extension; use .json or .csv, or --format",
+        path.display()
+    )]
+    Format {
+        /// The output as given.
+        path: PathBuf,
+    },
+    /// `frames` without `--fps` or `--at`.
+    #[error("give --fps or --at")]
+    NoTimes,
+    /// `--point` with a number that is not finite.
+    #[error("--point must be three finite numbers")]
+    Point,
+    /// `--instants` out of range.
+    #[error("--instants must be 1 to 1000, found {0}")]
+    Instants(usize),
+    /// `--view` that is neither a name nor three numbers.
+    #[error("--view: expected iso, front, side, top or X,Y,Z, found `{0}`")]
+    View(String),
+    /// `--size` that is not `WIDTHxHEIGHT` in range.
+    #[error("--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{0}`")]
+    Size(String),
+    /// `--lambda`.
+    #[error("--lambda: {0}")]
+    Lambda(MotionError),
+}
+
+/// Why a job failed (exit code 2).
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The arguments.
+    #[error(transparent)]
+    Usage(#[from] UsageError),
+    /// The spec.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// An input mesh file.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Writing an output.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The bake, with the spec file it concerns.
+    #[error("{}: {source}", spec.display())]
+    Bake {
+        /// The spec file.
+        spec: PathBuf,
+        /// Why.
+        source: BakeError,
+    },
+    /// An OBJ input takes one motion without a target.
+    #[error("{}: an OBJ input takes a spec with exactly one motion and no `target` ({why})", spec.display())]
+    Obj {
+        /// The spec file.
+        spec: PathBuf,
+        /// What the spec has instead.
+        why: String,
+    },
+    /// The verification could not be made.
+    #[error("{}: {source}", file.display())]
+    Verify {
+        /// The baked file.
+        file: PathBuf,
+        /// Why.
+        source: VerifyError,
+    },
+    /// Frames beyond the limit.
+    #[error("{}: {source}", spec.display())]
+    Frames {
+        /// The spec file.
+        spec: PathBuf,
+        /// Why.
+        source: FramesError,
+    },
+    /// The times file cannot be read.
+    #[error("{}: cannot read the times: {source}", file.display())]
+    ReadTimes {
+        /// The file.
+        file: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+    /// The times file holds something else.
+    #[error("{}: {source}", file.display())]
+    Times {
+        /// The file.
+        file: PathBuf,
+        /// Why.
+        source: TimesError,
+    },
+    /// A preview that cannot be drawn.
+    #[error("{}: {source}", file.display())]
+    Preview {
+        /// The mesh or spec concerned.
+        file: PathBuf,
+        /// Why.
+        source: PreviewError,
+    },
+    /// A picture that cannot be rendered.
+    #[error("{}: {source}", file.display())]
+    Render {
+        /// The output.
+        file: PathBuf,
+        /// Why.
+        source: RenderError,
+    },
+    /// A motion that `reparam` cannot take.
+    #[error("{place}: {why}")]
+    Reparam {
+        /// The spec file and the motion.
+        place: String,
+        /// Why.
+        why: String,
+    },
+    /// A spec that cannot be written back.
+    #[error("{}: {source}", spec.display())]
+    WriteBack {
+        /// The spec file.
+        spec: PathBuf,
+        /// Why.
+        source: WriteBackError,
+    },
+}
+
+/// A checked job, one per command.
+#[derive(Debug)]
+pub enum Job {
+    /// `frames`.
+    Frames(FramesJob),
+    /// `trajectory`.
+    Trajectory(TrajectoryJob),
+    /// `bake`, with whether to print JSON and whether to be quiet.
+    Bake(BakeJob, Printing),
+    /// `verify`, with whether to print JSON.
+    Verify(VerifyJob, Printing),
+    /// `info`.
+    Info(InfoJob, Printing),
+    /// `preview`.
+    Preview(PreviewJob),
+    /// `plot`.
+    Plot(PlotJob),
+    /// `reparam`.
+    Reparam(ReparamJob),
+}
+
+/// How a report is printed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Printing {
+    /// As JSON on standard output.
+    pub json: bool,
+    /// Nothing but errors.
+    pub quiet: bool,
+}
+
+impl TryFrom<Command> for Job {
+    type Error = UsageError;
+
+    fn try_from(command: Command) -> Result<Job, UsageError> {
+        Ok(match command {
+            Command::Frames(a) => Job::Frames(a.try_into()?),
+            Command::Trajectory(a) => Job::Trajectory(a.try_into()?),
+            Command::Bake(a) => {
+                let printing = Printing {
+                    json: a.json,
+                    quiet: a.quiet,
+                };
+                Job::Bake(a.try_into()?, printing)
+            }
+            Command::Verify(a) => {
+                let printing = Printing {
+                    json: a.json,
+                    quiet: false,
+                };
+                Job::Verify(a.try_into()?, printing)
+            }
+            Command::Info(a) => {
+                let printing = Printing {
+                    json: a.json,
+                    quiet: false,
+                };
+                Job::Info(InfoJob { file: a.file }, printing)
+            }
+            Command::Preview(a) => Job::Preview(a.try_into()?),
+            Command::Plot(a) => Job::Plot(a.try_into()?),
+            Command::Reparam(a) => Job::Reparam(a.try_into()?),
+        })
+    }
+}
+
+/// What a job did.
+#[derive(Debug)]
+pub enum Outcome {
+    /// Files were written (or standard output); nothing to report.
+    Written,
+    /// A bake.
+    Bake(BakeOutcome, Printing),
+    /// A verification.
+    Verify(VerifyReport, Printing),
+    /// The summary of a file.
+    Info(serde_json::Value, Printing),
+}
+
+impl Job {
+    /// Whether the job reports progress (a bake that is not quiet).
+    pub fn shows_progress(&self) -> bool {
+        matches!(self, Job::Bake(_, p) if !p.quiet)
+    }
+
+    /// Runs the job; `progress(done, total)` is called as a bake places its motions.
+    pub fn run(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<Outcome, JobError> {
+        Ok(match self {
+            Job::Frames(j) => {
+                j.run()?;
+                Outcome::Written
+            }
+            Job::Trajectory(j) => {
+                j.run()?;
+                Outcome::Written
+            }
+            Job::Bake(j, p) => Outcome::Bake(run_bake(j, progress)?, *p),
+            Job::Verify(j, p) => Outcome::Verify(run_verify(j)?, *p),
+            Job::Info(j, p) => Outcome::Info(info(&j.file)?, *p),
+            Job::Preview(j) => {
+                j.run()?;
+                Outcome::Written
+            }
+            Job::Plot(j) => {
+                j.run()?;
+                Outcome::Written
+            }
+            Job::Reparam(j) => {
+                j.run()?;
+                Outcome::Written
+            }
+        })
+    }
+}
+
+impl Outcome {
+    /// The exit code: 1 for a verification beyond the tolerance, else 0.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Outcome::Verify(r, _) if !r.passed() => 1,
+            _ => 0,
+        }
+    }
+
+    /// Warnings to show on standard error (none when quiet).
+    pub fn warnings(&self) -> &[String] {
+        match self {
+            Outcome::Bake(o, p) if !p.quiet => &o.warnings,
+            _ => &[],
+        }
+    }
+
+    /// Prints the report (text or JSON) to `out`.
+    pub fn print(&self, out: &mut dyn Write) -> io::Result<()> {
+        match self {
+            Outcome::Written => Ok(()),
+            Outcome::Bake(o, p) if p.json => print_json(out, o),
+            Outcome::Bake(_, p) if p.quiet => Ok(()),
+            Outcome::Bake(o, _) => bake::print_summary(out, o),
+            Outcome::Verify(r, p) if p.json => print_json(out, r),
+            Outcome::Verify(r, _) => verify::print_summary(out, r),
+            Outcome::Info(v, p) if p.json => print_json(out, v),
+            Outcome::Info(v, _) => info::print_summary(out, v),
+        }
+    }
+}
+
+fn print_json(out: &mut dyn Write, value: &impl serde::Serialize) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *out, value)?;
+    out.write_all(b"\n")
+}
+
+/// The place of motion `i` of a spec in messages: the file, and `motions[i]` when it holds a
+/// list.
+fn place(file: &Path, single: bool, i: usize) -> String {
+    if single {
+        file.display().to_string()
+    } else {
+        format!("{}: motions[{i}]", file.display())
+    }
+}
+
+/// A point from three parsed numbers, which must be finite.
+fn point(c: &[f64]) -> Result<glam::DVec3, UsageError> {
+    let p = glam::DVec3::new(c[0], c[1], c[2]);
+    if p.is_finite() {
+        Ok(p)
+    } else {
+        Err(UsageError::Point)
+    }
+}

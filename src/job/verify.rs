@@ -1,0 +1,86 @@
+//! The `verify` job: a baked file, its spec and its input in, a report out.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use super::bake::{animation_name, placements, tolerance};
+use super::{JobError, UsageError};
+use crate::bake::{Player, Tolerance};
+use crate::cli::VerifyArgs;
+use crate::io;
+use crate::spec::SpecFile;
+use crate::verify::{verify, Baked, VerifyReport};
+
+/// A checked verify job.
+#[derive(Clone, Debug)]
+pub struct VerifyJob {
+    /// The baked file.
+    pub output: PathBuf,
+    /// The motion spec it was baked from.
+    pub spec: PathBuf,
+    /// The file it was baked from.
+    pub input: PathBuf,
+    /// The tolerance; `None`: as the bake's default.
+    pub tolerance: Option<Tolerance>,
+    /// Whose playback to check.
+    pub player: Player,
+}
+
+impl TryFrom<VerifyArgs> for VerifyJob {
+    type Error = UsageError;
+
+    fn try_from(a: VerifyArgs) -> Result<VerifyJob, UsageError> {
+        Ok(VerifyJob {
+            output: a.output,
+            spec: a.motion,
+            input: a.input,
+            tolerance: tolerance(a.tolerance)?,
+            player: a.player.into(),
+        })
+    }
+}
+
+/// Re-imports the baked file and compares it with the exact motions applied to the input.
+pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
+    let spec = SpecFile::load(&job.spec)?;
+    let original = io::load(&job.input)?;
+    let baked = io::load(&job.output)?;
+    let placements = placements(&spec, original.source, &job.spec)?;
+    let graph = original.scene_graph(&job.input)?;
+    let output = Baked {
+        view: &baked.view,
+        bin: &baked.document.bin,
+    };
+    verify(
+        output,
+        &graph,
+        &placements,
+        &animation_name(&job.spec),
+        job.tolerance,
+        job.player,
+    )
+    .map_err(|source| JobError::Verify {
+        file: job.output.clone(),
+        source,
+    })
+}
+
+/// The report: keys per channel, problems, and the largest deviation against the tolerance.
+pub(super) fn print_summary(out: &mut dyn Write, r: &VerifyReport) -> std::io::Result<()> {
+    for (node, path, interp, keys) in &r.channels {
+        writeln!(out, "channel {node}.{path}: {keys} keys, {interp}")?;
+    }
+    for p in &r.problems {
+        writeln!(out, "problem: {p}")?;
+    }
+    writeln!(
+        out,
+        "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); tolerance {:.3e}: {}",
+        r.max_error,
+        r.max_error_node.as_deref().unwrap_or("-"),
+        r.max_error_time,
+        r.samples,
+        r.tolerance,
+        if r.passed() { "ok" } else { "FAILED" }
+    )
+}
