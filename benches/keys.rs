@@ -39,7 +39,10 @@ fn bake_on(
     name: &str,
     opts: &BakeOptions,
 ) -> (Document, BakeReport) {
-    let graph = teapot.view.scene_graph(&teapot.document.bin).expect("graph");
+    let graph = teapot
+        .view
+        .scene_graph(&teapot.document.bin)
+        .expect("graph");
     let placements =
         placements(spec, teapot.source, std::path::Path::new(name)).expect("placements");
     bake(
