@@ -12,9 +12,9 @@
 //! trait and the Bézier, B-spline and interpolating motions, the control structure) are the
 //! core; [`spec`] reads and writes the JSON motion spec; [`io`] is the only owner of glTF,
 //! reading OBJ, glTF and GLB into a [`Document`] with its validated [`GltfView`] and writing
-//! every output atomically; [`scene`] is a document's node hierarchy at rest; [`bake`]
+//! every output atomically; [`scene`] is a document's node hierarchy at rest; [`bake`](mod@bake)
 //! places motions in a document ([`bake::placement`], shared with `verify`) and keys within
-//! a tolerance; [`verify`] plays a baked file back with a player of its own and compares it
+//! a tolerance; [`verify`](mod@verify) plays a baked file back with a player of its own and compares it
 //! with the exact motions; [`frames`] samples motions frame by frame; [`preview`] draws
 //! pictures and plots; [`cli`] holds the command line's raw arguments and [`job`] turns them
 //! into checked jobs, runs them and prints their outcomes.

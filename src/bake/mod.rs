@@ -1,10 +1,10 @@
 //! Baking motions into glTF animation channels: where each motion goes ([`placement`],
-//! shared with `verify`), keys placed within a tolerance ([`keys`]), measured against how
-//! glTF consumers play them ([`player`]).
+//! shared with `verify`), and keys placed so that, as glTF consumers play them ([`Player`]),
+//! the motion stays within a tolerance.
 
 mod keys;
 pub mod placement;
-pub mod player;
+mod player;
 
 use serde::Serialize;
 use serde_json::{json, Value};

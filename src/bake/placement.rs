@@ -46,7 +46,7 @@ impl std::fmt::Debug for Placement<'_> {
 
 /// The node a motion drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Driven {
+pub(crate) enum Driven {
     /// An existing node, by index.
     Node(usize),
     /// A new root that wraps the default scene's roots.
@@ -55,7 +55,7 @@ pub enum Driven {
 
 /// A motion's place in the document and what its error is measured on.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Target {
+pub(crate) struct Target {
     /// The index of its placement in the list given to [`resolve`].
     pub motion: usize,
     /// The node it drives.
@@ -163,7 +163,10 @@ fn find_named(graph: &SceneGraph, motion: usize, name: &str) -> Result<usize, Ta
 }
 
 /// Resolves where every motion goes.
-pub fn resolve(graph: &SceneGraph, placements: &[Placement]) -> Result<Vec<Target>, TargetError> {
+pub(crate) fn resolve(
+    graph: &SceneGraph,
+    placements: &[Placement],
+) -> Result<Vec<Target>, TargetError> {
     let mut driven = Vec::new();
     for (i, p) in placements.iter().enumerate() {
         if p.motion.domain().0 < 0.0 {
@@ -323,7 +326,7 @@ fn corners(
 
 /// The default tolerance: `1e-4` of the diagonal of the scene-space box of the driven meshes
 /// at the start of each motion.
-pub fn default_tolerance(targets: &[Target], placements: &[Placement]) -> f64 {
+pub(crate) fn default_tolerance(targets: &[Target], placements: &[Placement]) -> f64 {
     let mut bx: Option<Aabb> = None;
     for t in targets {
         let m = placements[t.motion].motion;

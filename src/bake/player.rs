@@ -25,7 +25,7 @@ pub enum Interpolation {
 
 /// One key as stored in the file (f32), widened to f64 for playback.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StoredKey {
+pub(crate) struct StoredKey {
     /// Time, as stored (f32).
     pub time: f64,
     /// Translation.
@@ -40,7 +40,7 @@ pub struct StoredKey {
 
 /// Spec slerp: `a = acos(|d|)`, `s = sign(d)`,
 /// `q = sin(a (1-u))/sin(a) q1 + s sin(a u)/sin(a) q2`, lerp when `a` is tiny.
-pub fn slerp_spec(q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
+pub(crate) fn slerp_spec(q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
     let d = q1.dot(q2);
     let s = if d < 0.0 { -1.0 } else { 1.0 };
     let a = d.abs().min(1.0).acos();
@@ -52,7 +52,7 @@ pub fn slerp_spec(q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
 }
 
 /// The translation and rotation played between two keys at time `t` (in `[k0.time, k1.time]`).
-pub fn play_segment(
+pub(crate) fn play_segment(
     k0: &StoredKey,
     k1: &StoredKey,
     t: f64,

@@ -188,7 +188,7 @@ fn motions_json(spec: &SpecFile, point: DVec3) -> Vec<Value> {
 /// contract), and `points` with the same for every point given. The point at time `t` of a
 /// piece is `sum_k B_k^{2n}(u) (P_k.xyz) / sum_k B_k^{2n}(u) P_k.w`,
 /// `u = (t - start) / (end - start)`.
-pub fn trajectory_json(spec: &SpecFile, points: &[DVec3]) -> Value {
+fn trajectory_json(spec: &SpecFile, points: &[DVec3]) -> Value {
     let all: Vec<Value> = points
         .iter()
         .map(|&p| json!({"point": p.to_array(), "motions": motions_json(spec, p)}))

@@ -44,8 +44,8 @@ impl ReparamJob {
             };
             let AnyMotion::Bezier(b) = &m.motion else {
                 return Err(fail(format!(
-                    "reparam applies to bezier motions only (this one is a {} motion)",
-                    m.motion.kind()
+                    "reparam applies to bezier motions only (this one is {} motion)",
+                    m.motion.kind().with_article()
                 )));
             };
             let motion = b

@@ -93,7 +93,7 @@ mod tests {
 
     #[test]
     fn solves_a_tridiagonal_system() {
-        // [2 1 0; 1 3 1; 0 1 2] x = [4, 10, 8] -> x = [1, 2, 3]
+        // [2 1 0; 1 3 1; 0 1 2] x = [4, 11, 8] -> x = [0.75, 2.5, 2.75]
         let mut a = BandMatrix::new(3, 1, 1);
         for (r, c, v) in [
             (0, 0, 2.),

@@ -15,7 +15,7 @@ use super::pose::Pose;
 /// Hamilton product of quaternions stored as `(x, y, z, w)`:
 /// `(ab).w = aw bw - av.bv`, `(ab).v = aw bv + bw av + av x bv`.
 #[inline]
-pub fn qmul(a: DVec4, b: DVec4) -> DVec4 {
+pub(crate) fn qmul(a: DVec4, b: DVec4) -> DVec4 {
     let av = a.truncate();
     let bv = b.truncate();
     let v = a.w * bv + b.w * av + av.cross(bv);
@@ -24,13 +24,13 @@ pub fn qmul(a: DVec4, b: DVec4) -> DVec4 {
 
 /// Quaternion conjugate `(-x, -y, -z, w)`.
 #[inline]
-pub fn qconj(a: DVec4) -> DVec4 {
+pub(crate) fn qconj(a: DVec4) -> DVec4 {
     DVec4::new(-a.x, -a.y, -a.z, a.w)
 }
 
 /// A pure quaternion `(v, 0)`.
 #[inline]
-pub fn pure(v: DVec3) -> DVec4 {
+pub(crate) fn pure(v: DVec3) -> DVec4 {
     v.extend(0.0)
 }
 
@@ -149,7 +149,7 @@ impl DualQuat {
 
 /// `(x, y, z, w)` of a glam quaternion.
 #[inline]
-pub fn quat_to_vec4(q: DQuat) -> DVec4 {
+pub(crate) fn quat_to_vec4(q: DQuat) -> DVec4 {
     DVec4::new(q.x, q.y, q.z, q.w)
 }
 

@@ -1,7 +1,7 @@
 //! The math core: dual numbers, dual quaternions, poses, Bernstein and B-spline bases, and a
 //! banded solve. No I/O, no file formats.
 
-pub mod banded;
+pub(crate) mod banded;
 pub mod bernstein;
 pub mod bspline;
 pub mod dual;

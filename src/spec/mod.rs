@@ -74,7 +74,8 @@ fn field_prefix(field: &FieldPath) -> String {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
     "motions[{motion}]: only bezier motions can be written back as control poses (this one \
-     is a {kind} motion)"
+     is {} motion)",
+    kind.with_article()
 )]
 pub struct WriteBackError {
     /// The motion's index.
@@ -257,33 +258,9 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
                 .map(AnyMotion::BSpline)
         }
         Kind::Interpolate => {
-            if raw.duration.is_some() {
-                return Err(at(
-                    "duration",
-                    "interpolate motions take their times from the poses; remove `duration`",
-                ));
-            }
-            let degree = match raw.degree {
-                Some(0) => return Err(at("degree", "expected at least 1, found 0")),
-                Some(d) => d,
-                None => DEFAULT_DEGREE,
-            };
-            let mut keys = Vec::with_capacity(n);
-            for (i, (p, w)) in poses.iter().zip(&weights).enumerate() {
-                let Some(time) = raw_poses[i].time else {
-                    return Err(at_pose(
-                        i,
-                        "time",
-                        "missing: every pose of an interpolate motion needs a time in seconds",
-                    ));
-                };
-                keys.push(Key {
-                    time,
-                    pose: *p,
-                    weight: *w,
-                });
-            }
-            InterpolatingMotion::try_new(keys, degree).map(AnyMotion::Interpolate)
+            let times: Vec<Option<f64>> = raw_poses.iter().map(|p| p.time).collect();
+            interpolating(raw.duration, raw.degree, &times, &poses, &weights)?
+                .map(AnyMotion::Interpolate)
         }
     }
     .map_err(|e| motion_error_field(&e, kind))?;
@@ -292,6 +269,43 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
         target: raw.target,
         motion,
     })
+}
+
+/// The interpolating motion through `poses` at `times` (each required).
+fn interpolating(
+    duration: Option<f64>,
+    degree: Option<usize>,
+    times: &[Option<f64>],
+    poses: &[Pose],
+    weights: &[Dual],
+) -> Result<Result<InterpolatingMotion, MotionError>, FieldError> {
+    if duration.is_some() {
+        return Err(at(
+            "duration",
+            "interpolate motions take their times from the poses; remove `duration`",
+        ));
+    }
+    let degree = match degree {
+        Some(0) => return Err(at("degree", "expected at least 1, found 0")),
+        Some(d) => d,
+        None => DEFAULT_DEGREE,
+    };
+    let mut keys = Vec::with_capacity(poses.len());
+    for (i, (p, w)) in poses.iter().zip(weights).enumerate() {
+        let Some(time) = times[i] else {
+            return Err(at_pose(
+                i,
+                "time",
+                "missing: every pose of an interpolate motion needs a time in seconds",
+            ));
+        };
+        keys.push(Key {
+            time,
+            pose: *p,
+            weight: *w,
+        });
+    }
+    Ok(InterpolatingMotion::try_new(keys, degree))
 }
 
 /// Places a motion-construction error on the field it comes from.

@@ -22,6 +22,17 @@ pub enum Kind {
     Interpolate,
 }
 
+impl Kind {
+    /// The kind with its article, as a sentence says it: `a bezier`, `an interpolate`.
+    pub fn with_article(self) -> &'static str {
+        match self {
+            Kind::Bezier => "a bezier",
+            Kind::Bspline => "a bspline",
+            Kind::Interpolate => "an interpolate",
+        }
+    }
+}
+
 impl fmt::Display for Kind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
@@ -126,19 +137,30 @@ struct RawRotation {
 const ROTATION_FORMS: &str = "one of {\"quaternion\": [x, y, z, w]}, {\"axis\": [x, y, z], \
      \"angle_deg\": a}, {\"axis\": [x, y, z], \"angle_rad\": a}, {\"euler_deg\": [x, y, z]}";
 
-impl TryFrom<RawRotation> for Rotation {
-    type Error = String;
+/// A rotation that is not one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub(crate) enum RotationError {
+    /// A zero quaternion.
+    #[error("the quaternion is zero; a rotation needs a non-zero quaternion")]
+    ZeroQuaternion,
+    /// A zero axis.
+    #[error("the axis is zero; a rotation axis must be non-zero")]
+    ZeroAxis,
+    /// None of the forms, or two at once.
+    #[error("a rotation is {ROTATION_FORMS}")]
+    Form,
+}
 
-    fn try_from(r: RawRotation) -> Result<Self, String> {
+impl TryFrom<RawRotation> for Rotation {
+    type Error = RotationError;
+
+    fn try_from(r: RawRotation) -> Result<Self, RotationError> {
         let q = match (r.quaternion, r.axis, r.angle_deg, r.angle_rad, r.euler_deg) {
             (Some(q), None, None, None, None) => {
                 let v = glam::DVec4::from_array(q);
                 let len = v.length();
                 if !(len > 0.0 && len.is_finite()) {
-                    return Err(
-                        "the quaternion is zero; a rotation needs a non-zero quaternion"
-                            .to_string(),
-                    );
+                    return Err(RotationError::ZeroQuaternion);
                 }
                 let v = v / len;
                 DQuat::from_xyzw(v.x, v.y, v.z, v.w)
@@ -147,7 +169,7 @@ impl TryFrom<RawRotation> for Rotation {
                 let axis = DVec3::from_array(axis);
                 let len = axis.length();
                 if !(len > 0.0 && len.is_finite()) {
-                    return Err("the axis is zero; a rotation axis must be non-zero".to_string());
+                    return Err(RotationError::ZeroAxis);
                 }
                 let angle = rad.unwrap_or_else(|| deg.unwrap_or(0.0).to_radians());
                 DQuat::from_axis_angle(axis / len, angle)
@@ -158,7 +180,7 @@ impl TryFrom<RawRotation> for Rotation {
                     * DQuat::from_rotation_y(y.to_radians())
                     * DQuat::from_rotation_x(x.to_radians())
             }
-            _ => return Err(format!("a rotation is {ROTATION_FORMS}")),
+            _ => return Err(RotationError::Form),
         };
         Ok(Rotation(q))
     }
