@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine;
 use serde_json::{json, Map, Value};
 
-use super::{image_mime, Document, GltfView, InputError, Loaded, Source};
+use super::{image_mime, Document, Extension, GltfView, InputError, Loaded, Source};
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
@@ -19,10 +19,7 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         file: path.to_path_buf(),
         source,
     })?;
-    let is_glb_name = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    if is_glb_name && !bytes.starts_with(b"glTF") {
+    if Extension::of(path) == Some(Extension::Glb) && !bytes.starts_with(b"glTF") {
         // A .glb must be a GLB container: say what is wrong with it, not with its "JSON".
         split_glb(&bytes, path)?;
     }

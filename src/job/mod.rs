@@ -271,31 +271,17 @@ impl Job {
 
     /// Runs the job; `progress(done, total)` is called as a bake places its motions.
     pub fn run(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<Outcome, JobError> {
-        Ok(match self {
-            Job::Frames(j) => {
-                j.run()?;
-                Outcome::Written
-            }
-            Job::Trajectory(j) => {
-                j.run()?;
-                Outcome::Written
-            }
-            Job::Bake(j, p) => Outcome::Bake(run_bake(j, progress)?, *p),
-            Job::Verify(j, p) => Outcome::Verify(run_verify(j)?, *p),
-            Job::Info(j, p) => Outcome::Info(info(&j.file)?, *p),
-            Job::Preview(j) => {
-                j.run()?;
-                Outcome::Written
-            }
-            Job::Plot(j) => {
-                j.run()?;
-                Outcome::Written
-            }
-            Job::Reparam(j) => {
-                j.run()?;
-                Outcome::Written
-            }
-        })
+        let written = |r: Result<(), JobError>| r.map(|()| Outcome::Written);
+        match self {
+            Job::Frames(j) => written(j.run()),
+            Job::Trajectory(j) => written(j.run()),
+            Job::Bake(j, p) => Ok(Outcome::Bake(run_bake(j, progress)?, *p)),
+            Job::Verify(j, p) => Ok(Outcome::Verify(run_verify(j)?, *p)),
+            Job::Info(j, p) => Ok(Outcome::Info(info(&j.file)?, *p)),
+            Job::Preview(j) => written(j.run()),
+            Job::Plot(j) => written(j.run()),
+            Job::Reparam(j) => written(j.run()),
+        }
     }
 }
 
