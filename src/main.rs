@@ -12,7 +12,18 @@ use ratmotion::cli::Cli;
 use ratmotion::job::Job;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help, version and usage errors, printed by clap; a failed print is an I/O error.
+        Err(e) => {
+            let code = u8::try_from(e.exit_code()).unwrap_or(2);
+            return if e.print().is_ok() {
+                ExitCode::from(code)
+            } else {
+                ExitCode::from(2)
+            };
+        }
+    };
     match run(cli) {
         Ok(code) => code,
         Err(e) => {

@@ -111,8 +111,68 @@ pub struct Node {
     pub children: Vec<usize>,
     /// Its local transform at rest.
     pub local: Local,
-    /// The box around its mesh's vertex positions, in the node's frame.
+    /// The box, in the node's own frame, around every vertex a glTF player draws with this
+    /// node's transform: its mesh's positions (grown by the morph targets' reach, repeated
+    /// at every `EXT_mesh_gpu_instancing` instance) and, for a joint, the skinned vertices it
+    /// influences (through its inverse bind matrix). `None`: nothing; a skinned mesh's own
+    /// node has none, since players ignore its transform.
     pub mesh_box: Option<Aabb>,
+    /// Whether the node draws a skinned mesh (its own transform is ignored by players).
+    pub skinned_mesh: bool,
+    /// For a skinned mesh's node: the root joint of its skeleton (the skin's `skeleton`, or
+    /// the joint that is an ancestor of the others).
+    pub skeleton_root: Option<usize>,
+    /// How the box was made.
+    pub bound: Bound,
+}
+
+/// How a node's box was made: what the error bound covers there.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Bound {
+    /// A mesh's positions.
+    pub mesh: bool,
+    /// Skinned vertices, read per joint from the vertex data (positions, joints, weights).
+    pub skinned: bool,
+    /// Skinned vertices where the vertex data cannot be read (compressed): every joint of
+    /// the skin is taken to influence the whole mesh.
+    pub skinned_conservative: bool,
+    /// `EXT_mesh_gpu_instancing` instances.
+    pub instanced: bool,
+    /// Morph targets over the weights the file can reach.
+    pub morph: bool,
+    /// Positions taken from the accessors' declared `min`/`max` (compressed or unreadable
+    /// data).
+    pub declared: bool,
+}
+
+impl Bound {
+    /// Both.
+    pub fn union(self, o: Bound) -> Bound {
+        Bound {
+            mesh: self.mesh || o.mesh,
+            skinned: self.skinned || o.skinned,
+            skinned_conservative: self.skinned_conservative || o.skinned_conservative,
+            instanced: self.instanced || o.instanced,
+            morph: self.morph || o.morph,
+            declared: self.declared || o.declared,
+        }
+    }
+
+    /// The names of what it covers, for reports: `mesh`, `skinned`, `skinned (conservative)`,
+    /// `instanced`, `morph`, `declared bounds`.
+    pub fn names(self) -> Vec<&'static str> {
+        [
+            (self.mesh, "mesh"),
+            (self.skinned, "skinned"),
+            (self.skinned_conservative, "skinned (conservative)"),
+            (self.instanced, "instanced"),
+            (self.morph, "morph"),
+            (self.declared, "declared bounds"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect()
+    }
 }
 
 /// All nodes of a document and the roots of its default scene.

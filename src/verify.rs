@@ -12,7 +12,9 @@ use std::collections::BTreeSet;
 use glam::{DMat4, DQuat, DVec3, DVec4};
 use serde::Serialize;
 
-use crate::bake::placement::{default_tolerance, resolve, Driven, Placement, Target, TargetError};
+use crate::bake::placement::{
+    default_tolerance, resolve, Driven, Place, Placement, Target, TargetError,
+};
 use crate::bake::{Player, Tolerance};
 use crate::io::{
     AccessorInfo, ChannelError, ChannelInfo, ChannelValues, GltfView, SamplerInterpolation,
@@ -32,7 +34,9 @@ pub enum VerifyError {
     #[error(transparent)]
     Target(#[from] TargetError),
     /// The baked file does not hold the input's nodes.
-    #[error("this is not a bake of that input: {what} (give the --input the file was baked from)")]
+    #[error(
+        "this is not a bake of that input: {what} (compare it with the file it was baked from)"
+    )]
     OtherInput {
         /// What differs.
         what: String,
@@ -106,7 +110,15 @@ pub fn verify(
     let out_graph = output.view.scene_graph(output.bin)?;
     let targets = resolve(input, placements)?;
     let new_root = targets.iter().any(|t| t.driven == Driven::NewRoot);
-    check_same_nodes(input, &out_graph, new_root)?;
+    // A node placed by index (an OBJ's root, named after the file) may bear another name.
+    let by_index: Vec<usize> = placements
+        .iter()
+        .filter_map(|p| match p.place {
+            Place::Node(n) => Some(n),
+            _ => None,
+        })
+        .collect();
+    check_same_nodes(input, &out_graph, new_root, &by_index)?;
     let tolerance =
         tolerance.map_or_else(|| default_tolerance(&targets, placements), Tolerance::get);
     let (animation, anim) = output
@@ -184,6 +196,7 @@ fn check_same_nodes(
     input: &SceneGraph,
     output: &SceneGraph,
     new_root: bool,
+    by_index: &[usize],
 ) -> Result<(), VerifyError> {
     let (n_in, n_out) = (input.nodes.len(), output.nodes.len());
     let expected = n_in + usize::from(new_root);
@@ -199,7 +212,7 @@ fn check_same_nodes(
             n.as_deref()
                 .map_or("(unnamed)".to_string(), |s| format!("`{s}`"))
         };
-        if a.name != b.name {
+        if a.name != b.name && !by_index.contains(&i) {
             return Err(VerifyError::OtherInput {
                 what: format!(
                     "nodes[{i}] is {} in the input and {} in the file",

@@ -31,7 +31,7 @@ pub enum KeyError {
     #[error(
         "the tolerance {tolerance:.3e} cannot be met near t = {time:.6} s with f32 keys: \
          there f32 times are {time_spacing:.1e} s apart and f32 translations (magnitude \
-         {magnitude:.3e}) {value_spacing:.1e} apart; use a larger --tolerance"
+         {magnitude:.3e}) {value_spacing:.1e} apart; a larger tolerance is needed"
     )]
     TimeResolution {
         /// Where.
@@ -46,7 +46,7 @@ pub enum KeyError {
         value_spacing: f64,
     },
     /// More keys than the limit.
-    #[error("more than {0} keys would be needed for one channel (use a larger --tolerance)")]
+    #[error("more than {0} keys would be needed for one channel (a larger tolerance is needed)")]
     TooMany(usize),
 }
 

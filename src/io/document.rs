@@ -3,11 +3,12 @@
 
 use serde_json::{json, Map, Value};
 
-/// A glTF document: the JSON root object and the bytes of its single buffer (buffer 0).
+/// A glTF document: the JSON root object and the bytes of its buffer 0.
 ///
-/// Loading consolidates every buffer of the input into this one (buffer views are re-pointed,
-/// their data kept byte for byte) and moves images stored in files into it, so that the
-/// document can be written as GLB or as `.gltf` with one `.bin` or a data URI.
+/// Loading consolidates every buffer of the input that holds data into this one (buffer
+/// views are re-pointed, their data kept byte for byte) and moves images stored in files into
+/// it, so that the document can be written as GLB or as `.gltf` with one `.bin` or a data
+/// URI. The only other buffers are `EXT_meshopt_compression` fallbacks, which hold no data.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Document {
     /// The JSON root object.
@@ -110,16 +111,20 @@ impl Document {
             Some(Value::Object(b)) => b.clone(),
             _ => Map::new(),
         };
+        // Buffers after the first are meshopt fallbacks, which hold no data: kept as they are.
+        let fallbacks: Vec<Value> = self.array("buffers").iter().skip(1).cloned().collect();
         buffer.remove("uri");
         buffer.insert("byteLength".into(), json!(self.bin.len()));
         if let Some(uri) = uri {
             buffer.insert("uri".into(), json!(uri));
         }
-        if self.bin.is_empty() && buffer.len() == 1 {
+        if self.bin.is_empty() && buffer.len() == 1 && fallbacks.is_empty() {
             self.json.remove("buffers");
             return;
         }
-        *self.array_mut("buffers") = vec![Value::Object(buffer)];
+        let mut list = vec![Value::Object(buffer)];
+        list.extend(fallbacks);
+        *self.array_mut("buffers") = list;
     }
 
     /// The document's JSON text.

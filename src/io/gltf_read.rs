@@ -157,14 +157,32 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
         return Err(gltf_err("the glTF JSON is not an object".into()));
     };
     let resources = resource_files(&root, file);
+    let required: Vec<String> = root
+        .get("extensionsRequired")
+        .and_then(Value::as_array)
+        .map(|l| {
+            l.iter()
+                .filter_map(|e| e.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    if let Some((_, name)) = super::extensions::unknown_required(&required) {
+        return Err(InputError::UnknownExtension {
+            file: file.to_path_buf(),
+            name: name.to_string(),
+        });
+    }
     // gltf-json 1.4.1 indexes the POSITION accessor without a bounds check while validating
     // (a panic on a bad index, found by fuzzing): check it first.
     check_position_indices(&root, file)?;
+    // The gltf crate checks structure and indices of the document as written, before its
+    // buffers are consolidated and its image files moved into buffer views.
+    GltfView::check(&root).map_err(|e| gltf_err(e.to_string()))?;
     let base = file.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&root, glb_bin, base, file)?;
     let mut doc = consolidate(root, buffers, file)?;
     embed_image_files(&mut doc, base, file)?;
-    let view = GltfView::new(&doc).map_err(|e| gltf_err(e.to_string()))?;
+    let view = GltfView::from_checked(&doc).map_err(|e| gltf_err(e.to_string()))?;
     check_ranges(&doc, file)?;
     Ok(Loaded {
         document: doc,
@@ -176,6 +194,11 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
 }
 
 fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
+    let quantized = ["extensionsUsed", "extensionsRequired"].iter().any(|k| {
+        root.get(*k)
+            .and_then(Value::as_array)
+            .is_some_and(|l| l.iter().any(|e| e == "KHR_mesh_quantization"))
+    });
     let accessors = root
         .get("accessors")
         .and_then(Value::as_array)
@@ -200,7 +223,8 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
                     ),
                 });
             }
-            // The spec requires float VEC3 positions; the gltf crate's reader assumes it.
+            // The spec requires VEC3 positions, of floats or, with KHR_mesh_quantization, of
+            // 8- or 16-bit integers (read by io's own reader, not the gltf crate's).
             let acc = pos
                 .as_u64()
                 .and_then(|v| usize::try_from(v).ok())
@@ -209,12 +233,14 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
             let comp = acc
                 .and_then(|a| a.get("componentType"))
                 .and_then(Value::as_u64);
-            if kind != Some("VEC3") || comp != Some(5126) {
+            let integer = matches!(comp, Some(5120..=5123)) && quantized;
+            if kind != Some("VEC3") || (comp != Some(5126) && !integer) {
                 return Err(InputError::Gltf {
                     file: file.to_path_buf(),
                     message: format!(
                         "invalid glTF: meshes[{i}].primitives[{j}].attributes.POSITION: accessor \
-                         {pos} must be a float VEC3 accessor (type {}, componentType {})",
+                         {pos} must be a float VEC3 accessor, or an 8- or 16-bit integer one with \
+                         KHR_mesh_quantization (type {}, componentType {})",
                         kind.unwrap_or("?"),
                         comp.map_or("?".to_string(), |c| c.to_string())
                     ),
@@ -269,12 +295,22 @@ fn read_uri(uri: &str, base: &Path, file: &Path, what: String) -> Result<Vec<u8>
     })
 }
 
+/// Whether buffer `b` is an `EXT_meshopt_compression` fallback: no data of its own, only
+/// room that a decoder fills in.
+fn is_fallback(b: &Value) -> bool {
+    b.get("uri").is_none()
+        && b.pointer("/extensions/EXT_meshopt_compression/fallback")
+            .and_then(Value::as_bool)
+            == Some(true)
+}
+
+/// The data of every buffer (`None` for a meshopt fallback buffer).
 fn load_buffers(
     root: &Map<String, Value>,
     mut glb_bin: Option<Vec<u8>>,
     base: &Path,
     file: &Path,
-) -> Result<Vec<Vec<u8>>, InputError> {
+) -> Result<Vec<Option<Vec<u8>>>, InputError> {
     let empty = Vec::new();
     let list = root
         .get("buffers")
@@ -288,6 +324,7 @@ fn load_buffers(
             let data = match b.get("uri").and_then(Value::as_str) {
                 Some(uri) => read_uri(uri, base, file, what.clone())?,
                 None if i == 0 && glb_bin.is_some() => glb_bin.take().unwrap_or_default(),
+                None if is_fallback(b) => return Ok(None),
                 None => {
                     return Err(InputError::Gltf {
                         file: file.to_path_buf(),
@@ -304,46 +341,80 @@ fn load_buffers(
                     ),
                 });
             }
-            Ok(data)
+            Ok(Some(data))
         })
         .collect()
 }
 
-/// Puts every buffer into one, in order, each starting 8-byte aligned, and re-points views.
+/// Puts every buffer with data into one, in order, each starting 8-byte aligned, and
+/// re-points the views (and the compressed data that `EXT_meshopt_compression` views name);
+/// meshopt fallback buffers, which hold no data, stay buffers of their own after it.
 fn consolidate(
     mut root: Map<String, Value>,
-    buffers: Vec<Vec<u8>>,
+    buffers: Vec<Option<Vec<u8>>>,
     file: &Path,
 ) -> Result<Document, InputError> {
     let had_buffers = !buffers.is_empty();
+    let old: Vec<Value> = root
+        .get("buffers")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default();
     let mut bin = Vec::new();
-    let mut bases = Vec::with_capacity(buffers.len());
-    for b in buffers {
-        while bin.len() % 8 != 0 {
-            bin.push(0);
-        }
-        bases.push(bin.len());
-        if bin.is_empty() {
-            bin = b; // the first buffer moves, not copied
-        } else {
-            bin.extend_from_slice(&b);
+    // Where each old buffer goes: (new index, offset of its bytes there).
+    let mut moved: Vec<(usize, u64)> = Vec::with_capacity(buffers.len());
+    let mut fallbacks = Vec::new();
+    for (i, b) in buffers.into_iter().enumerate() {
+        match b {
+            Some(b) => {
+                while bin.len() % 8 != 0 {
+                    bin.push(0);
+                }
+                moved.push((0, bin.len() as u64));
+                if bin.is_empty() {
+                    bin = b; // the first buffer moves, not copied
+                } else {
+                    bin.extend_from_slice(&b);
+                }
+            }
+            None => {
+                fallbacks.push(old[i].clone());
+                moved.push((fallbacks.len(), 0));
+            }
         }
     }
+    let repoint = |v: &mut Value, at: &str, i: usize| -> Result<(), InputError> {
+        let buffer = v.get("buffer").and_then(Value::as_u64).unwrap_or(0);
+        let (index, base) = usize::try_from(buffer)
+            .ok()
+            .and_then(|b| moved.get(b))
+            .copied()
+            .ok_or_else(|| InputError::Gltf {
+                file: file.to_path_buf(),
+                message: format!("bufferViews[{i}]{at}.buffer: no buffer {buffer}"),
+            })?;
+        let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+        v["buffer"] = json!(index);
+        v["byteOffset"] = json!(offset + base);
+        Ok(())
+    };
     if let Some(Value::Array(views)) = root.get_mut("bufferViews") {
         for (i, v) in views.iter_mut().enumerate() {
-            let buffer = v.get("buffer").and_then(Value::as_u64).unwrap_or(0);
-            let base = usize::try_from(buffer)
-                .ok()
-                .and_then(|b| bases.get(b))
-                .copied()
-                .ok_or_else(|| InputError::Gltf {
-                    file: file.to_path_buf(),
-                    message: format!("bufferViews[{i}].buffer: no buffer {buffer}"),
-                })?;
-            let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
-            v["buffer"] = json!(0);
-            v["byteOffset"] = json!(offset + base as u64);
+            if !v.is_object() {
+                continue;
+            }
+            repoint(v, "", i)?;
+            if let Some(m) = v.pointer_mut("/extensions/EXT_meshopt_compression") {
+                if m.is_object() {
+                    repoint(m, ".extensions.EXT_meshopt_compression", i)?;
+                }
+            }
         }
+    }
+    if had_buffers {
+        let mut list = vec![json!({})];
+        list.extend(fallbacks);
+        root.insert("buffers".into(), Value::Array(list));
     }
     let mut doc = Document { json: root, bin };
     if had_buffers {
@@ -382,16 +453,36 @@ fn check_ranges(doc: &Document, file: &Path) -> Result<(), InputError> {
         file: file.to_path_buf(),
         message,
     };
-    let total = doc.bin.len() as u64;
+    // Buffer 0 holds the data; the others are meshopt fallbacks of their declared length.
+    let length = |b: u64| -> u64 {
+        if b == 0 {
+            doc.bin.len() as u64
+        } else {
+            usize::try_from(b)
+                .ok()
+                .and_then(|b| doc.array("buffers").get(b))
+                .and_then(|b| b.get("byteLength"))
+                .and_then(Value::as_u64)
+                .unwrap_or(0)
+        }
+    };
     let views = doc.array("bufferViews");
     for (i, v) in views.iter().enumerate() {
-        let off = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
-        let len = v.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
-        if off.checked_add(len).is_none_or(|end| end > total) {
-            return Err(err(format!(
-                "bufferViews[{i}]: bytes {off}..{} lie past the end of the buffer",
-                off.saturating_add(len)
-            )));
+        let meshopt = v.pointer("/extensions/EXT_meshopt_compression");
+        for (at, r) in [
+            ("", Some(v)),
+            (".extensions.EXT_meshopt_compression", meshopt),
+        ] {
+            let Some(r) = r else { continue };
+            let off = r.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+            let len = r.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+            let total = length(r.get("buffer").and_then(Value::as_u64).unwrap_or(0));
+            if off.checked_add(len).is_none_or(|end| end > total) {
+                return Err(err(format!(
+                    "bufferViews[{i}]{at}: bytes {off}..{} lie past the end of the buffer",
+                    off.saturating_add(len)
+                )));
+            }
         }
     }
     for (i, a) in doc.array("accessors").iter().enumerate() {

@@ -3,12 +3,15 @@
 
 mod atomic;
 mod document;
+pub mod extensions;
+mod geometry;
 mod gltf_read;
 mod gltf_write;
 mod obj;
 mod view;
 
-pub use atomic::{same_file, write_atomic, Destination, OutputError};
+pub(crate) use atomic::same_file;
+pub use atomic::{write_atomic, Destination, OutputError};
 pub(crate) use document::min_max;
 pub use document::Document;
 pub use gltf_read::from_bytes;
@@ -67,6 +70,18 @@ pub enum InputError {
         uri: String,
         /// What the system said.
         source: std::io::Error,
+    },
+    /// A required extension that ratmotion does not know.
+    #[error(
+        "{}: {name}: the file requires this extension, which ratmotion does not know; it may \
+         move nodes or vertices in ways the error bound would not see, so the file is refused",
+        file.display()
+    )]
+    UnknownExtension {
+        /// The document.
+        file: PathBuf,
+        /// The extension's name.
+        name: String,
     },
     /// The OBJ file could not be parsed.
     #[error("{}: {message}", file.display())]

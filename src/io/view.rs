@@ -9,7 +9,7 @@ use glam::{DMat4, DQuat, DVec3};
 use serde::Deserialize;
 
 use super::Document;
-use crate::scene::{Aabb, Local, Node, SceneError, SceneGraph};
+use crate::scene::{Local, Node, SceneError, SceneGraph};
 
 /// Why a document cannot be viewed: the gltf crate's validation failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,6 +52,20 @@ pub enum ElementType {
     Mat4,
 }
 
+impl ElementType {
+    /// Components per element.
+    pub fn width(self) -> usize {
+        match self {
+            ElementType::Scalar => 1,
+            ElementType::Vec2 => 2,
+            ElementType::Vec3 => 3,
+            ElementType::Vec4 | ElementType::Mat2 => 4,
+            ElementType::Mat3 => 9,
+            ElementType::Mat4 => 16,
+        }
+    }
+}
+
 /// One accessor, as declared.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AccessorInfo {
@@ -71,6 +85,8 @@ pub struct AccessorInfo {
     pub max: Option<Vec<f64>>,
     /// The `byteStride` of its buffer view, if any.
     pub byte_stride: Option<usize>,
+    /// Whether it is sparse with no sparse entries (which the gltf crate cannot read).
+    pub sparse_empty: bool,
 }
 
 /// An animated property.
@@ -193,6 +209,17 @@ pub enum ChannelError {
         /// Channel index.
         channel: usize,
     },
+    /// An input or output accessor whose type does not fit the channel.
+    #[error(
+        "animations[{animation}].channels[{channel}]: the sampler's accessors do not have the \
+         types glTF requires for this path"
+    )]
+    Kind {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
     /// The output accessor has no data to read.
     #[error("animations[{animation}].channels[{channel}]: the sampler output has no data")]
     Output {
@@ -206,7 +233,9 @@ pub enum ChannelError {
 /// The typed view of a validated document.
 #[derive(Clone, Debug)]
 pub struct GltfView {
-    gltf: gltf::Document,
+    pub(super) gltf: gltf::Document,
+    /// Per node, the `EXT_mesh_gpu_instancing` TRANSLATION, ROTATION and SCALE accessors.
+    pub(super) instancing: Vec<Option<[Option<usize>; 3]>>,
     /// The accessors.
     pub accessors: Vec<AccessorInfo>,
     /// The animations.
@@ -214,14 +243,28 @@ pub struct GltfView {
 }
 
 impl GltfView {
-    /// Validates the document's JSON with the gltf crate and makes the view (one pass over
-    /// the JSON value, no text).
+    /// Validates the document's JSON with the gltf crate and makes the view.
     pub fn new(doc: &Document) -> Result<GltfView, ViewError> {
-        let root = gltf::json::Root::deserialize(&doc.json)
-            .map_err(|e| ViewError(format!("not a valid glTF 2.0 document: {e}")))?;
-        let gltf =
-            gltf::Document::from_json(root).map_err(|e| ViewError(validation_message(&e)))?;
-        let accessors = gltf.accessors().map(accessor_info).collect();
+        Self::check(&doc.json)?;
+        Self::from_checked(doc)
+    }
+
+    /// Validates glTF JSON (a value, not text) with the gltf crate, less what this crate
+    /// handles itself (see [`validate`]).
+    pub(crate) fn check(
+        json: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<(), ViewError> {
+        let root = deserialize(json)?;
+        validate(&root, json)
+    }
+
+    /// The view of a document whose JSON passed [`GltfView::check`] before the loader
+    /// consolidated its buffers.
+    pub(crate) fn from_checked(doc: &Document) -> Result<GltfView, ViewError> {
+        let root = deserialize(&doc.json)?;
+        let gltf = gltf::Document::from_json_without_validation(root);
+        let accessors: Vec<AccessorInfo> = gltf.accessors().map(accessor_info).collect();
+        let accessors_len = accessors.len();
         let animations = gltf
             .animations()
             .map(|a| AnimationInfo {
@@ -229,8 +272,23 @@ impl GltfView {
                 channels: a.channels().map(channel_info).collect(),
             })
             .collect();
+        let instancing = doc
+            .array("nodes")
+            .iter()
+            .map(|n| {
+                let a = n.pointer("/extensions/EXT_mesh_gpu_instancing/attributes")?;
+                let index = |k: &str| {
+                    a.get(k)
+                        .and_then(serde_json::Value::as_u64)
+                        .and_then(|i| usize::try_from(i).ok())
+                        .filter(|&i| i < accessors_len)
+                };
+                Some([index("TRANSLATION"), index("ROTATION"), index("SCALE")])
+            })
+            .collect();
         Ok(GltfView {
             gltf,
+            instancing,
             accessors,
             animations,
         })
@@ -239,16 +297,20 @@ impl GltfView {
     /// The node hierarchy at rest with the boxes of the meshes (from the vertex positions in
     /// `bin`, else from the accessors' `min`/`max`).
     pub fn scene_graph(&self, bin: &[u8]) -> Result<SceneGraph, SceneError> {
-        let mesh_boxes: Vec<Option<Aabb>> = self.gltf.meshes().map(|m| mesh_box(&m, bin)).collect();
+        let geometry = self.geometry(bin);
         let nodes: Vec<Node> = self
             .gltf
             .nodes()
-            .map(|n| Node {
+            .zip(geometry)
+            .map(|(n, g)| Node {
                 name: n.name().map(str::to_string),
                 parent: None,
                 children: n.children().map(|c| c.index()).collect(),
                 local: local_of(n.transform()),
-                mesh_box: n.mesh().and_then(|m| mesh_boxes[m.index()]),
+                mesh_box: g.mesh_box,
+                skinned_mesh: g.skinned_mesh,
+                skeleton_root: g.skeleton_root,
+                bound: g.bound,
             })
             .collect();
         let scene = self
@@ -261,6 +323,20 @@ impl GltfView {
             .map(|s| s.nodes().map(|n| n.index()).collect())
             .unwrap_or_default();
         SceneGraph::new(nodes, scene, roots)
+    }
+
+    /// Every node's name and children as written, whatever the hierarchy (for `info`, which
+    /// lists even a document whose nodes do not form a forest).
+    pub fn node_names_children(&self) -> Vec<(Option<String>, Vec<usize>)> {
+        self.gltf
+            .nodes()
+            .map(|n| {
+                (
+                    n.name().map(str::to_string),
+                    n.children().map(|c| c.index()).collect(),
+                )
+            })
+            .collect()
     }
 
     /// The index of a node's mesh.
@@ -278,23 +354,49 @@ impl GltfView {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
-            let reader = prim.reader(|_| Some(bin));
-            let Some(pos) = reader.read_positions() else {
+            let Some(pos) = prim
+                .get(&gltf::Semantic::Positions)
+                .and_then(|a| self.read_f64(bin, a.index()))
+            else {
                 continue;
             };
-            let pos: Vec<DVec3> = pos.map(|p| DVec3::from_array(p.map(f64::from))).collect();
-            let idx: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..u32::try_from(pos.len()).unwrap_or(0)).collect(),
+            let pos: Vec<DVec3> = pos.chunks_exact(3).map(DVec3::from_slice).collect();
+            let idx: Vec<f64> = match prim.indices() {
+                Some(a) => match self.read_f64(bin, a.index()) {
+                    Some(i) => i,
+                    None => continue,
+                },
+                None => (0..pos.len()).map(|i| i as f64).collect(),
             };
             for t in idx.chunks_exact(3) {
-                let g = |i: u32| pos.get(i as usize).copied();
+                // Indices are non-negative integers read exactly.
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                let g = |i: f64| pos.get(i as usize).copied();
                 if let (Some(a), Some(b), Some(c)) = (g(t[0]), g(t[1]), g(t[2])) {
                     out.push([a, b, c]);
                 }
             }
         }
         out
+    }
+
+    /// Whether a channel's accessors have the types glTF requires (the gltf crate's readers
+    /// assume them).
+    fn readable(&self, info: &ChannelInfo) -> bool {
+        use ComponentType as C;
+        let (i, o) = (&self.accessors[info.input], &self.accessors[info.output]);
+        let input = i.element == ElementType::Scalar && i.component == C::F32;
+        let int = |a: &AccessorInfo| {
+            a.normalized && matches!(a.component, C::I8 | C::U8 | C::I16 | C::U16)
+        };
+        let output = match info.path {
+            Path::Translation | Path::Scale => {
+                o.element == ElementType::Vec3 && o.component == C::F32
+            }
+            Path::Rotation => o.element == ElementType::Vec4 && (o.component == C::F32 || int(o)),
+            Path::Weights => o.element == ElementType::Scalar && (o.component == C::F32 || int(o)),
+        };
+        input && output
     }
 
     /// The key times and values of channel `channel` of animation `animation`.
@@ -310,7 +412,26 @@ impl GltfView {
         use gltf::animation::util::ReadOutputs;
         let anim = self.gltf.animations().nth(animation).expect("an animation");
         let ch = anim.channels().nth(channel).expect("a channel");
-        let reader = ch.reader(|_| Some(bin));
+        let info = &self.animations[animation].channels[channel];
+        let empty = |i: usize| self.accessors[i].count == 0 || self.accessors[i].sparse_empty;
+        if empty(info.input) || empty(info.output) {
+            // The gltf crate's readers subtract one from the count: an empty accessor is read
+            // here as no keys (which verify reports), never handed to them.
+            let values = match info.path {
+                Path::Translation => ChannelValues::Translation(Vec::new()),
+                Path::Rotation => ChannelValues::Rotation(Vec::new()),
+                Path::Scale => ChannelValues::Scale(Vec::new()),
+                Path::Weights => ChannelValues::Weights(Vec::new()),
+            };
+            return Ok(ChannelData {
+                times: Vec::new(),
+                values,
+            });
+        }
+        if !self.readable(info) {
+            return Err(ChannelError::Kind { animation, channel });
+        }
+        let reader = ch.reader(|b| (b.index() == 0).then_some(bin));
         let times: Vec<f64> = reader
             .read_inputs()
             .ok_or(ChannelError::Input { animation, channel })?
@@ -336,17 +457,64 @@ impl GltfView {
     }
 }
 
-fn validation_message(e: &gltf::Error) -> String {
-    match e {
-        gltf::Error::Validation(list) => {
-            let items: Vec<String> = list
-                .iter()
-                .take(10)
-                .map(|(path, err)| format!("{}: {err}", path.as_str()))
-                .collect();
-            format!("invalid glTF: {}", items.join("; "))
+fn deserialize(
+    json: &serde_json::Map<String, serde_json::Value>,
+) -> Result<gltf::json::Root, ViewError> {
+    gltf::json::Root::deserialize(json)
+        .map_err(|e| ViewError(format!("not a valid glTF 2.0 document: {e}")))
+}
+
+/// The gltf crate's validation, less what this crate handles itself: required extensions
+/// (the loader accepts or refuses them by its own list) and the missing buffer views of
+/// accessors whose data `KHR_draco_mesh_compression` holds.
+fn validate(
+    root: &gltf::json::Root,
+    json: &serde_json::Map<String, serde_json::Value>,
+) -> Result<(), ViewError> {
+    use gltf::json::validation::{Error, Validate};
+    let mut draco: Vec<String> = Vec::new();
+    let meshes = json.get("meshes").and_then(serde_json::Value::as_array);
+    for mesh in meshes.into_iter().flatten() {
+        let prims = mesh.get("primitives").and_then(serde_json::Value::as_array);
+        for prim in prims.into_iter().flatten() {
+            if prim
+                .pointer("/extensions/KHR_draco_mesh_compression")
+                .is_none()
+            {
+                continue;
+            }
+            let attributes = prim
+                .get("attributes")
+                .and_then(serde_json::Value::as_object);
+            let indices = prim.get("indices").into_iter();
+            for a in attributes
+                .into_iter()
+                .flat_map(|m| m.values())
+                .chain(indices)
+            {
+                if let Some(i) = a.as_u64() {
+                    draco.push(format!("accessors[{i}].bufferView"));
+                }
+            }
         }
-        other => format!("invalid glTF: {other}"),
+    }
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, err| {
+        let path = path().as_str().to_string();
+        let handled = match err {
+            Error::Unsupported => path.starts_with("extensionsRequired"),
+            Error::Missing => draco.contains(&path),
+            _ => false,
+        };
+        if !handled {
+            errors.push(format!("{path}: {err}"));
+        }
+    });
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        errors.truncate(10);
+        Err(ViewError(format!("invalid glTF: {}", errors.join("; "))))
     }
 }
 
@@ -382,6 +550,7 @@ fn accessor_info(a: gltf::Accessor) -> AccessorInfo {
         min: numbers(a.min()),
         max: numbers(a.max()),
         byte_stride: a.view().and_then(|v| v.stride()),
+        sparse_empty: a.sparse().is_some_and(|s| s.count() == 0),
     }
 }
 
@@ -421,33 +590,4 @@ fn local_of(t: gltf::scene::Transform) -> Local {
             s: DVec3::from_array(scale.map(f64::from)),
         },
     }
-}
-
-fn mesh_box(mesh: &gltf::Mesh, bin: &[u8]) -> Option<Aabb> {
-    let mut b: Option<Aabb> = None;
-    for prim in mesh.primitives() {
-        let Some(accessor) = prim.get(&gltf::Semantic::Positions) else {
-            continue;
-        };
-        let reader = prim.reader(|_| Some(bin));
-        let pb = match reader.read_positions() {
-            Some(it) => Aabb::around(it.map(|p| DVec3::from_array(p.map(f64::from)))),
-            // No readable data: the declared bounds (which glTF requires on POSITION).
-            None => {
-                let info = accessor_info(accessor);
-                match (info.min.as_deref(), info.max.as_deref()) {
-                    (Some(&[a, b, c]), Some(&[x, y, z])) => Some(Aabb {
-                        min: DVec3::new(a, b, c),
-                        max: DVec3::new(x, y, z),
-                    }),
-                    _ => None,
-                }
-            }
-        };
-        b = match (b, pb) {
-            (Some(a), Some(c)) => Some(a.union(&c)),
-            (a, c) => a.or(c),
-        };
-    }
-    b
 }

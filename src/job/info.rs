@@ -18,18 +18,17 @@ pub struct InfoJob {
 /// Nodes, animations, channels, key counts, interpolation and duration of a glTF file.
 pub fn info(path: &Path) -> Result<Value, JobError> {
     let loaded = io::load(path)?;
-    let graph = loaded.scene_graph(path)?;
     let view = &loaded.view;
-    let nodes: Vec<Value> = graph
-        .nodes
+    let listed = view.node_names_children();
+    let nodes: Vec<Value> = listed
         .iter()
         .enumerate()
-        .map(|(i, n)| {
+        .map(|(i, (name, children))| {
             json!({
                 "index": i,
-                "name": n.name,
+                "name": name,
                 "mesh": view.node_mesh(i),
-                "children": n.children,
+                "children": children,
             })
         })
         .collect();
@@ -44,7 +43,7 @@ pub fn info(path: &Path) -> Result<Value, JobError> {
                 .unwrap_or_default();
             channels.push(json!({
                 "node": ch.node,
-                "node_name": graph.nodes.get(ch.node).and_then(|n| n.name.as_deref()),
+                "node_name": listed.get(ch.node).and_then(|n| n.0.as_deref()),
                 "path": ch.path.name(),
                 "interpolation": ch.interpolation.name(),
                 "keys": times.len(),

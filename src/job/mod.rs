@@ -78,7 +78,7 @@ pub enum UsageError {
     #[error("--instants must be 1 to 1000, found {0}")]
     Instants(usize),
     /// `--view` that is neither a name nor three numbers.
-    #[error("--view: expected iso, front, side, top or X,Y,Z, found `{0}`")]
+    #[error("--view: expected iso, front, side, top or a non-zero direction X,Y,Z, found `{0}`")]
     View(String),
     /// `--size` that is not `WIDTHxHEIGHT` in range.
     #[error("--size: expected WIDTHxHEIGHT, 16 to 8192 each, found `{0}`")]
@@ -86,6 +86,22 @@ pub enum UsageError {
     /// `--lambda`.
     #[error("--lambda: {0}")]
     Lambda(MotionError),
+}
+
+/// Why `reparam` cannot take a motion.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReparamError {
+    /// Not a Bézier motion.
+    #[error("reparam applies to bezier motions only (this one is {} motion)", .0.with_article())]
+    NotBezier(crate::spec::Kind),
+    /// The reparameterized weights do not make a motion.
+    #[error("--lambda {lambda}: {source}")]
+    Lambda {
+        /// The factor.
+        lambda: f64,
+        /// Why.
+        source: MotionError,
+    },
 }
 
 /// Why a job failed (exit code 2).
@@ -168,12 +184,12 @@ pub enum JobError {
         source: RenderError,
     },
     /// A motion that `reparam` cannot take.
-    #[error("{place}: {why}")]
+    #[error("{place}: {source}")]
     Reparam {
         /// The spec file and the motion.
         place: String,
         /// Why.
-        why: String,
+        source: ReparamError,
     },
     /// A spec that cannot be written back.
     #[error("{}: {source}", spec.display())]

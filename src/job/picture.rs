@@ -83,7 +83,9 @@ fn view(text: &str) -> Result<DVec3, UsageError> {
         .collect::<Result<_, _>>()
         .map_err(|_| UsageError::View(text.to_string()))?;
     match v.as_slice() {
-        &[x, y, z] if DVec3::new(x, y, z).is_finite() => Ok(DVec3::new(x, y, z)),
+        &[x, y, z] if DVec3::new(x, y, z).is_finite() && DVec3::new(x, y, z) != DVec3::ZERO => {
+            Ok(DVec3::new(x, y, z))
+        }
         _ => Err(UsageError::View(text.to_string())),
     }
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use super::{place, JobError, UsageError};
+use super::{place, JobError, ReparamError, UsageError};
 use crate::cli::ReparamArgs;
 use crate::io::{write_atomic, Destination};
 use crate::motion::check_lambda;
@@ -38,19 +38,19 @@ impl ReparamJob {
         let spec = SpecFile::load(&self.spec)?;
         let mut motions = Vec::new();
         for (i, m) in spec.motions.iter().enumerate() {
-            let fail = |why: String| JobError::Reparam {
+            let fail = |source: ReparamError| JobError::Reparam {
                 place: place(&self.spec, spec.single, i),
-                why,
+                source,
             };
             let AnyMotion::Bezier(b) = &m.motion else {
-                return Err(fail(format!(
-                    "reparam applies to bezier motions only (this one is {} motion)",
-                    m.motion.kind().with_article()
-                )));
+                return Err(fail(ReparamError::NotBezier(m.motion.kind())));
             };
-            let motion = b
-                .reparameterize(self.lambda)
-                .map_err(|e| fail(e.to_string()))?;
+            let motion = b.reparameterize(self.lambda).map_err(|source| {
+                fail(ReparamError::Lambda {
+                    lambda: self.lambda,
+                    source,
+                })
+            })?;
             motions.push(MotionSpec {
                 name: m.name.clone(),
                 target: m.target.clone(),

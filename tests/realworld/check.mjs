@@ -1,0 +1,419 @@
+// The real-world glTF suite's checker (issue #11). For every (input, spec) case below and each of
+// `--interpolation linear` and `cubic`:
+//   1. bake:      `ratmotion bake IN --motion SPEC -o OUT.glb --json`: exit code and summary;
+//   2. verify:    `ratmotion verify OUT --motion SPEC --input IN --json`: exit code, max_error
+//                 against the tolerance;
+//   3. validator: the Khronos glTF-Validator on IN and on OUT: the errors and warnings OUT has
+//                 that IN has not (counted per code);
+//   4. three.js:  OUT's bake clip (named after the spec's stem) played by AnimationMixer
+//                 (reset(), then setTime(t)) at 200 times plus every key, against IN loaded in
+//                 three.js and placed at the exact poses of `ratmotion frames --at` (a
+//                 whole-model motion wraps the scene's roots in a group at pose(t); a targeted
+//                 one sets that node's translation and rotation): world-space box corners of
+//                 every mesh (and morphed vertices of morphed meshes), up to 2000 CPU-skinned
+//                 vertices of every SkinnedMesh, and the box corners of every instance of every
+//                 InstancedMesh; largest distance against the bake's tolerance (relative slack
+//                 1e-9);
+//   5. preservation: everything IN had is in OUT: every top-level array at least as long;
+//                 extensionsUsed/extensionsRequired/extensions kept; meshes, materials,
+//                 textures, samplers, cameras, skins, animations, accessors (but for their
+//                 bufferView index) and nodes (but for a driven node's translation and
+//                 rotation) equal at the same index; images with the same bytes; and the bytes
+//                 of every input buffer view (and of every meshopt-compressed view) found in
+//                 some output view, since views may be renumbered when buffers are merged.
+// A case passes when the bake exits 0, verify exits 0, the validator adds nothing, three.js
+// stays within the tolerance and preservation holds. Cases that must be REFUSED pass when the
+// bake exits 2 with a one-line message that says what the issue asks (see REFUSALS) and writes
+// no file. Prints one row per case and `N passed, N failed`; exits 1 when a case fails.
+//
+//   node check.mjs --root REPO --work WORK   (WORK made by make_inputs.sh)
+import { spawnSync } from 'node:child_process';
+import crypto from 'node:crypto';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import validator from 'gltf-validator';
+import { readGltf, viewBytes, meshoptBytes, imageBytes } from './gltf_bytes.mjs';
+import { loadGltf, measurables, measure, maxDistance, player, exactPlacer } from './three_play.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = process.argv.slice(2);
+const opt = (name) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : undefined; };
+const root = path.resolve(opt('--root') ?? path.join(here, '../..'));
+const work = path.resolve(opt('--work') ?? '');
+const only = opt('--only'); // a substring of the input file name, to run a subset
+const bin = process.env.RATMOTION ?? path.join(root, 'target/release/ratmotion');
+const SAMPLES = 200;
+const SLACK = 1 + 1e-9;
+
+// three.js prints a line for every extension it does not know (EXT_made_up) and every node a
+// clip names that a scene lacks; keep them, but once each.
+const seenWarnings = new Set();
+const warn = console.warn;
+console.warn = (...a) => { const s = a.join(' '); if (!seenWarnings.has(s)) { seenWarnings.add(s); warn(`(three.js) ${s}`); } };
+
+// --- the cases ---------------------------------------------------------------------------------
+const CASES = [
+  { input: 'teapot.glb', kind: 'Blender OBJ->glTF (float)', spec: 'whole' },
+  { input: 'teapot_gltfpack.glb', kind: 'gltfpack (KHR_mesh_quantization)', spec: 'whole' },
+  { input: 'teapot_gltfpack_cc.glb', kind: 'gltfpack -cc (EXT_meshopt_compression)', spec: 'whole' },
+  { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'whole' },
+  { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'lid' },
+  { input: 'teapot_gt_meshopt.glb', kind: 'gltf-transform meshopt', spec: 'whole' },
+  { input: 'teapot_gt_draco.glb', kind: 'gltf-transform draco', spec: 'whole' },
+  { input: 'hierarchy.glb', kind: 'fixture (camera, matrix, animation)', spec: 'whole' },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'whole' },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_bone' },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_armature' },
+  { input: 'morph.glb', kind: 'Blender shape keys (morph targets)', spec: 'whole' },
+  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'whole' },
+  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'instanced' },
+  { input: 'two_scenes.gltf', kind: 'two scenes, shared root (+.bin)', spec: 'whole' },
+  { input: 'two_scenes.gltf', kind: 'two scenes, shared root (+.bin)', spec: 'shared_root' },
+  { input: 'no_scenes.gltf', kind: 'no scenes', spec: 'whole' },
+  { input: 'texture_transform.glb', kind: 'KHR_texture_transform required', spec: 'whole' },
+  { input: 'data_uri_png.gltf', kind: 'data-URI PNG (.gltf)', spec: 'whole' },
+  { input: 'skinned.glb', kind: 'REFUSE: target is the skinned mesh', spec: 'skin_mesh_node', refuse: 'skinned_node' },
+  { input: 'made_up.gltf', kind: 'REFUSE: unknown required extension', spec: 'whole', refuse: 'unknown_extension' },
+];
+const INTERPOLATIONS = ['linear', 'cubic'];
+
+const escapeRe = (s) => s.replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
+
+/** What each refusal's one-line message must say. */
+const REFUSALS = {
+  // A motion on the skinned mesh's own node: glTF ignores that node's transform; the message
+  // says so and names the skeleton's root joint (what to drive instead).
+  skinned_node(msg, c) {
+    const j = readGltf(c.inPath).json;
+    const target = JSON.parse(fs.readFileSync(c.specPath, 'utf8')).target;
+    const node = j.nodes.find((n) => n.name === target);
+    const skin = j.skins[node.skin];
+    let rootJoint = skin.skeleton;
+    if (rootJoint === undefined) {
+      const parent = new Map();
+      j.nodes.forEach((n, i) => (n.children ?? []).forEach((ch) => parent.set(ch, i)));
+      rootJoint = skin.joints.find((jn) => !skin.joints.includes(parent.get(jn)));
+    }
+    const name = j.nodes[rootJoint].name;
+    const miss = [];
+    if (!/ignor/i.test(msg) || !/transform/i.test(msg)) miss.push("does not say glTF ignores the node's transform");
+    if (!msg.includes(name)) miss.push(`does not name the root joint \`${name}\``);
+    return miss;
+  },
+  // An unknown required extension: after the file name, the message starts with its name.
+  unknown_extension(msg, c) {
+    const ext = readGltf(c.inPath).json.extensionsRequired[0];
+    const file = `(?:${escapeRe(c.inPath)}|${escapeRe(c.input)})`;
+    return new RegExp(`^ratmotion: error: ${file}: ${escapeRe(ext)}\\b`).test(msg) ? [] : [`does not start, after the file name, with \`${ext}\``];
+  },
+};
+
+// --- helpers -----------------------------------------------------------------------------------
+function run(argv) {
+  const r = spawnSync(bin, argv, { encoding: 'utf8', maxBuffer: 1 << 28 });
+  if (r.error) return { status: -1, stdout: '', stderr: String(r.error) };
+  return { status: r.status ?? -1, stdout: r.stdout, stderr: r.stderr.trim(), signal: r.signal };
+}
+const firstLine = (s) => (s.split('\n')[0] ?? '').slice(0, 300);
+const exp = (x) => (Number.isFinite(x) ? x.toExponential(2) : String(x));
+
+const validatorCache = new Map();
+async function validate(file) {
+  if (validatorCache.has(file)) return validatorCache.get(file);
+  const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(file)), {
+    uri: path.basename(file),
+    maxIssues: 0,
+    externalResourceFunction: (uri) => Promise.resolve(new Uint8Array(fs.readFileSync(path.join(path.dirname(file), decodeURIComponent(uri))))),
+  });
+  const counts = new Map();
+  for (const m of report.issues.messages) {
+    const key = `${m.severity}|${m.code}`;
+    counts.set(key, (counts.get(key) ?? 0) + 1);
+  }
+  const res = { counts, messages: report.issues.messages };
+  validatorCache.set(file, res);
+  return res;
+}
+
+/** Errors and warnings OUT has more of than IN, per code; infos likewise, reported only. */
+async function validatorAdded(inFile, outFile) {
+  const a = await validate(inFile), b = await validate(outFile);
+  const added = [], infos = [];
+  for (const [key, n] of b.counts) {
+    const extra = n - (a.counts.get(key) ?? 0);
+    if (extra <= 0) continue;
+    const [sev, code] = key.split('|');
+    const where = b.messages.filter((m) => m.code === code).slice(0, 2).map((m) => `${m.pointer ?? ''} ${m.message}`).join('; ');
+    (Number(sev) <= 1 ? added : infos).push({ code, extra, severity: ['error', 'warning', 'info', 'hint'][sev], where });
+  }
+  return { added, infos };
+}
+
+function exactFrames(specPath, times, tag) {
+  const at = path.join(work, `${tag}.times`);
+  fs.writeFileSync(at, times.join('\n'));
+  const r = run(['frames', '--motion', specPath, '--at', at, '-o', '-']);
+  if (r.status !== 0) throw new Error(`ratmotion frames: ${firstLine(r.stderr)}`);
+  return JSON.parse(r.stdout);
+}
+
+async function threeCheck(c, outPath, clipName, tag) {
+  const played = await loadGltf(outPath);
+  const ref = await loadGltf(c.inPath);
+  const p = player(played, clipName);
+  const duration = p.keys[p.keys.length - 1];
+  const times = [...Array.from({ length: SAMPLES }, (_, j) => (duration * (j + 0.37)) / SAMPLES), ...p.keys];
+  const frames = exactFrames(c.specPath, times, tag);
+  const place = exactPlacer(ref, frames.motions);
+  const pl = measurables(played.scene), rl = measurables(ref.scene);
+  const sig = (l) => l.map((x) => `${x.kind} ${x.name}`).join(', ');
+  if (sig(pl) !== sig(rl)) throw new Error(`three.js draws other meshes in OUT's default scene [${sig(pl)}] than in IN's [${sig(rl)}]`);
+  const worst = { corners: 0, morphed: 0, skinned: 0, instanced: 0 };
+  const count = {};
+  times.forEach((t, k) => {
+    p.play(t);
+    place(frames, k);
+    const a = measure(pl), b = measure(rl);
+    for (const key of Object.keys(worst)) {
+      count[key] = a[key].length;
+      worst[key] = Math.max(worst[key], maxDistance(a[key], b[key]));
+    }
+  });
+  const kinds = Object.keys(worst).filter((key) => count[key] > 0);
+  return { max: Math.max(...kinds.map((key) => worst[key])), worst, kinds, count, samples: times.length };
+}
+
+// --- preservation ------------------------------------------------------------------------------
+const hash = (b) => crypto.createHash('sha256').update(b).digest('hex');
+
+/** Deep equality where numbers equal as f64 or as f32 (the same glTF float), keys unordered;
+ * returns the first differing path or null. */
+function diff(a, b, p = '') {
+  if (typeof a === 'number' && typeof b === 'number') return a === b || Math.fround(a) === Math.fround(b) ? null : p || '.';
+  if (a === null || b === null || typeof a !== 'object' || typeof b !== 'object') return a === b ? null : p || '.';
+  if (Array.isArray(a) !== Array.isArray(b)) return p || '.';
+  const keys = new Set([...Object.keys(a), ...Object.keys(b)]);
+  for (const k of keys) {
+    if (!(k in a) || !(k in b)) return `${p}.${k}`;
+    const d = diff(a[k], b[k], `${p}.${k}`);
+    if (d) return d;
+  }
+  return null;
+}
+const without = (o, keys) => Object.fromEntries(Object.entries(o).filter(([k]) => !keys.includes(k)));
+
+function preservation(inPath, outPath, drivenTargets) {
+  const A = readGltf(inPath), B = readGltf(outPath);
+  const a = A.json, b = B.json;
+  const problems = [];
+  // Top-level arrays (buffers are merged into one, as the README documents).
+  for (const [k, v] of Object.entries(a)) {
+    if (!Array.isArray(v) || ['buffers', 'extensionsUsed', 'extensionsRequired'].includes(k)) continue;
+    const n = Array.isArray(b[k]) ? b[k].length : 0;
+    if (n < v.length) problems.push(`${k}: ${v.length} in IN, ${n} in OUT`);
+  }
+  for (const k of ['extensionsUsed', 'extensionsRequired']) {
+    for (const e of a[k] ?? []) if (!(b[k] ?? []).includes(e)) problems.push(`${k} lost ${e}`);
+  }
+  for (const [e, v] of Object.entries(a.extensions ?? {})) if (diff(v, b.extensions?.[e])) problems.push(`extensions.${e} changed`);
+  // Objects kept as they were, at the same index.
+  for (const k of ['meshes', 'materials', 'textures', 'samplers', 'cameras', 'skins', 'animations']) {
+    (a[k] ?? []).forEach((o, i) => {
+      const d = b[k]?.[i] === undefined ? '' : diff(o, b[k][i]);
+      if (d !== null) problems.push(`${k}[${i}]${d}`);
+    });
+  }
+  (a.nodes ?? []).forEach((n, i) => {
+    const out = b.nodes?.[i];
+    if (!out) return;
+    const driven = n.name !== undefined && drivenTargets.includes(n.name);
+    const d = driven ? diff(without(n, ['translation', 'rotation', 'matrix', 'scale']), without(out, ['translation', 'rotation', 'matrix', 'scale'])) : diff(n, out);
+    if (d !== null) problems.push(`nodes[${i}]${d}`);
+    if (driven && n.scale && diff(n.scale, out.scale ?? [1, 1, 1])) problems.push(`nodes[${i}].scale (driven node's scale not kept)`);
+  });
+  (a.scenes ?? []).forEach((s, i) => {
+    const d = b.scenes?.[i] === undefined ? '' : diff(without(s, ['nodes']), without(b.scenes[i], ['nodes']));
+    if (d !== null) problems.push(`scenes[${i}]${d}`);
+  });
+  (a.images ?? []).forEach((img, i) => {
+    const out = b.images?.[i];
+    if (!out) return;
+    const d = diff(without(img, ['uri', 'bufferView', 'mimeType']), without(out, ['uri', 'bufferView', 'mimeType']));
+    if (d !== null) problems.push(`images[${i}]${d}`);
+    const x = imageBytes(A, i, inPath), y = out.bufferView !== undefined || out.uri !== undefined ? imageBytes(B, i, outPath) : null;
+    if (!x || !y || !x.equals(y)) problems.push(`images[${i}] bytes differ`);
+  });
+  // Accessors: all but the bufferView index, and the bytes of the view they read.
+  const dataOf = (doc, v) => viewBytes(doc, v) ?? meshoptBytes(doc, v);
+  (a.accessors ?? []).forEach((acc, i) => {
+    const out = b.accessors?.[i];
+    if (!out) return;
+    const d = diff(without(acc, ['bufferView']), without(out, ['bufferView']));
+    if (d !== null) problems.push(`accessors[${i}]${d}`);
+    if (acc.bufferView !== undefined) {
+      const x = dataOf(A, acc.bufferView), y = out.bufferView === undefined ? null : dataOf(B, out.bufferView);
+      if (x && (!y || !x.equals(y))) problems.push(`accessors[${i}] data differ`);
+    }
+  });
+  // Every input view's bytes (and meshopt's compressed bytes) somewhere in the output.
+  const have = new Set();
+  (b.bufferViews ?? []).forEach((_, i) => {
+    for (const x of [viewBytes(B, i), meshoptBytes(B, i)]) if (x) have.add(hash(x));
+  });
+  (a.bufferViews ?? []).forEach((_, i) => {
+    for (const [what, x] of [['bytes', viewBytes(A, i)], ['meshopt bytes', meshoptBytes(A, i)]]) {
+      if (x && !have.has(hash(x))) problems.push(`bufferViews[${i}] ${what} not in OUT`);
+    }
+  });
+  return problems;
+}
+
+// --- one case ----------------------------------------------------------------------------------
+async function runCase(c, interp) {
+  const row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: {}, details: [], ok: false };
+  const stem = `${path.basename(c.input).replace(/\.[^.]+$/, '')}__${c.spec}__${interp}`;
+  const outPath = path.join(work, 'out', `${stem}.glb`);
+  fs.rmSync(outPath, { force: true });
+  const bake = run(['bake', c.inPath, '--motion', c.specPath, '-o', outPath, '--json', '--interpolation', interp]);
+  row.cells.bake = String(bake.status);
+  if (bake.signal) row.cells.bake = `signal ${bake.signal}`;
+
+  if (c.refuse) {
+    const lines = bake.stderr.split('\n').filter((l) => l.trim());
+    const miss = [];
+    if (bake.status !== 2) miss.push(`exit ${bake.status}, expected 2`);
+    if (lines.length !== 1) miss.push(`${lines.length} lines on standard error, expected 1`);
+    if (fs.existsSync(outPath)) miss.push('an output file was written');
+    if (bake.status === 2) miss.push(...REFUSALS[c.refuse](lines[0] ?? '', c));
+    row.cells.bake = bake.status === 2 ? '2 (refused)' : `${bake.status} (not refused)`;
+    for (const k of ['verify', 'validator', 'three', 'kinds']) row.cells[k] = 'n/a';
+    row.cells.preserve = 'n/a';
+    row.ok = miss.length === 0;
+    row.details.push(`message: ${lines.join(' | ') || '(none)'}`);
+    if (miss.length) row.details.push(`refusal: ${miss.join('; ')}`);
+    return row;
+  }
+
+  let summary = null;
+  if (bake.status === 0) {
+    try { summary = JSON.parse(bake.stdout); } catch (e) { row.details.push(`bake: --json printed no JSON: ${e}`); }
+    if (!fs.existsSync(outPath)) { row.details.push('bake: exit 0 but no output file'); summary = null; }
+  } else {
+    row.details.push(`bake: ${firstLine(bake.stderr) || '(no message)'}`);
+  }
+  if (!summary) {
+    for (const k of ['verify', 'validator', 'three', 'kinds', 'preserve']) row.cells[k] = '-';
+    return row;
+  }
+  const tol = summary.tolerance;
+  const checks = [];
+
+  // verify
+  const ver = run(['verify', outPath, '--motion', c.specPath, '--input', c.inPath, '--json']);
+  let vOk = ver.status === 0;
+  try {
+    const v = JSON.parse(ver.stdout);
+    row.cells.verify = `${exp(v.max_error)}/${exp(v.tolerance)}` + (ver.status ? ` (exit ${ver.status})` : '');
+    if (v.problems?.length) row.details.push(`verify problems: ${v.problems.join('; ')}`);
+    if (!(v.max_error <= v.tolerance * SLACK)) vOk = false;
+  } catch {
+    row.cells.verify = `exit ${ver.status}`;
+    row.details.push(`verify: ${firstLine(ver.stderr) || '(no message)'}`);
+    vOk = false;
+  }
+  checks.push(vOk);
+
+  // validator
+  try {
+    const { added, infos } = await validatorAdded(c.inPath, outPath);
+    row.cells.validator = added.length ? added.map((x) => `${x.code}${x.extra > 1 ? 'x' + x.extra : ''}`).join(', ') : 'none';
+    for (const x of added) row.details.push(`validator ${x.severity} ${x.code} (+${x.extra}): ${x.where}`);
+    if (infos.length) row.details.push(`validator infos added (not counted): ${infos.map((x) => x.code).join(', ')}`);
+    checks.push(added.length === 0);
+  } catch (e) {
+    row.cells.validator = 'crashed';
+    row.details.push(`validator: ${e}`);
+    checks.push(false);
+  }
+
+  // three.js
+  try {
+    const r = await threeCheck(c, outPath, summary.animation, stem);
+    row.cells.three = `${exp(r.max)}/${exp(tol)}`;
+    const names = { corners: 'corners', morphed: 'morphed', skinned: 'skinned', instanced: 'instances' };
+    row.cells.kinds = r.kinds.map((k) => `${names[k]} ${exp(r.worst[k])}`).join(', ');
+    checks.push(r.max <= tol * SLACK);
+  } catch (e) {
+    row.cells.three = 'error';
+    row.cells.kinds = '-';
+    row.details.push(`three.js: ${String(e.message ?? e).split('\n')[0]}`);
+    checks.push(false);
+  }
+
+  // preservation
+  try {
+    const targets = JSON.parse(fs.readFileSync(c.specPath, 'utf8'));
+    const driven = (targets.motions ?? [targets]).map((m) => m.target).filter((t) => t !== undefined);
+    const problems = preservation(c.inPath, outPath, driven);
+    row.cells.preserve = problems.length ? `FAILED (${problems.length})` : 'ok';
+    if (problems.length) row.details.push(`preservation: ${problems.slice(0, 8).join('; ')}${problems.length > 8 ? `; ... (${problems.length} in all)` : ''}`);
+    checks.push(problems.length === 0);
+  } catch (e) {
+    row.cells.preserve = 'error';
+    row.details.push(`preservation: ${e}`);
+    checks.push(false);
+  }
+
+  row.ok = checks.every(Boolean);
+  return row;
+}
+
+// --- main --------------------------------------------------------------------------------------
+if (!fs.existsSync(bin)) { console.error(`check: no ratmotion binary at ${bin}`); process.exit(2); }
+fs.mkdirSync(path.join(work, 'out'), { recursive: true });
+const rows = [];
+const t0 = Date.now();
+for (const c of CASES) {
+  if (only && !c.input.includes(only)) continue;
+  c.inPath = path.join(work, c.input);
+  c.specPath = path.join(here, 'specs', `${c.spec}.json`);
+  for (const interp of INTERPOLATIONS) {
+    let row;
+    try {
+      row = await runCase(c, interp);
+    } catch (e) {
+      // The harness never dies on a case: whatever went wrong is that case's failure.
+      row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
+    }
+    rows.push(row);
+    process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} ${c.input} ${c.spec} ${interp}\n`);
+  }
+}
+
+const cols = [
+  ['input kind', (r) => r.kind, 38],
+  ['file', (r) => r.input, 24],
+  ['spec', (r) => r.spec, 15],
+  ['interp', (r) => r.interp, 7],
+  ['bake', (r) => r.cells.bake, 16],
+  ['verify err/tol', (r) => r.cells.verify ?? '-', 20],
+  ['validator added', (r) => r.cells.validator ?? '-', 28],
+  ['three.js err/tol', (r) => r.cells.three ?? '-', 18],
+  ['three.js by kind', (r) => r.cells.kinds ?? '-', 36],
+  ['preservation', (r) => r.cells.preserve ?? '-', 13],
+  ['result', (r) => (r.ok ? 'ok' : 'FAILED'), 6],
+];
+const line = (vals) => vals.map((v, i) => String(v).padEnd(cols[i][2])).join(' ').trimEnd();
+console.log('\n' + line(cols.map((c) => c[0])));
+for (const r of rows) console.log(line(cols.map((c) => c[1](r))));
+console.log('\nDetails:');
+for (const r of rows) {
+  if (!r.details.length) continue;
+  console.log(`${r.ok ? 'ok    ' : 'FAILED'} ${r.input} ${r.spec} ${r.interp}`);
+  for (const d of r.details) console.log(`    ${d}`);
+}
+const passed = rows.filter((r) => r.ok).length;
+console.log(`\nrealworld: ${rows.length} cases in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+console.log(`${passed} passed, ${rows.length - passed} failed`);
+process.exit(rows.length - passed > 0 ? 1 : 0);
