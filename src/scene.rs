@@ -146,6 +146,11 @@ pub struct Bound {
 }
 
 impl Bound {
+    /// Whether it covers nothing (no geometry).
+    pub fn is_empty(self) -> bool {
+        self == Bound::default()
+    }
+
     /// Both.
     pub fn union(self, o: Bound) -> Bound {
         Bound {
@@ -184,16 +189,23 @@ pub struct SceneGraph {
     pub scene: Option<usize>,
     /// Root nodes of the default scene.
     pub roots: Vec<usize>,
+    /// Root nodes of every scene.
+    pub scenes: Vec<Vec<usize>>,
 }
 
 impl SceneGraph {
     /// The graph of `nodes` (their `parent` fields are filled in from the children lists),
-    /// with the default scene's index and roots; refuses a node with two parents or a cycle.
+    /// with the default scene's index and every scene's roots; refuses a node with two parents
+    /// or a cycle.
     pub fn new(
         mut nodes: Vec<Node>,
         scene: Option<usize>,
-        roots: Vec<usize>,
+        scenes: Vec<Vec<usize>>,
     ) -> Result<SceneGraph, SceneError> {
+        let roots = scene
+            .and_then(|s| scenes.get(s))
+            .cloned()
+            .unwrap_or_default();
         for i in 0..nodes.len() {
             for c in nodes[i].children.clone() {
                 if nodes[c].parent.is_some() {
@@ -206,6 +218,7 @@ impl SceneGraph {
             nodes,
             scene,
             roots,
+            scenes,
         };
         graph.check_acyclic()?;
         Ok(graph)

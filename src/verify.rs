@@ -79,6 +79,9 @@ pub struct VerifyReport {
     pub channels: Vec<(String, String, String, usize)>,
     /// Structural problems found (validator rules on animation data).
     pub problems: Vec<String>,
+    /// What the comparison covers, as in the bake's report: `mesh`, `skinned`, `instanced`,
+    /// `morph`, ...
+    pub bound: Vec<&'static str>,
 }
 
 impl VerifyReport {
@@ -120,7 +123,11 @@ pub fn verify(
         .collect();
     check_same_nodes(input, &out_graph, new_root, &by_index)?;
     let tolerance =
-        tolerance.map_or_else(|| default_tolerance(&targets, placements), Tolerance::get);
+        tolerance.map_or_else(|| default_tolerance(&targets, placements).0, Tolerance::get);
+    let bound = targets
+        .iter()
+        .fold(crate::scene::Bound::default(), |b, t| b.union(t.bound))
+        .names();
     let (animation, anim) = output
         .view
         .animations
@@ -187,6 +194,7 @@ pub fn verify(
         samples: times.len(),
         channels,
         problems,
+        bound,
     })
 }
 
@@ -312,7 +320,9 @@ fn check_input(input: &AccessorInfo, times: &[f64], problems: &mut Vec<String>) 
     let min = input.min.as_ref().and_then(|v| v.first().copied());
     let max = input.max.as_ref().and_then(|v| v.first().copied());
     match (min, max, times.first(), times.last()) {
-        (Some(a), Some(b), Some(&f), Some(&l)) if a == f && b == l => {}
+        // The declared bounds are the f32 values, whatever digits wrote them.
+        #[allow(clippy::cast_possible_truncation)]
+        (Some(a), Some(b), Some(&f), Some(&l)) if a as f32 == f as f32 && b as f32 == l as f32 => {}
         _ => problems.push(format!(
             "accessors[{}] (a sampler input) lacks exact min/max",
             input.index

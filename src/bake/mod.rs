@@ -12,11 +12,11 @@ use serde_json::{json, Value};
 use crate::frames::{frame_times, FrameRate};
 use crate::io::{min_max, Document};
 use crate::motion::Motion;
-use crate::scene::SceneGraph;
+use crate::scene::{Bound, SceneGraph};
 use keys::{keys_at, place_keys, KeyJob, Keys};
 pub use keys::{KeyError, MAX_KEYS};
 use placement::{default_tolerance, resolve, Driven, Target};
-pub use placement::{Place, Placement, TargetError};
+pub use placement::{Place, Placement, TargetError, ToleranceBasis};
 use player::StoredKey;
 pub use player::{Interpolation, Player};
 
@@ -156,6 +156,12 @@ pub struct BakeReport {
     pub player: &'static str,
     /// Whether the keys are one per frame.
     pub dense: bool,
+    /// Where the tolerance comes from: `given`, `diagonal` (1e-4 of the diagonal of what the
+    /// motions move) or `absolute` (1e-4 scene units: nothing driven draws a vertex).
+    pub tolerance_basis: ToleranceBasis,
+    /// What the error bound covers: `mesh`, `skinned`, `skinned (conservative)`,
+    /// `instanced`, `morph`, `declared bounds` (empty: nothing driven draws a vertex).
+    pub bound: Vec<&'static str>,
     /// Whether every channel's largest error is within the tolerance (always, unless dense).
     pub within_tolerance: bool,
     /// One entry per motion.
@@ -181,9 +187,14 @@ pub fn bake(
 ) -> Result<(Document, BakeReport), BakeError> {
     opts.check()?;
     let targets = resolve(graph, placements)?;
-    let tolerance = opts
-        .tolerance
-        .map_or_else(|| default_tolerance(&targets, placements), Tolerance::get);
+    let (tolerance, tolerance_basis) = match opts.tolerance {
+        Some(t) => (t.get(), ToleranceBasis::Given),
+        None => default_tolerance(&targets, placements),
+    };
+    let bound = targets
+        .iter()
+        .fold(Bound::default(), |b, t| b.union(t.bound))
+        .names();
     let mut placed: Vec<Keys> = Vec::new();
     for (done, t) in targets.iter().enumerate() {
         placed.push(keys_for(placements[t.motion].motion, t, tolerance, opts)?);
@@ -207,6 +218,8 @@ pub fn bake(
             Player::Blender => "blender",
         },
         dense: opts.dense_fps.is_some(),
+        tolerance_basis,
+        bound,
         within_tolerance: true,
         channels,
     };
@@ -355,6 +368,22 @@ fn write_keys(
     (input, t_out, r_out)
 }
 
+/// `name`, or `name.1`, `name.2`, ... when a node already has it.
+fn unique_name(doc: &Document, name: &str) -> String {
+    let taken = |n: &str| {
+        doc.array("nodes")
+            .iter()
+            .any(|x| x.get("name").and_then(Value::as_str) == Some(n))
+    };
+    if !taken(name) {
+        return name.to_string();
+    }
+    (1..)
+        .map(|k| format!("{name}.{k}"))
+        .find(|n| !taken(n))
+        .unwrap_or_else(|| name.to_string())
+}
+
 /// Sets the driven node up for animation (TRS, rest pose = the first key) and returns its
 /// index; a new root is created for [`Driven::NewRoot`].
 fn apply_node(
@@ -364,20 +393,31 @@ fn apply_node(
     name: Option<&str>,
     first: &StoredKey,
 ) -> Result<usize, BakeError> {
-    let translation = first.translation.to_array();
-    let rotation = first.rotation.to_array();
     match t.driven {
         Driven::NewRoot => {
-            let name = name.unwrap_or("motion");
+            let wrapped = placement::wrapped_roots(graph);
+            let name = unique_name(doc, name.unwrap_or("motion"));
+            // At rest (not playing), the new root holds the motion's start pose.
             let node = doc.push(
                 "nodes",
-                json!({"name": name, "children": graph.roots, "translation": translation, "rotation": rotation}),
+                json!({
+                    "name": name,
+                    "children": wrapped,
+                    "translation": first.translation.to_array(),
+                    "rotation": first.rotation.to_array(),
+                }),
             );
-            let scene = graph.scene.unwrap_or(0);
-            if doc.array("scenes").is_empty() {
-                doc.push("scenes", json!({"nodes": []}));
+            let default = graph.scene.unwrap_or(0);
+            for (s, roots) in graph.scenes.iter().enumerate() {
+                if s != default && !roots.iter().any(|r| wrapped.contains(r)) {
+                    continue;
+                }
+                // The wrapped roots give way to the new root; the others (skinned meshes'
+                // nodes, and a scene's own roots) stay.
+                let mut list = vec![node];
+                list.extend(roots.iter().copied().filter(|r| !wrapped.contains(r)));
+                doc.array_mut("scenes")[s]["nodes"] = json!(list);
             }
-            doc.array_mut("scenes")[scene]["nodes"] = json!([node]);
             Ok(node)
         }
         Driven::Node(n) => {
@@ -385,11 +425,18 @@ fn apply_node(
             let Value::Object(obj) = node else {
                 return Err(BakeError::NotAnObject(n));
             };
-            if obj.remove("matrix").is_some() && t.scale != glam::DVec3::ONE {
-                obj.insert("scale".into(), json!(t.scale.to_array()));
+            // The node keeps its rest pose (the animation sets it while it plays); a matrix
+            // becomes the TRS that glTF animates.
+            if obj.remove("matrix").is_some() {
+                if let crate::scene::Local::Matrix(m) = graph.nodes[n].local {
+                    let (s, r, tr) = m.to_scale_rotation_translation();
+                    obj.insert("translation".into(), json!(tr.to_array()));
+                    obj.insert("rotation".into(), json!(r.to_array()));
+                    if t.scale != glam::DVec3::ONE {
+                        obj.insert("scale".into(), json!(s.to_array()));
+                    }
+                }
             }
-            obj.insert("translation".into(), json!(translation));
-            obj.insert("rotation".into(), json!(rotation));
             Ok(n)
         }
     }

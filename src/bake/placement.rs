@@ -10,7 +10,7 @@
 use glam::{DMat4, DVec3};
 
 use crate::motion::Motion;
-use crate::scene::{decompose, max_stretch, Aabb, Local, SceneGraph};
+use crate::scene::{decompose, max_stretch, Aabb, Bound, Local, SceneGraph};
 
 /// Where a motion goes.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -68,6 +68,8 @@ pub(crate) struct Target {
     pub stretch: f64,
     /// Corners of a box, in the frame the pose acts on, around every vertex the motion moves.
     pub corners: Vec<DVec3>,
+    /// What the corners bound: meshes, skinned vertices, instances, morph targets.
+    pub bound: Bound,
     /// How many driven nodes lie on the longest chain through this one (errors add up along
     /// a chain, so each gets its share of the tolerance).
     pub depth: usize,
@@ -96,6 +98,39 @@ pub enum TargetError {
         /// How many nodes have it.
         count: usize,
     },
+    /// A target that draws a skinned mesh: players ignore its transform.
+    #[error(
+        "motions[{motion}].target: `{node}` draws a skinned mesh, and glTF players ignore the \
+         transform of a skinned mesh's node (its joints place it), so the motion would move \
+         nothing; target the skeleton's root joint `{root}` instead"
+    )]
+    SkinnedMesh {
+        /// Motion index.
+        motion: usize,
+        /// The node.
+        node: String,
+        /// The skeleton's root joint.
+        root: String,
+    },
+    /// A whole-model motion in a document without scenes.
+    #[error(
+        "motions[{0}]: the file has no scene, so there is no model to move as a whole; give the \
+         motion a `target` node"
+    )]
+    NoScene(usize),
+    /// A whole-model motion whose roots other scenes share, differently.
+    #[error(
+        "motions[{motion}]: nodes[{node}] is a root of the default scene and of scenes[{scene}], \
+         which has other roots: a new root cannot wrap it in both; give the motion a `target`"
+    )]
+    SharedRoot {
+        /// Motion index.
+        motion: usize,
+        /// The node.
+        node: usize,
+        /// The other scene.
+        scene: usize,
+    },
     /// A node index past the end.
     #[error("motions[{motion}]: there is no nodes[{node}]")]
     NoNode {
@@ -120,11 +155,47 @@ pub enum TargetError {
     NegativeTime(usize),
 }
 
-fn node_label(graph: &SceneGraph, i: usize) -> String {
+/// A node's name, or `nodes[i]`.
+pub(crate) fn node_label(graph: &SceneGraph, i: usize) -> String {
     graph.nodes[i]
         .name
         .clone()
         .unwrap_or_else(|| format!("nodes[{i}]"))
+}
+
+/// The default scene's roots that a new root wraps: all but skinned meshes' nodes, which stay
+/// roots (players ignore their transforms; their joints carry them).
+pub(crate) fn wrapped_roots(graph: &SceneGraph) -> Vec<usize> {
+    graph
+        .roots
+        .iter()
+        .copied()
+        .filter(|&r| !graph.nodes[r].skinned_mesh)
+        .collect()
+}
+
+/// A new root can wrap the default scene's roots: there is a scene, and every other scene
+/// that shares one of them holds them all (it then shows the new root in their place).
+fn check_wrappable(graph: &SceneGraph, motion: usize) -> Result<(), TargetError> {
+    let Some(default) = graph.scene else {
+        return Err(TargetError::NoScene(motion));
+    };
+    let wrapped = wrapped_roots(graph);
+    for (s, roots) in graph.scenes.iter().enumerate() {
+        if s == default {
+            continue;
+        }
+        if let Some(&node) = roots.iter().find(|r| wrapped.contains(r)) {
+            if !wrapped.iter().all(|w| roots.contains(w)) {
+                return Err(TargetError::SharedRoot {
+                    motion,
+                    node,
+                    scene: s,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The node of a [`Place::Named`], or an error that lists the names there are.
@@ -181,6 +252,21 @@ pub(crate) fn resolve(
         if let Some(a) = driven.iter().position(|&x| x == d) {
             return Err(TargetError::Twice { a, b: i });
         }
+        if let Driven::Node(n) = d {
+            if graph.nodes[n].skinned_mesh {
+                return Err(TargetError::SkinnedMesh {
+                    motion: i,
+                    node: node_label(graph, n),
+                    root: graph.nodes[n].skeleton_root.map_or_else(
+                        || "(the skin has no joints)".into(),
+                        |r| node_label(graph, r),
+                    ),
+                });
+            }
+        }
+        if d == Driven::NewRoot {
+            check_wrappable(graph, i)?;
+        }
         driven.push(d);
     }
     // Depth of nesting: driven nodes on the chain above and below.
@@ -216,8 +302,9 @@ pub(crate) fn resolve(
                 (s, graph.parent_world(n))
             }
         };
-        let corners = corners(graph, placements, &driven, i, scale);
+        let (corners, bound) = corners(graph, placements, &driven, i, scale);
         out.push(Target {
+            bound,
             motion: i,
             driven: d,
             scale,
@@ -253,17 +340,19 @@ fn corners(
     driven: &[Driven],
     me: usize,
     scale: DVec3,
-) -> Vec<DVec3> {
+) -> (Vec<DVec3>, Bound) {
     let (top, members): (Option<usize>, Vec<usize>) = match driven[me] {
         Driven::NewRoot => (None, graph.scene_nodes()),
         Driven::Node(n) => (Some(n), graph.subtree(n)),
     };
     let s = DMat4::from_scale(scale);
     let mut boxes: Vec<Aabb> = Vec::new();
+    let mut bound = Bound::default();
     for d in members {
         let Some(mesh_box) = graph.nodes[d].mesh_box else {
             continue;
         };
+        bound = bound.union(graph.nodes[d].bound);
         let path = chain(graph, top, d);
         // A driven node strictly below `me` on the path moves what lies under it: sweep it.
         let inner = path.iter().position(|&q| {
@@ -318,17 +407,33 @@ fn corners(
         }
     }
     match boxes.into_iter().reduce(|a, b| a.union(&b)) {
-        Some(b) => b.corners().to_vec(),
+        Some(b) => (b.corners().to_vec(), bound),
         // Nothing to move: measure at the node's origin.
-        None => vec![DVec3::ZERO],
+        None => (vec![DVec3::ZERO], bound),
     }
 }
 
-/// The default tolerance: `1e-4` of the diagonal of the scene-space box of the driven meshes
-/// at the start of each motion.
-pub(crate) fn default_tolerance(targets: &[Target], placements: &[Placement]) -> f64 {
+/// Where a tolerance comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ToleranceBasis {
+    /// Given (`--tolerance`).
+    Given,
+    /// `1e-4` of the diagonal of the scene-space box of what the motions move.
+    Diagonal,
+    /// An absolute `1e-4` scene units: nothing the motions drive draws a vertex (cameras,
+    /// lights, empty joints).
+    Absolute,
+}
+
+/// The default tolerance: `1e-4` of the diagonal of the scene-space box of what the motions
+/// move, at the start of each motion; an absolute `1e-4` when they move nothing that draws.
+pub(crate) fn default_tolerance(
+    targets: &[Target],
+    placements: &[Placement],
+) -> (f64, ToleranceBasis) {
     let mut bx: Option<Aabb> = None;
-    for t in targets {
+    for t in targets.iter().filter(|t| !t.bound.is_empty()) {
         let m = placements[t.motion].motion;
         let p = m.pose(m.domain().0);
         let pts: Vec<DVec3> = t
@@ -342,8 +447,8 @@ pub(crate) fn default_tolerance(targets: &[Target], placements: &[Placement]) ->
     }
     let diag = bx.map_or(0.0, |b| b.diagonal());
     if diag > 0.0 {
-        1e-4 * diag
+        (1e-4 * diag, ToleranceBasis::Diagonal)
     } else {
-        1e-4
+        (1e-4, ToleranceBasis::Absolute)
     }
 }

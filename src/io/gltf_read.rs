@@ -251,7 +251,7 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
     Ok(())
 }
 
-fn decode_data_uri(uri: &str) -> Option<Vec<u8>> {
+pub(super) fn decode_data_uri(uri: &str) -> Option<Vec<u8>> {
     let rest = uri.strip_prefix("data:")?;
     let (meta, data) = rest.split_once(',')?;
     if !meta.ends_with(";base64") {

@@ -41,6 +41,7 @@ pub fn write(
     let mut files = Vec::new();
     match container {
         Container::Glb => {
+            embed_data_uri_images(&mut doc);
             doc.finish_buffers(None);
             let json = pad_json(doc.json_bytes());
             let bin = &doc.bin;
@@ -115,6 +116,35 @@ pub fn write(
         }
     }
     Ok(Written { files })
+}
+
+/// Moves images held in data URIs into the buffer (a GLB keeps its images in its binary
+/// chunk; the validator warns `DATA_URI_GLB` otherwise), their bytes unchanged.
+fn embed_data_uri_images(doc: &mut Document) {
+    for i in 0..doc.array("images").len() {
+        let uri = doc.array("images")[i]
+            .get("uri")
+            .and_then(serde_json::Value::as_str);
+        let Some(uri) = uri.filter(|u| u.starts_with("data:")).map(str::to_string) else {
+            continue;
+        };
+        // A URI that does not decode is kept as it is.
+        let Some(bytes) = super::gltf_read::decode_data_uri(&uri) else {
+            continue;
+        };
+        let declared = uri
+            .strip_prefix("data:")
+            .and_then(|r| r.split(';').next())
+            .filter(|m| m.starts_with("image/"))
+            .map(str::to_string);
+        let mime = declared.unwrap_or_else(|| super::image_mime(&bytes, "").to_string());
+        let view = doc.push_view(&bytes, None);
+        if let serde_json::Value::Object(obj) = &mut doc.array_mut("images")[i] {
+            obj.remove("uri");
+            obj.insert("bufferView".into(), serde_json::json!(view));
+            obj.insert("mimeType".into(), serde_json::json!(mime));
+        }
+    }
 }
 
 fn pad_json(mut json: Vec<u8>) -> Vec<u8> {

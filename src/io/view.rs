@@ -318,11 +318,12 @@ impl GltfView {
             .default_scene()
             .map(|s| s.index())
             .or_else(|| self.gltf.scenes().next().map(|s| s.index()));
-        let roots = scene
-            .and_then(|s| self.gltf.scenes().nth(s))
+        let scenes = self
+            .gltf
+            .scenes()
             .map(|s| s.nodes().map(|n| n.index()).collect())
-            .unwrap_or_default();
-        SceneGraph::new(nodes, scene, roots)
+            .collect();
+        SceneGraph::new(nodes, scene, scenes)
     }
 
     /// Every node's name and children as written, whatever the hierarchy (for `info`, which

@@ -158,12 +158,24 @@ pub fn run_bake(
     let loaded = io::load(&job.input)?;
     let placements = placements(&spec, loaded.source, &job.spec)?;
     let graph = loaded.scene_graph(&job.input)?;
+    let name = animation_name(&job.spec);
+    if loaded
+        .view
+        .animations
+        .iter()
+        .any(|a| a.name.as_deref() == Some(name.as_str()))
+    {
+        return Err(JobError::AnimationExists {
+            input: job.input.clone(),
+            name,
+        });
+    }
     let total = placements.len();
     let (doc, report) = bake(
         loaded.document,
         &graph,
         &placements,
-        &animation_name(&job.spec),
+        &name,
         &job.options,
         &mut |done| progress(done, total),
     )
@@ -180,6 +192,7 @@ pub fn run_bake(
     let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let written = write(doc, &job.output, job.container, &refs)?;
     let mut warnings = loaded.warnings;
+    warnings.extend(also_driven(&loaded.view, &report));
     if !report.within_tolerance {
         warnings.push(format!(
             "the dense keys depart from the exact motion by up to {:.3e}, beyond the tolerance \
@@ -193,6 +206,35 @@ pub fn run_bake(
         files: written.files,
         warnings,
     })
+}
+
+/// A warning for each driven node that another animation of the input also drives on
+/// translation or rotation: players apply whichever animation plays.
+fn also_driven(view: &crate::io::GltfView, report: &BakeReport) -> Vec<String> {
+    use crate::io::ChannelPath;
+    let mut out = Vec::new();
+    for c in &report.channels {
+        for a in &view.animations {
+            let paths: Vec<&str> = a
+                .channels
+                .iter()
+                .filter(|ch| ch.node == c.node)
+                .filter(|ch| matches!(ch.path, ChannelPath::Translation | ChannelPath::Rotation))
+                .map(|ch| ch.path.name())
+                .collect();
+            if !paths.is_empty() {
+                out.push(format!(
+                    "motions[{}] drives node `{}`, whose {} the input's animation `{}` also \
+                     drives; a player shows whichever animation it plays",
+                    c.motion,
+                    c.node_name.as_deref().unwrap_or("-"),
+                    paths.join(" and "),
+                    a.name.as_deref().unwrap_or("(unnamed)")
+                ));
+            }
+        }
+    }
+    out
 }
 
 fn largest_error(r: &BakeReport) -> f64 {
@@ -223,6 +265,13 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Re
             c.max_error,
             c.max_error_time
         )?;
+    }
+    match r.tolerance_basis {
+        crate::bake::ToleranceBasis::Absolute => writeln!(
+            out,
+            "  nothing driven draws a vertex: the tolerance is the default absolute 1e-4 scene units"
+        )?,
+        _ => writeln!(out, "  bound: {}", r.bound.join(", "))?,
     }
     if !r.within_tolerance {
         writeln!(

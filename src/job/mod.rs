@@ -127,6 +127,18 @@ pub enum JobError {
         /// Why.
         source: BakeError,
     },
+    /// The input already has an animation of the bake's name.
+    #[error(
+        "{}: the file already has an animation named `{name}` (a bake's animation is named \
+         after its spec file): rename the spec file",
+        input.display()
+    )]
+    AnimationExists {
+        /// The input.
+        input: PathBuf,
+        /// The name.
+        name: String,
+    },
     /// An OBJ input takes one motion without a target.
     #[error("{}: an OBJ input takes a spec with exactly one motion and no `target` ({why})", spec.display())]
     Obj {

@@ -73,6 +73,9 @@ pub(super) fn print_summary(out: &mut dyn Write, r: &VerifyReport) -> std::io::R
     for p in &r.problems {
         writeln!(out, "problem: {p}")?;
     }
+    if !r.bound.is_empty() {
+        writeln!(out, "bound: {}", r.bound.join(", "))?;
+    }
     writeln!(
         out,
         "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); tolerance {:.3e}: {}",
