@@ -26,14 +26,18 @@
 // bake exits 2 with a one-line message that says what the issue asks (see REFUSALS) and writes
 // no file. Prints one row per case and `N passed, N failed`; exits 1 when a case fails.
 //
-//   node check.mjs --root REPO --work WORK   (WORK made by make_inputs.sh)
+// three.js reads meshopt with its own meshopt_decoder.module.js and Draco through a main-thread
+// DRACOLoader on the draco3dgltf package (three_play.mjs), so compressed files are played too.
+//
+//   node check.mjs --root REPO --work WORK [--only SUBSTRING]   (WORK made by make_inputs.sh;
+//   RATMOTION=PATH overrides REPO/target/release/ratmotion)
 import { spawnSync } from 'node:child_process';
-import crypto from 'node:crypto';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import validator from 'gltf-validator';
-import { readGltf, viewBytes, meshoptBytes, imageBytes } from './gltf_bytes.mjs';
+import { readGltf } from './gltf_bytes.mjs';
+import { preservation } from './preserve.mjs';
 import { loadGltf, measurables, measure, maxDistance, player, exactPlacer } from './three_play.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -111,8 +115,8 @@ const REFUSALS = {
 
 // --- helpers -----------------------------------------------------------------------------------
 function run(argv) {
-  const r = spawnSync(bin, argv, { encoding: 'utf8', maxBuffer: 1 << 28 });
-  if (r.error) return { status: -1, stdout: '', stderr: String(r.error) };
+  const r = spawnSync(bin, argv, { encoding: 'utf8', maxBuffer: 1 << 28, timeout: 180_000 });
+  if (r.error) return { status: -1, stdout: '', stderr: String(r.error), signal: r.signal };
   return { status: r.status ?? -1, stdout: r.stdout, stderr: r.stderr.trim(), signal: r.signal };
 }
 const firstLine = (s) => (s.split('\n')[0] ?? '').slice(0, 300);
@@ -162,6 +166,7 @@ async function threeCheck(c, outPath, clipName, tag) {
   const played = await loadGltf(outPath);
   const ref = await loadGltf(c.inPath);
   const p = player(played, clipName);
+  if (!p.keys.length) throw new Error(`the clip \`${clipName}\` has no keys`);
   const duration = p.keys[p.keys.length - 1];
   const times = [...Array.from({ length: SAMPLES }, (_, j) => (duration * (j + 0.37)) / SAMPLES), ...p.keys];
   const frames = exactFrames(c.specPath, times, tag);
@@ -181,92 +186,8 @@ async function threeCheck(c, outPath, clipName, tag) {
     }
   });
   const kinds = Object.keys(worst).filter((key) => count[key] > 0);
+  if (!kinds.length) throw new Error('three.js draws no mesh to measure');
   return { max: Math.max(...kinds.map((key) => worst[key])), worst, kinds, count, samples: times.length };
-}
-
-// --- preservation ------------------------------------------------------------------------------
-const hash = (b) => crypto.createHash('sha256').update(b).digest('hex');
-
-/** Deep equality where numbers equal as f64 or as f32 (the same glTF float), keys unordered;
- * returns the first differing path or null. */
-function diff(a, b, p = '') {
-  if (typeof a === 'number' && typeof b === 'number') return a === b || Math.fround(a) === Math.fround(b) ? null : p || '.';
-  if (a === null || b === null || typeof a !== 'object' || typeof b !== 'object') return a === b ? null : p || '.';
-  if (Array.isArray(a) !== Array.isArray(b)) return p || '.';
-  const keys = new Set([...Object.keys(a), ...Object.keys(b)]);
-  for (const k of keys) {
-    if (!(k in a) || !(k in b)) return `${p}.${k}`;
-    const d = diff(a[k], b[k], `${p}.${k}`);
-    if (d) return d;
-  }
-  return null;
-}
-const without = (o, keys) => Object.fromEntries(Object.entries(o).filter(([k]) => !keys.includes(k)));
-
-function preservation(inPath, outPath, drivenTargets) {
-  const A = readGltf(inPath), B = readGltf(outPath);
-  const a = A.json, b = B.json;
-  const problems = [];
-  // Top-level arrays (buffers are merged into one, as the README documents).
-  for (const [k, v] of Object.entries(a)) {
-    if (!Array.isArray(v) || ['buffers', 'extensionsUsed', 'extensionsRequired'].includes(k)) continue;
-    const n = Array.isArray(b[k]) ? b[k].length : 0;
-    if (n < v.length) problems.push(`${k}: ${v.length} in IN, ${n} in OUT`);
-  }
-  for (const k of ['extensionsUsed', 'extensionsRequired']) {
-    for (const e of a[k] ?? []) if (!(b[k] ?? []).includes(e)) problems.push(`${k} lost ${e}`);
-  }
-  for (const [e, v] of Object.entries(a.extensions ?? {})) if (diff(v, b.extensions?.[e])) problems.push(`extensions.${e} changed`);
-  // Objects kept as they were, at the same index.
-  for (const k of ['meshes', 'materials', 'textures', 'samplers', 'cameras', 'skins', 'animations']) {
-    (a[k] ?? []).forEach((o, i) => {
-      const d = b[k]?.[i] === undefined ? '' : diff(o, b[k][i]);
-      if (d !== null) problems.push(`${k}[${i}]${d}`);
-    });
-  }
-  (a.nodes ?? []).forEach((n, i) => {
-    const out = b.nodes?.[i];
-    if (!out) return;
-    const driven = n.name !== undefined && drivenTargets.includes(n.name);
-    const d = driven ? diff(without(n, ['translation', 'rotation', 'matrix', 'scale']), without(out, ['translation', 'rotation', 'matrix', 'scale'])) : diff(n, out);
-    if (d !== null) problems.push(`nodes[${i}]${d}`);
-    if (driven && n.scale && diff(n.scale, out.scale ?? [1, 1, 1])) problems.push(`nodes[${i}].scale (driven node's scale not kept)`);
-  });
-  (a.scenes ?? []).forEach((s, i) => {
-    const d = b.scenes?.[i] === undefined ? '' : diff(without(s, ['nodes']), without(b.scenes[i], ['nodes']));
-    if (d !== null) problems.push(`scenes[${i}]${d}`);
-  });
-  (a.images ?? []).forEach((img, i) => {
-    const out = b.images?.[i];
-    if (!out) return;
-    const d = diff(without(img, ['uri', 'bufferView', 'mimeType']), without(out, ['uri', 'bufferView', 'mimeType']));
-    if (d !== null) problems.push(`images[${i}]${d}`);
-    const x = imageBytes(A, i, inPath), y = out.bufferView !== undefined || out.uri !== undefined ? imageBytes(B, i, outPath) : null;
-    if (!x || !y || !x.equals(y)) problems.push(`images[${i}] bytes differ`);
-  });
-  // Accessors: all but the bufferView index, and the bytes of the view they read.
-  const dataOf = (doc, v) => viewBytes(doc, v) ?? meshoptBytes(doc, v);
-  (a.accessors ?? []).forEach((acc, i) => {
-    const out = b.accessors?.[i];
-    if (!out) return;
-    const d = diff(without(acc, ['bufferView']), without(out, ['bufferView']));
-    if (d !== null) problems.push(`accessors[${i}]${d}`);
-    if (acc.bufferView !== undefined) {
-      const x = dataOf(A, acc.bufferView), y = out.bufferView === undefined ? null : dataOf(B, out.bufferView);
-      if (x && (!y || !x.equals(y))) problems.push(`accessors[${i}] data differ`);
-    }
-  });
-  // Every input view's bytes (and meshopt's compressed bytes) somewhere in the output.
-  const have = new Set();
-  (b.bufferViews ?? []).forEach((_, i) => {
-    for (const x of [viewBytes(B, i), meshoptBytes(B, i)]) if (x) have.add(hash(x));
-  });
-  (a.bufferViews ?? []).forEach((_, i) => {
-    for (const [what, x] of [['bytes', viewBytes(A, i)], ['meshopt bytes', meshoptBytes(A, i)]]) {
-      if (x && !have.has(hash(x))) problems.push(`bufferViews[${i}] ${what} not in OUT`);
-    }
-  });
-  return problems;
 }
 
 // --- one case ----------------------------------------------------------------------------------
@@ -308,6 +229,9 @@ async function runCase(c, interp) {
   }
   const tol = summary.tolerance;
   const checks = [];
+  row.details.push(`bake: ${summary.interpolation}, tolerance ${exp(tol)}; ` +
+    summary.channels.map((ch) => `motions[${ch.motion}] -> \`${ch.node_name}\`: ${ch.keys} keys, largest error ${exp(ch.max_error)}`).join('; ') +
+    (summary.warnings?.length ? `; warnings: ${summary.warnings.join(' | ')}` : ''));
 
   // verify
   const ver = run(['verify', outPath, '--motion', c.specPath, '--input', c.inPath, '--json']);
@@ -343,6 +267,8 @@ async function runCase(c, interp) {
     row.cells.three = `${exp(r.max)}/${exp(tol)}`;
     const names = { corners: 'corners', morphed: 'morphed', skinned: 'skinned', instanced: 'instances' };
     row.cells.kinds = r.kinds.map((k) => `${names[k]} ${exp(r.worst[k])}`).join(', ');
+    const points = { corners: 'box corners', morphed: 'morphed vertices', skinned: 'skinned vertices', instanced: 'instance box corners' };
+    row.details.push(`three.js: ${r.samples} times; ` + r.kinds.map((k) => `${r.count[k]} ${points[k]}, worst ${exp(r.worst[k])}`).join('; '));
     checks.push(r.max <= tol * SLACK);
   } catch (e) {
     row.cells.three = 'error';

@@ -2,8 +2,8 @@
 // (quantized, meshopt, Draco, instanced, skinned, morphed, with or without scenes), plays a clip
 // with AnimationMixer, places the input at exact poses, and measures the points that three.js
 // itself would draw:
-//   - every plain mesh: its bounding-box corners in world space (morphed meshes also their
-//     vertices with the morph weights applied, Mesh.getVertexPosition);
+//   - every plain mesh: the corners of the box around its POSITION attribute, in world space
+//     (morphed meshes also their vertices with the morph weights applied, getVertexPosition);
 //   - every SkinnedMesh: up to 2000 vertices skinned on the CPU by three.js
 //     (skeleton.update(); applyBoneTransform(i, v)), then through matrixWorld;
 //   - every InstancedMesh (EXT_mesh_gpu_instancing): each instance's box corners,
@@ -111,9 +111,11 @@ export async function loadGltf(file) {
 
 const MAX_VERTICES = 2000;
 
+/** Corners of the box around the POSITION attribute alone (three's computeBoundingBox also
+ * spans every morph target at weight 1, which no vertex need reach: morphed meshes are
+ * measured at their drawn, morphed vertices as well). */
 function boxCorners(geometry) {
-  geometry.computeBoundingBox();
-  const b = geometry.boundingBox;
+  const b = new THREE.Box3().setFromBufferAttribute(geometry.attributes.position);
   const out = [];
   for (const x of [b.min.x, b.max.x]) for (const y of [b.min.y, b.max.y]) for (const z of [b.min.z, b.max.z]) out.push(new THREE.Vector3(x, y, z));
   return out;
