@@ -114,20 +114,23 @@ pub enum TargetError {
     },
     /// A whole-model motion in a document without scenes.
     #[error(
-        "motions[{0}]: the file has no scene, so there is no model to move as a whole; give the \
-         motion a `target` node"
+        "motions[{0}]: the glTF input has no scene, so there is no model to move as a whole; \
+         give the motion a `target` node"
     )]
     NoScene(usize),
     /// A whole-model motion whose roots other scenes share, differently.
     #[error(
-        "motions[{motion}]: nodes[{node}] is a root of the default scene and of scenes[{scene}], \
-         which has other roots: a new root cannot wrap it in both; give the motion a `target`"
+        "motions[{motion}]: nodes[{node}] is a root of the default scene, scenes[{default}], and \
+         of scenes[{scene}], which lacks the default scene's other roots: one new root cannot \
+         wrap it in both; give the motion a `target`"
     )]
     SharedRoot {
         /// Motion index.
         motion: usize,
         /// The node.
         node: usize,
+        /// The default scene.
+        default: usize,
         /// The other scene.
         scene: usize,
     },
@@ -190,6 +193,7 @@ fn check_wrappable(graph: &SceneGraph, motion: usize) -> Result<(), TargetError>
                 return Err(TargetError::SharedRoot {
                     motion,
                     node,
+                    default,
                     scene: s,
                 });
             }

@@ -72,9 +72,9 @@ const CASES = [
   { input: 'morph.glb', kind: 'Blender shape keys (morph targets)', spec: 'whole' },
   { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'whole' },
   { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'instanced' },
-  { input: 'two_scenes.gltf', kind: 'two scenes, shared root (+.bin)', spec: 'whole' },
+  { input: 'two_scenes.gltf', kind: 'REFUSE: whole model, a root shared by another scene', spec: 'whole', refuse: 'shared_root' },
   { input: 'two_scenes.gltf', kind: 'two scenes, shared root (+.bin)', spec: 'shared_root' },
-  { input: 'no_scenes.gltf', kind: 'no scenes', spec: 'whole' },
+  { input: 'no_scenes.gltf', kind: 'REFUSE: whole model, no scenes', spec: 'whole', refuse: 'no_scene' },
   { input: 'texture_transform.glb', kind: 'KHR_texture_transform required', spec: 'whole' },
   { input: 'data_uri_png.gltf', kind: 'data-URI PNG (.gltf)', spec: 'whole' },
   { input: 'skinned.glb', kind: 'REFUSE: target is the skinned mesh', spec: 'skin_mesh_node', refuse: 'skinned_node' },
@@ -103,6 +103,24 @@ const REFUSALS = {
     const miss = [];
     if (!/ignor/i.test(msg) || !/transform/i.test(msg)) miss.push("does not say glTF ignores the node's transform");
     if (!msg.includes(name)) miss.push(`does not name the root joint \`${name}\``);
+    return miss;
+  },
+  // A whole-model motion where a root of the default scene is also a root of a scene that lacks
+  // the default scene's other roots: one new root cannot wrap it in both (README, Placement).
+  shared_root(msg, c) {
+    const j = readGltf(c.inPath).json;
+    const def = j.scene ?? 0;
+    const other = j.scenes.findIndex((s, i) => i !== def && s.nodes.some((n) => j.scenes[def].nodes.includes(n)));
+    const miss = [];
+    if (!msg.includes(`scenes[${def}]`) || !msg.includes(`scenes[${other}]`)) miss.push(`does not name scenes[${def}] and scenes[${other}]`);
+    if (!/target/.test(msg)) miss.push('does not say to give a `target`');
+    return miss;
+  },
+  // A whole-model motion in a document without scenes: nothing is "the model".
+  no_scene(msg) {
+    const miss = [];
+    if (!/no scene/.test(msg)) miss.push('does not say the file has no scene');
+    if (!/target/.test(msg)) miss.push('does not say to give a `target`');
     return miss;
   },
   // An unknown required extension: after the file name, the message starts with its name.
