@@ -473,26 +473,28 @@ fn morph_targets_grow_the_box_by_their_reach() {
 }
 
 /// A joint `bone` (child of `hips`) and a mesh skinned to it with weight 1 everywhere, its
-/// inverse bind matrix the inverse of the bone's rest world transform: the same drawing as the
-/// mesh placed as the bone's child.
+/// inverse bind matrix the inverse of the bone's world transform at bind time (not its rest
+/// pose): the same drawing as the mesh placed as the bone's child.
 fn skinned_pair(dir: &Path) -> (PathBuf, PathBuf) {
     let points = shape();
     let hips_t = [0.5f32, 1.0, 0.0];
+    // hips' inverse bind matrix is at its rest pose; only the bone's differs.
     let bone_t = [0.0f32, 2.0, 1.0];
     let world = [
         hips_t[0] + bone_t[0],
         hips_t[1] + bone_t[1],
         hips_t[2] + bone_t[2],
     ];
-    // The mesh in bind space is where it is drawn at rest: the child's points moved by the
-    // bone's world translation.
+    // The skeleton was bound elsewhere than its rest pose: the bone's world translation at
+    // bind time is `bound_at`, and the mesh in bind space is the child's points moved there.
+    let bound_at = [world[0] + 0.75, world[1] - 0.5, world[2] + 0.25];
     let bind: Vec<[f64; 3]> = points
         .iter()
         .map(|p| {
             [
-                p[0] + f64::from(world[0]),
-                p[1] + f64::from(world[1]),
-                p[2] + f64::from(world[2]),
+                p[0] + f64::from(bound_at[0]),
+                p[1] + f64::from(bound_at[1]),
+                p[2] + f64::from(bound_at[2]),
             ]
         })
         .collect();
@@ -524,9 +526,9 @@ fn skinned_pair(dir: &Path) -> (PathBuf, PathBuf) {
     );
     #[rustfmt::skip]
     let ibm: Vec<f32> = [
-        // hips: inverse of translate(hips_t); bone: inverse of translate(world). Column-major.
+        // hips: inverse of translate(hips_t); bone: inverse of translate(bound_at). Column-major.
         [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -hips_t[0], -hips_t[1], -hips_t[2], 1.0],
-        [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -world[0], -world[1], -world[2], 1.0],
+        [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -bound_at[0], -bound_at[1], -bound_at[2], 1.0],
     ].concat();
     let ibm = s.floats(&ibm, "MAT4", false);
     let bone = s.node(json!({"name": "bone", "translation": bone_t}));
@@ -558,7 +560,7 @@ fn skinned_vertices_are_bounded_through_their_joints() {
             close(channel_error(&a), channel_error(&b), 1e-4),
             "{a}\n{b}"
         );
-        assert!(bound_names(&b).contains(&"skinned".to_string()), "{b}");
+        assert_eq!(bound_names(&b), vec!["skinned".to_string()], "{b}");
         // verify measures the skinned vertices: its error is not zero.
         assert!(num(&vb, "max_error") > 0.0, "{vb}");
         assert!(num(&vb, "max_error") <= num(&b, "tolerance"), "{vb}");
@@ -719,4 +721,119 @@ fn verify_refuses_files_that_are_not_this_input_plus_the_bake() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(out.exists());
+}
+
+/// Rewrites the JSON chunk of a GLB.
+fn rewrite_glb_json(path: &Path, edit: impl FnOnce(&mut Value)) {
+    let bytes = std::fs::read(path).unwrap();
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut j: Value = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    edit(&mut j);
+    let rest = &bytes[20 + len..];
+    let mut text = serde_json::to_vec(&j).unwrap();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let mut out = Vec::new();
+    out.extend_from_slice(&bytes[..8]);
+    out.extend_from_slice(&((20 + text.len() + rest.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(rest);
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn verify_takes_f32_bounds_written_with_f64_digits_and_empty_samplers() {
+    let dir = temp_dir("verify-rewritten");
+    let mut d = Doc::new();
+    let pos = d.vec3_f32(&shape());
+    let mesh = d.mesh(pos, json!({}));
+    let n = d.node(json!({"name": "part", "mesh": mesh}));
+    d.root(n);
+    // Another animation whose sampler accessors are empty (count 0), as some tools leave them.
+    let empty_in = d.accessor(
+        &[0; 4],
+        json!({"componentType": 5126, "count": 0, "type": "SCALAR"}),
+    );
+    let empty_out = d.accessor(
+        &[0; 4],
+        json!({"componentType": 5126, "count": 0, "type": "VEC3"}),
+    );
+    d.json["animations"] = json!([{"name": "Empty",
+        "samplers": [{"input": empty_in, "output": empty_out}],
+        "channels": [{"sampler": 0, "target": {"node": n, "path": "scale"}}]}]);
+    let input = dir.join("input.glb");
+    d.write_glb(&input);
+    // A duration that f32 does not hold exactly.
+    let s = dir.join("slow.json");
+    std::fs::write(
+        &s,
+        r#"{"name": "slow", "kind": "bezier", "duration": 0.7, "poses": [
+            {"translation": [0, 0, 0]},
+            {"translation": [1, 2, 0], "rotation": {"axis": [0, 1, 0], "angle_deg": 50}}]}"#,
+    )
+    .unwrap();
+    let o = bin()
+        .arg("bake")
+        .arg(&input)
+        .arg("--motion")
+        .arg(&s)
+        .arg("-o")
+        .arg(dir.join("out.glb"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.join("out.glb");
+    let verify = || {
+        bin()
+            .arg("verify")
+            .arg(&out)
+            .arg("--motion")
+            .arg(&s)
+            .arg("--input")
+            .arg(&input)
+            .output()
+            .unwrap()
+    };
+    let v = verify();
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // Tools write an f32 bound with its shortest f32 digits (0.7) or with the digits of the
+    // f64 it widens to (0.699999988079071): both are the same glTF float.
+    let shortest = |x: f64| format!("{}", x as f32).parse::<f64>().unwrap();
+    let widened = |x: f64| f64::from(x as f32);
+    for form in [shortest, widened] {
+        let mut changed = 0;
+        rewrite_glb_json(&out, |j| {
+            let times: Vec<usize> = j["animations"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .flat_map(|a| a["samplers"].as_array().unwrap().clone())
+                .map(|s| s["input"].as_u64().unwrap() as usize)
+                .collect();
+            for t in times {
+                for key in ["min", "max"] {
+                    if let Some(x) = j["accessors"][t][key][0].as_f64() {
+                        if form(x) != x {
+                            changed += 1;
+                        }
+                        j["accessors"][t][key] = json!([form(x)]);
+                    }
+                }
+            }
+        });
+        assert!(
+            changed > 0,
+            "0.7 s is not an f32: each form changes the file"
+        );
+        let v = verify();
+        assert!(
+            v.status.success(),
+            "{}{}",
+            String::from_utf8_lossy(&v.stdout),
+            String::from_utf8_lossy(&v.stderr)
+        );
+    }
 }

@@ -81,6 +81,13 @@ impl GltfView {
                         it.flat_map(|x| x.map(|y| dequantize(c, n, f64::from(y))))
                             .collect()
                     }),
+                    // Only MAT4 of floats is read (inverse bind matrices); its columns have
+                    // no padding.
+                    16 => Iter::<[[$t; 4]; 4]>::new(acc, get).map(|it| {
+                        it.flat_map(|m| m.into_iter().flatten())
+                            .map(|y| dequantize(c, n, f64::from(y)))
+                            .collect()
+                    }),
                     _ => None,
                 }
             };

@@ -59,19 +59,19 @@ console.warn = (...a) => { const s = a.join(' '); if (!seenWarnings.has(s)) { se
 // --- the cases ---------------------------------------------------------------------------------
 const CASES = [
   { input: 'teapot.glb', kind: 'Blender OBJ->glTF (float)', spec: 'whole' },
-  { input: 'teapot_gltfpack.glb', kind: 'gltfpack (KHR_mesh_quantization)', spec: 'whole' },
-  { input: 'teapot_gltfpack_cc.glb', kind: 'gltfpack -cc (EXT_meshopt_compression)', spec: 'whole' },
+  { input: 'teapot_gltfpack.glb', kind: 'gltfpack (KHR_mesh_quantization)', spec: 'whole', bound: ['mesh'] },
+  { input: 'teapot_gltfpack_cc.glb', kind: 'gltfpack -cc (EXT_meshopt_compression)', spec: 'whole', bound: ['declared bounds'] },
   { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'whole' },
   { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'lid' },
-  { input: 'teapot_gt_meshopt.glb', kind: 'gltf-transform meshopt', spec: 'whole' },
-  { input: 'teapot_gt_draco.glb', kind: 'gltf-transform draco', spec: 'whole' },
+  { input: 'teapot_gt_meshopt.glb', kind: 'gltf-transform meshopt', spec: 'whole', bound: ['declared bounds'] },
+  { input: 'teapot_gt_draco.glb', kind: 'gltf-transform draco', spec: 'whole', bound: ['declared bounds'] },
   { input: 'hierarchy.glb', kind: 'fixture (camera, matrix, animation)', spec: 'whole' },
-  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'whole' },
-  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_bone' },
-  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_armature' },
-  { input: 'morph.glb', kind: 'Blender shape keys (morph targets)', spec: 'whole' },
-  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'whole' },
-  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'instanced' },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'whole', bound: ['skinned'] },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_bone', bound: ['skinned'] },
+  { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'skin_armature', bound: ['skinned'] },
+  { input: 'morph.glb', kind: 'Blender shape keys (morph targets)', spec: 'whole', bound: ['morph'] },
+  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'whole', bound: ['instanced'] },
+  { input: 'instancing.glb', kind: 'EXT_mesh_gpu_instancing (12)', spec: 'instanced', bound: ['instanced'] },
   { input: 'two_scenes.gltf', kind: 'REFUSE: whole model, a root shared by another scene', spec: 'whole', refuse: 'shared_root' },
   { input: 'two_scenes.gltf', kind: 'two scenes, shared root (+.bin)', spec: 'shared_root' },
   { input: 'no_scenes.gltf', kind: 'REFUSE: whole model, no scenes', spec: 'whole', refuse: 'no_scene' },
@@ -250,6 +250,14 @@ async function runCase(c, interp) {
   row.details.push(`bake: ${summary.interpolation}, tolerance ${exp(tol)}; ` +
     summary.channels.map((ch) => `motions[${ch.motion}] -> \`${ch.node_name}\`: ${ch.keys} keys, largest error ${exp(ch.max_error)}`).join('; ') +
     (summary.warnings?.length ? `; warnings: ${summary.warnings.join(' | ')}` : ''));
+
+  // the bound the bake names: what the input carries, read from the data (not conservative)
+  if (c.bound) {
+    const named = summary.bound ?? [];
+    const ok = c.bound.every((b) => named.includes(b)) && !named.some((b) => /conservative/.test(b));
+    row.details.push(`bound: ${named.join(', ')}${ok ? '' : ` (expected ${c.bound.join(', ')}, nothing conservative)`}`);
+    checks.push(ok);
+  }
 
   // verify
   const ver = run(['verify', outPath, '--motion', c.specPath, '--input', c.inPath, '--json']);
