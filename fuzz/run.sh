@@ -30,6 +30,10 @@ cp ../tests/bad/*.json "$corpus/spec/"
 head -c 20000 ../fixtures/teapot.obj >"$corpus/obj/teapot_head.obj"
 cp ../tests/bad/*.obj "$corpus/obj/"
 cp ../fixtures/hierarchy.glb ../tests/bad/*.glb "$corpus/gltf/"
+# Real-world seeds (issue #11), made by tests/realworld/make_inputs.sh: Blender's skinned and
+# shape-key exports, gltfpack's quantized and meshopt outputs, glTF-Transform's Draco, and
+# hand-written instancing, quantization and a required texture extension.
+cp seeds/gltf/*.glb "$corpus/gltf/"
 cargo fuzz build --release --debug-assertions 2>&1 | tail -1
 status=0
 for t in spec obj gltf bake_verify; do
