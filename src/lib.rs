@@ -34,6 +34,7 @@
 //! ```
 
 pub mod bake;
+pub mod bound;
 pub mod cli;
 pub mod frames;
 pub mod io;

@@ -299,23 +299,29 @@ impl SceneGraph {
 }
 
 /// The largest singular value of the linear part of an affine map: how much it can stretch
-/// a length.
+/// a length. The largest eigenvalue of the symmetric `A^T A` in closed form (the
+/// trigonometric solution of its characteristic cubic), then rounded up by a few ulps so that
+/// it bounds the stretch from above.
 pub fn max_stretch(m: &DMat4) -> f64 {
     let a = DMat3::from_mat4(*m);
-    let ata = a.transpose() * a;
-    // Power iteration on the symmetric positive semi-definite A^T A.
-    let mut v = DVec3::new(0.577, 0.5774, 0.5773);
-    let mut lambda = 0.0;
-    for _ in 0..100 {
-        let w = ata * v;
-        let len = w.length();
-        if len == 0.0 {
-            return 0.0;
+    let s = a.transpose() * a;
+    let (c0, c1, c2) = (s.x_axis, s.y_axis, s.z_axis);
+    let p1 = c1.x * c1.x + c2.x * c2.x + c2.y * c2.y;
+    let q = (c0.x + c1.y + c2.z) / 3.0;
+    let top = if p1 == 0.0 {
+        c0.x.max(c1.y).max(c2.z)
+    } else {
+        let p2 = (c0.x - q).powi(2) + (c1.y - q).powi(2) + (c2.z - q).powi(2) + 2.0 * p1;
+        let p = (p2 / 6.0).sqrt();
+        if p == 0.0 {
+            q
+        } else {
+            let b = (s - DMat3::from_diagonal(DVec3::splat(q))) * (1.0 / p);
+            let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+            q + 2.0 * p * (r.acos() / 3.0).cos()
         }
-        lambda = len;
-        v = w / len;
-    }
-    lambda.sqrt()
+    };
+    top.max(0.0).sqrt() * (1.0 + 1e-12)
 }
 
 /// A node matrix as translation, rotation and scale, if it is one (no shear, no reflection

@@ -6,6 +6,11 @@
 //! sharing nothing with the baker's playback. The world transform of every mesh node is
 //! compared with the analytic one at dense times, at every key and at every midpoint between
 //! keys; the deviation is measured at the 8 corners of each mesh's box, in scene units.
+//!
+//! Beside that sampled maximum, the certified bound over every time ([`crate::bound`]) of the
+//! file's keys against the exact motions; the file passes on the certified bound.
+
+mod certified;
 
 use std::collections::BTreeSet;
 
@@ -82,12 +87,32 @@ pub struct VerifyReport {
     /// What the comparison covers, as in the bake's report: `mesh`, `skinned`, `instanced`,
     /// `morph`, ...
     pub bound: Vec<&'static str>,
+    /// The certified bound on the deviation over every time, in scene units (docs/bound.md).
+    pub certified_error: f64,
+    /// Near where the bound is largest.
+    pub certified_error_time: f64,
+    /// `within` (certified within the tolerance), `beyond` (sampled beyond it, or a
+    /// problem) or `unproven` (sampled within, certified bound beyond: the bound may be loose
+    /// on keys that other tools wrote).
+    pub outcome: Outcome,
+}
+
+/// What a verification concluded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// The certified bound is within the tolerance and there is no problem.
+    Within,
+    /// The sampled deviation exceeds the tolerance, or there is a problem.
+    Beyond,
+    /// The sampled deviation is within the tolerance but the certified bound is not.
+    Unproven,
 }
 
 impl VerifyReport {
-    /// Within tolerance and without problems.
+    /// Certified within the tolerance and without problems.
     pub fn passed(&self) -> bool {
-        self.max_error <= self.tolerance && self.problems.is_empty()
+        self.outcome == Outcome::Within
     }
 }
 
@@ -180,6 +205,15 @@ pub fn verify(
             }
         }
     }
+    let (certified_error, certified_error_time) =
+        certified::certified_error(input, &out_graph, &targets, placements, &played, player);
+    let outcome = if !problems.is_empty() || worst.0.is_nan() || worst.0 > tolerance {
+        Outcome::Beyond
+    } else if certified_error <= tolerance {
+        Outcome::Within
+    } else {
+        Outcome::Unproven
+    };
     Ok(VerifyReport {
         animation: animation_name.to_string(),
         tolerance,
@@ -195,6 +229,9 @@ pub fn verify(
         channels,
         problems,
         bound,
+        certified_error,
+        certified_error_time,
+        outcome,
     })
 }
 

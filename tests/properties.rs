@@ -2,86 +2,12 @@
 
 mod common;
 
-use common::{knots, pose, pose_distance, probe_points, short_way, weight};
+use common::{bezier, bspline, interpolating, knots, pose_distance, probe_points};
 use glam::{DVec3, DVec4};
 use proptest::prelude::*;
 use ratmotion::math::bspline::{basis_funs, find_span};
 use ratmotion::motion::point_trajectory;
-use ratmotion::{
-    BSplineMotion, BezierMotion, DualQuat, InterpolatingMotion, Key, Motion, MotionError, Side,
-};
-
-fn bezier() -> impl Strategy<Value = BezierMotion> {
-    (1usize..=6)
-        .prop_flat_map(|n| {
-            (
-                prop::collection::vec(pose(), n + 1),
-                prop::collection::vec(weight(), n + 1),
-                0.5..5.0f64,
-            )
-        })
-        .prop_filter_map("non-degenerate", |(poses, weights, d)| {
-            BezierMotion::try_new(short_way(poses), weights, d).ok()
-        })
-}
-
-/// A B-spline motion together with the knot vector and duration it was built from.
-fn bspline() -> impl Strategy<Value = (BSplineMotion, Vec<f64>, f64)> {
-    (1usize..=4, 0usize..=5)
-        .prop_flat_map(|(p, extra)| {
-            let m = p + 1 + extra;
-            (
-                Just(p),
-                prop::collection::vec(pose(), m),
-                prop::collection::vec(weight(), m),
-                prop::collection::vec(any::<u32>(), 1..6),
-                -2.0..2.0f64,
-                0.5..4.0f64,
-                0.5..5.0f64,
-            )
-        })
-        .prop_filter_map(
-            "non-degenerate",
-            |(p, poses, weights, picks, a, len, duration)| {
-                let k = knots(p, poses.len(), a, a + len, &picks);
-                let poses = short_way(poses);
-                BSplineMotion::try_new(&poses, &weights, p, &k, duration)
-                    .ok()
-                    .map(|m| (m, k, duration))
-            },
-        )
-}
-
-fn interpolating() -> impl Strategy<Value = InterpolatingMotion> {
-    (2usize..=8, 1usize..=4)
-        .prop_flat_map(|(m, p)| {
-            (
-                prop::collection::vec(pose(), m),
-                prop::collection::vec(weight(), m),
-                prop::collection::vec(0.2..2.0f64, m),
-                -3.0..3.0f64,
-                Just(p),
-            )
-        })
-        .prop_filter_map("non-degenerate", |(poses, weights, gaps, t0, p)| {
-            let mut t = t0;
-            let keys = short_way(poses)
-                .into_iter()
-                .zip(weights)
-                .zip(gaps)
-                .map(|((pose, weight), gap)| {
-                    let key = Key {
-                        time: t,
-                        pose,
-                        weight,
-                    };
-                    t += gap;
-                    key
-                })
-                .collect();
-            InterpolatingMotion::try_new(keys, p).ok()
-        })
-}
+use ratmotion::{BSplineMotion, BezierMotion, DualQuat, Motion, MotionError, Side};
 
 fn assert_trajectory_matches_pose(motion: &impl Motion) -> Result<(), TestCaseError> {
     let (a, b) = motion.domain();

@@ -1,23 +1,23 @@
-//! Adaptive key placement with an error guarantee.
+//! Adaptive key placement with a certified error bound.
 //!
 //! The deviation between the exact and the played motion at a point `y` of the driven frame
 //! is `|(R1 - R2) y + (d1 - d2)|`, convex in `y`; its maximum over a mesh is at most its
-//! maximum over the 8 corners of a box around the mesh (MATH.md). Keys are placed greedily,
-//! each segment as long as it can be while its sampled error stays under a margin of the
-//! tolerance; then every segment is checked again, densely, against the keys as stored (f32
-//! times and values), and any that fails is split at its worst time until all pass. No key
-//! is dropped without that recheck.
+//! maximum over the 8 corners of a box around the mesh (docs/bound.md). Keys are placed
+//! greedily, each segment as long as it can be while its sampled error stays under a margin
+//! of the tolerance; then every segment's certified bound over all of its times
+//! ([`crate::bound::certify`]) is computed against the keys as stored (f32 times and values),
+//! and any segment whose bound exceeds the tolerance is split where the bound is largest
+//! until all pass. No key is dropped without that recheck.
 
 use glam::{DVec3, DVec4};
 
-use super::player::{play_segment, Interpolation, Player, StoredKey};
+use super::player::{play_segment, played_path, Interpolation, Player, StoredKey};
+use crate::bound::{certify, Certified, ExactPath};
 use crate::math::dual_quat::quat_to_vec4;
 use crate::motion::{Motion, Side};
 
 /// Samples per segment during placement.
 const SEARCH_SAMPLES: usize = 24;
-/// Samples per segment in the final check.
-pub const CHECK_SAMPLES: usize = 64;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
 const MARGIN: f64 = 0.9;
 /// Consecutive rotation keys keep a dot product of at least this (segments below 180 deg).
@@ -66,15 +66,36 @@ pub struct KeyJob<'a> {
     pub player: Player,
 }
 
-/// Placed keys and their measured error.
+/// Placed keys and their error.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Keys {
     /// The keys, as stored.
     pub keys: Vec<StoredKey>,
-    /// The largest deviation measured in the final check (frame of the driven node).
+    /// The largest deviation sampled in the final check (frame of the driven node).
     pub max_error: f64,
-    /// Where it was measured.
+    /// Where it was sampled.
     pub max_error_time: f64,
+    /// The certified bound over every time (frame of the driven node).
+    pub certified_error: f64,
+    /// Near where the bound is largest.
+    pub certified_error_time: f64,
+}
+
+/// Segments whose certified bound is below this fraction of the tolerance are not refined
+/// further (their bound holds; it need not be tight).
+const CERTIFY_FLOOR: f64 = 0.25;
+
+/// The certified bound on one segment, against the keys as stored.
+fn certified(exact: &ExactPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> Certified {
+    let played = played_path(k0, k1, job.interpolation, job.player);
+    certify(
+        exact,
+        &played,
+        k0.time,
+        k1.time,
+        job.corners,
+        CERTIFY_FLOOR * job.tolerance,
+    )
 }
 
 /// The spacing of f32 numbers near `x`.
@@ -185,7 +206,7 @@ fn feasible(
 /// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
 /// the tolerance at the corners.
 pub fn place_keys(
-    motion: &(impl Motion + ?Sized),
+    motion: &(dyn Motion + Sync),
     job: &KeyJob,
     breaks: &[f64],
 ) -> Result<Keys, KeyError> {
@@ -259,7 +280,7 @@ pub fn place_keys(
 }
 
 /// Keys at given times (the dense mode), checked like the adaptive ones but never split.
-pub fn keys_at(motion: &(impl Motion + ?Sized), job: &KeyJob, times: &[f64]) -> Keys {
+pub fn keys_at(motion: &(dyn Motion + Sync), job: &KeyJob, times: &[f64]) -> Keys {
     let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
     for &t in times {
         let prev = keys.last().map(|k| k.rotation);
@@ -269,39 +290,52 @@ pub fn keys_at(motion: &(impl Motion + ?Sized), job: &KeyJob, times: &[f64]) -> 
         }
         keys.push(k);
     }
-    let (max_error, max_error_time) = check_all(motion, job, &keys);
-    Keys {
-        keys,
-        max_error,
-        max_error_time,
+    let exact = ExactPath::new(motion);
+    let c = keys
+        .windows(2)
+        .map(|w| certified(&exact, job, &w[0], &w[1]))
+        .fold(none(keys[0].time), Certified::max);
+    keys_of(keys, c)
+}
+
+fn none(t: f64) -> Certified {
+    Certified {
+        bound: 0.0,
+        bound_time: t,
+        sampled: 0.0,
+        sampled_time: t,
     }
 }
 
-fn check_all(motion: &(impl Motion + ?Sized), job: &KeyJob, keys: &[StoredKey]) -> (f64, f64) {
-    keys.windows(2)
-        .map(|w| segment_error(motion, job, &w[0], &w[1], CHECK_SAMPLES))
-        .fold((0.0, keys[0].time), |a, b| if b.0 > a.0 { b } else { a })
+fn keys_of(keys: Vec<StoredKey>, c: Certified) -> Keys {
+    Keys {
+        keys,
+        max_error: c.sampled,
+        max_error_time: c.sampled_time,
+        certified_error: c.bound,
+        certified_error_time: c.bound_time,
+    }
 }
 
-/// The final check of every segment against the stored keys; failing segments are split at
-/// their worst time until every one passes.
+/// The final check of every segment against the stored keys, by the certified bound;
+/// failing segments are split where their bound is largest until every one passes.
 fn finish(
-    motion: &(impl Motion + ?Sized),
+    motion: &(dyn Motion + Sync),
     job: &KeyJob,
     mut keys: Vec<StoredKey>,
 ) -> Result<Keys, KeyError> {
+    let exact = ExactPath::new(motion);
     let mut i = 0;
-    let mut worst = (0.0f64, keys[0].time);
+    let mut worst = none(keys[0].time);
     while i + 1 < keys.len() {
-        let (e, t) = segment_error(motion, job, &keys[i], &keys[i + 1], CHECK_SAMPLES);
+        let c = certified(&exact, job, &keys[i], &keys[i + 1]);
         let ok_dot = keys[i].rotation.dot(keys[i + 1].rotation) >= MIN_DOT;
-        if e <= job.tolerance && ok_dot {
-            if e > worst.0 {
-                worst = (e, t);
-            }
+        if c.bound <= job.tolerance && ok_dot {
+            worst = worst.max(c);
             i += 1;
             continue;
         }
+        let t = c.bound_time;
         let split = if t > keys[i].time && t < keys[i + 1].time {
             t
         } else {
@@ -327,9 +361,5 @@ fn finish(
             return Err(KeyError::TooMany(MAX_KEYS));
         }
     }
-    Ok(Keys {
-        keys,
-        max_error: worst.0,
-        max_error_time: worst.1,
-    })
+    Ok(keys_of(keys, worst))
 }

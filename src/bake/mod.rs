@@ -136,11 +136,15 @@ pub struct ChannelReport {
     pub node_name: Option<String>,
     /// Keys in each of its channels (translation and rotation share them).
     pub keys: usize,
-    /// The largest deviation measured at the corners, in scene units (an upper bound: the
-    /// error in the node's frame times the parent's largest stretch).
+    /// The largest deviation sampled at the corners, in scene units (the error in the node's
+    /// frame times the parent's largest stretch).
     pub max_error: f64,
-    /// Where it was measured, in seconds.
+    /// Where it was sampled, in seconds.
     pub max_error_time: f64,
+    /// The certified bound over every time, in scene units (docs/bound.md).
+    pub certified_error: f64,
+    /// Near where the bound is largest, in seconds.
+    pub certified_error_time: f64,
 }
 
 /// What a bake did.
@@ -162,16 +166,21 @@ pub struct BakeReport {
     /// What the error bound covers: `mesh`, `skinned`, `skinned (conservative)`,
     /// `instanced`, `morph`, `declared bounds` (empty: nothing driven draws a vertex).
     pub bound: Vec<&'static str>,
-    /// Whether every channel's largest error is within the tolerance (always, unless dense).
+    /// Whether the certified error is within the tolerance (always, unless dense).
     pub within_tolerance: bool,
+    /// The largest sampled deviation over all channels, in scene units.
+    pub max_error: f64,
+    /// The certified bound on the error of any vertex at any time, in scene units: the
+    /// channels' bounds added along each chain of nested targets, the largest chain.
+    pub certified_error: f64,
     /// One entry per motion.
     pub channels: Vec<ChannelReport>,
 }
 
 impl BakeReport {
-    /// Whether every channel is within the tolerance.
+    /// Whether the certified error is within the tolerance.
     pub fn within_tolerance(&self) -> bool {
-        self.channels.iter().all(|c| c.max_error <= self.tolerance)
+        self.certified_error <= self.tolerance
     }
 }
 
@@ -221,6 +230,15 @@ pub fn bake(
         tolerance_basis,
         bound,
         within_tolerance: true,
+        max_error: channels.iter().map(|c| c.max_error).fold(0.0, f64::max),
+        certified_error: placement::chain_sum(
+            graph,
+            &targets,
+            &channels
+                .iter()
+                .map(|c| c.certified_error)
+                .collect::<Vec<_>>(),
+        ),
         channels,
     };
     report.within_tolerance = report.within_tolerance();
@@ -302,6 +320,8 @@ fn write_animation(
             keys: keys.keys.len(),
             max_error: keys.max_error * t.stretch,
             max_error_time: keys.max_error_time,
+            certified_error: keys.certified_error * t.stretch,
+            certified_error_time: keys.certified_error_time,
         });
     }
     doc.push(

@@ -7,9 +7,10 @@
 //! - [`Place::Node`]: the same, for a node given by index (the root an OBJ's objects hang
 //!   from).
 
-use glam::{DMat4, DVec3};
+use glam::{DMat4, DVec3, DVec4};
 
-use crate::motion::Motion;
+use crate::math::bernstein;
+use crate::motion::{control_matrices, Motion};
 use crate::scene::{decompose, max_stretch, Aabb, Bound, Local, SceneGraph};
 
 /// Where a motion goes.
@@ -307,13 +308,27 @@ pub(crate) fn resolve(
             }
         };
         let (corners, bound) = corners(graph, placements, &driven, i, scale);
+        // Below another driven node the parent's transform turns while it plays: its stretch
+        // is at most the product of its nodes' own stretches (a rotation stretches nothing).
+        let stretch = match d {
+            Driven::Node(n) if above(d) > 0 => {
+                let mut product = 1.0;
+                let mut p = graph.nodes[n].parent;
+                while let Some(q) = p {
+                    product *= max_stretch(&graph.nodes[q].local.matrix());
+                    p = graph.nodes[q].parent;
+                }
+                product
+            }
+            _ => max_stretch(&parent_world),
+        };
         out.push(Target {
             bound,
             motion: i,
             driven: d,
             scale,
             parent_world,
-            stretch: max_stretch(&parent_world),
+            stretch,
             corners,
             depth: max_depth,
         });
@@ -384,28 +399,10 @@ fn corners(
                     Local::Matrix(m) => decompose(&m).map_or(DVec3::ONE, |x| x.2),
                 };
                 let above = s * product(&path[..k]);
-                let below = product(&path[k + 1..]);
-                let (a, b) = motion.domain();
-                let mut swept: Option<Aabb> = None;
-                for step in 0..=256 {
-                    let t = a + (b - a) * f64::from(step) / 256.0;
-                    let p = motion.pose(t);
-                    let m = above
-                        * DMat4::from_scale_rotation_translation(
-                            inner_scale,
-                            p.rotation,
-                            p.translation,
-                        )
-                        * below;
-                    let bx = mesh_box.transformed(&m);
-                    swept = Some(swept.map_or(bx, |x| x.union(&bx)));
-                }
-                if let Some(bx) = swept {
-                    let pad = DVec3::splat(0.02 * bx.diagonal());
-                    boxes.push(Aabb {
-                        min: bx.min - pad,
-                        max: bx.max + pad,
-                    });
+                let below = DMat4::from_scale(inner_scale) * product(&path[k + 1..]);
+                let inner = mesh_box.transformed(&below);
+                if let Some(bx) = swept_box(motion, &inner) {
+                    boxes.push(bx.transformed(&above));
                 }
             }
         }
@@ -415,6 +412,63 @@ fn corners(
         // Nothing to move: measure at the node's origin.
         None => (vec![DVec3::ZERO], bound),
     }
+}
+
+/// A box that holds `b` under every pose of `motion`: each corner's trajectory is a rational
+/// Bézier curve with positive weights, so it lies in the hull of its projected control
+/// points (each piece cut in four, which tightens the hull); the box of all of them holds
+/// the moving box, whose points are convex combinations of its corners.
+fn swept_box(motion: &(dyn Motion + Sync), b: &Aabb) -> Option<Aabb> {
+    let mut out: Option<Aabb> = None;
+    for piece in motion.curve().pieces() {
+        let mats = control_matrices(&piece.controls);
+        for c in b.corners() {
+            let points: Vec<DVec4> = mats.iter().map(|h| *h * c.extend(1.0)).collect();
+            let (l, r) = bernstein::subdivide(&points, 0.5);
+            for half in [l, r] {
+                let (a, b) = bernstein::subdivide(&half, 0.5);
+                for quarter in [a, b] {
+                    let h = hull_box(&quarter, 12)?;
+                    out = Some(out.map_or(h, |o| o.union(&h)));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The box of a rational Bézier curve's projected control points, halving it while a
+/// weight is not positive; `None` past `splits` halvings.
+fn hull_box(points: &[DVec4], splits: u32) -> Option<Aabb> {
+    if points.iter().all(|p| p.w > 0.0) {
+        return Aabb::around(points.iter().map(|p| p.truncate() / p.w));
+    }
+    if splits == 0 {
+        return None;
+    }
+    let (l, r) = bernstein::subdivide(points, 0.5);
+    Some(hull_box(&l, splits - 1)?.union(&hull_box(&r, splits - 1)?))
+}
+
+/// The largest sum of `values` (one per target, in scene units) along a chain of nested
+/// targets: a vertex below several driven nodes carries all their errors.
+pub(crate) fn chain_sum(graph: &SceneGraph, targets: &[Target], values: &[f64]) -> f64 {
+    let above = |a: Driven, b: Driven| match (a, b) {
+        (Driven::NewRoot, _) => true,
+        (Driven::Node(_), Driven::NewRoot) => false,
+        (Driven::Node(x), Driven::Node(y)) => graph.is_ancestor_or_self(x, y),
+    };
+    targets
+        .iter()
+        .map(|t| {
+            targets
+                .iter()
+                .zip(values)
+                .filter(|(o, _)| above(o.driven, t.driven))
+                .map(|(_, v)| *v)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Where a tolerance comes from.

@@ -4,6 +4,8 @@
 
 use glam::{DQuat, DVec3, DVec4};
 
+use crate::bound::{PlayedPath, RotationSegment, TranslationSegment};
+
 /// Whose playback the tolerance holds for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Player {
@@ -99,6 +101,63 @@ pub(crate) fn play_segment(
     let n = rot.length();
     let rot = if n > 0.0 { rot / n } else { DVec4::W };
     (tr, DQuat::from_vec4(rot))
+}
+
+/// The segment between two stored keys as the certified bound sees it (the same playback as
+/// [`play_segment`], keys normalized).
+pub(crate) fn played_path(
+    k0: &StoredKey,
+    k1: &StoredKey,
+    interpolation: Interpolation,
+    player: Player,
+) -> PlayedPath {
+    let (t0, t1) = (k0.time, k1.time);
+    let (translation, rotation) = match interpolation {
+        Interpolation::Linear => {
+            let (q0, q1) = (DQuat::from_vec4(k0.rotation), DQuat::from_vec4(k1.rotation));
+            (
+                TranslationSegment::Linear {
+                    t0,
+                    t1,
+                    p0: k0.translation,
+                    p1: k1.translation,
+                },
+                match player {
+                    Player::Gltf => RotationSegment::Slerp { t0, t1, q0, q1 },
+                    Player::Blender => RotationSegment::Nlerp { t0, t1, q0, q1 },
+                },
+            )
+        }
+        Interpolation::Cubic => {
+            let td = t1 - t0;
+            (
+                TranslationSegment::Cubic {
+                    t0,
+                    t1,
+                    controls: [
+                        k0.translation,
+                        k0.translation + k0.out_tangent.0 * (td / 3.0),
+                        k1.translation - k1.in_tangent.0 * (td / 3.0),
+                        k1.translation,
+                    ],
+                },
+                RotationSegment::Cubic {
+                    t0,
+                    t1,
+                    controls: [
+                        k0.rotation,
+                        k0.rotation + k0.out_tangent.1 * (td / 3.0),
+                        k1.rotation - k1.in_tangent.1 * (td / 3.0),
+                        k1.rotation,
+                    ],
+                },
+            )
+        }
+    };
+    PlayedPath {
+        pieces: vec![(t0, translation, rotation)],
+        end: t1,
+    }
 }
 
 #[cfg(test)]

@@ -195,10 +195,10 @@ pub fn run_bake(
     warnings.extend(also_driven(&loaded.view, &report));
     if !report.within_tolerance {
         warnings.push(format!(
-            "the dense keys depart from the exact motion by up to {:.3e}, beyond the tolerance \
-             {:.3e}; the file is written, one key per frame as asked",
-            largest_error(&report),
-            report.tolerance
+            "the dense keys may depart from the exact motion by up to {:.3e} (certified; \
+             {:.3e} sampled), beyond the tolerance {:.3e}; the file is written, one key per \
+             frame as asked",
+            report.certified_error, report.max_error, report.tolerance
         ));
     }
     Ok(BakeOutcome {
@@ -237,10 +237,6 @@ fn also_driven(view: &crate::io::GltfView, report: &BakeReport) -> Vec<String> {
     out
 }
 
-fn largest_error(r: &BakeReport) -> f64 {
-    r.channels.iter().map(|c| c.max_error).fold(0.0, f64::max)
-}
-
 /// The summary: per motion the node it drives, its keys per channel and its largest error,
 /// then the files written.
 pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Result<()> {
@@ -257,13 +253,15 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Re
     for c in &r.channels {
         writeln!(
             out,
-            "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s",
+            "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s, \
+             certified bound {:.3e}",
             c.motion,
             c.name.as_deref().map_or(String::new(), |n| format!(" `{n}`")),
             c.node_name.as_deref().unwrap_or("-"),
             c.keys,
             c.max_error,
-            c.max_error_time
+            c.max_error_time,
+            c.certified_error
         )?;
     }
     match r.tolerance_basis {
@@ -276,9 +274,9 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Re
     if !r.within_tolerance {
         writeln!(
             out,
-            "  beyond the tolerance: largest error {:.3e} > {:.3e}",
-            largest_error(r),
-            r.tolerance
+            "  beyond the tolerance: certified bound {:.3e} > {:.3e} (largest sampled error \
+             {:.3e})",
+            r.certified_error, r.tolerance, r.max_error
         )?;
     }
     for (f, size) in &o.files {

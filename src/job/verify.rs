@@ -9,7 +9,7 @@ use crate::bake::{Player, Tolerance};
 use crate::cli::VerifyArgs;
 use crate::io;
 use crate::spec::SpecFile;
-use crate::verify::{verify, Baked, VerifyReport};
+use crate::verify::{verify, Baked, Outcome, VerifyReport};
 
 /// A checked verify job.
 #[derive(Clone, Debug)]
@@ -78,12 +78,20 @@ pub(super) fn print_summary(out: &mut dyn Write, r: &VerifyReport) -> std::io::R
     }
     writeln!(
         out,
-        "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); tolerance {:.3e}: {}",
+        "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); certified \
+         bound {:.3e} over all times; tolerance {:.3e}: {}",
         r.max_error,
         r.max_error_node.as_deref().unwrap_or("-"),
         r.max_error_time,
         r.samples,
+        r.certified_error,
         r.tolerance,
-        if r.passed() { "ok" } else { "FAILED" }
+        match r.outcome {
+            Outcome::Within => "ok",
+            Outcome::Beyond => "FAILED",
+            Outcome::Unproven =>
+                "NOT PROVEN (the sampled deviation is within the tolerance, the certified bound \
+                 is not: the keys may hold between samples, but nothing shows it)",
+        }
     )
 }

@@ -4,7 +4,7 @@
 
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;
-use ratmotion::{Dual, Pose};
+use ratmotion::{BSplineMotion, BezierMotion, Dual, InterpolatingMotion, Key, Pose};
 
 /// Corners of a box of half-size 2 around (1, -0.5, 0.25): points at which poses are compared.
 pub fn probe_points() -> Vec<DVec3> {
@@ -92,4 +92,77 @@ pub fn knots(p: usize, controls: usize, a: f64, b: f64, picks: &[u32]) -> Vec<f6
     v.extend(capped);
     v.extend(std::iter::repeat_n(b, p + 1));
     v
+}
+
+/// A random Bézier motion of degree 1 to 6 with dual weights.
+pub fn bezier() -> impl Strategy<Value = BezierMotion> {
+    (1usize..=6)
+        .prop_flat_map(|n| {
+            (
+                prop::collection::vec(pose(), n + 1),
+                prop::collection::vec(weight(), n + 1),
+                0.5..5.0f64,
+            )
+        })
+        .prop_filter_map("non-degenerate", |(poses, weights, d)| {
+            BezierMotion::try_new(short_way(poses), weights, d).ok()
+        })
+}
+
+/// A B-spline motion together with the knot vector and duration it was built from.
+pub fn bspline() -> impl Strategy<Value = (BSplineMotion, Vec<f64>, f64)> {
+    (1usize..=4, 0usize..=5)
+        .prop_flat_map(|(p, extra)| {
+            let m = p + 1 + extra;
+            (
+                Just(p),
+                prop::collection::vec(pose(), m),
+                prop::collection::vec(weight(), m),
+                prop::collection::vec(any::<u32>(), 1..6),
+                -2.0..2.0f64,
+                0.5..4.0f64,
+                0.5..5.0f64,
+            )
+        })
+        .prop_filter_map(
+            "non-degenerate",
+            |(p, poses, weights, picks, a, len, duration)| {
+                let k = knots(p, poses.len(), a, a + len, &picks);
+                let poses = short_way(poses);
+                BSplineMotion::try_new(&poses, &weights, p, &k, duration)
+                    .ok()
+                    .map(|m| (m, k, duration))
+            },
+        )
+}
+
+pub fn interpolating() -> impl Strategy<Value = InterpolatingMotion> {
+    (2usize..=8, 1usize..=4)
+        .prop_flat_map(|(m, p)| {
+            (
+                prop::collection::vec(pose(), m),
+                prop::collection::vec(weight(), m),
+                prop::collection::vec(0.2..2.0f64, m),
+                -3.0..3.0f64,
+                Just(p),
+            )
+        })
+        .prop_filter_map("non-degenerate", |(poses, weights, gaps, t0, p)| {
+            let mut t = t0;
+            let keys = short_way(poses)
+                .into_iter()
+                .zip(weights)
+                .zip(gaps)
+                .map(|((pose, weight), gap)| {
+                    let key = Key {
+                        time: t,
+                        pose,
+                        weight,
+                    };
+                    t += gap;
+                    key
+                })
+                .collect();
+            InterpolatingMotion::try_new(keys, p).ok()
+        })
 }

@@ -1,0 +1,251 @@
+//! A certified error bound: an upper bound, over every time of an interval, on the distance
+//! between two rigid motions at given points (docs/bound.md, "Over time").
+//!
+//! Both motions are [`RigidPath`]s: the exact rational motion ([`ExactPath`]) and what a glTF
+//! player draws from keys ([`PlayedPath`]), or any two played paths (re-keying an animation
+//! compares two of those). On each interval where both are smooth, the deviation
+//! `e(t) = |x1(t) - x2(t)|` at a point is bounded between samples `s_i`, `s_i + h` by
+//!
+//! ```text
+//! e(t) <= (e_i + e_{i+1} + D h) / 2,   D = (|v_i| + |v_{i+1}| + M h) / 2,
+//! ```
+//!
+//! where `v` is the sampled difference of the points' velocities and `M` an upper bound on
+//! the difference of their accelerations over the interval, the sum of each path's own bound
+//! ([`RigidPath::accel_bound`]: Bernstein coefficients for the exact motion, closed forms for
+//! slerp, nlerp and the normalized cubic Hermite). Samples are refined until the bound is
+//! within 10% of the sampled maximum.
+
+mod exact;
+mod played;
+
+use glam::{DQuat, DVec3};
+
+pub use exact::ExactPath;
+pub use played::{PlayedPath, RotationSegment, TranslationSegment};
+
+use crate::motion::Side;
+
+/// Samples per smooth interval at the start of refinement.
+const FIRST_SAMPLES: usize = 16;
+/// Samples per smooth interval at most.
+pub const MAX_SAMPLES: usize = 4096;
+/// Refinement stops once the bound is within this factor of the sampled maximum.
+const TIGHT: f64 = 1.1;
+
+/// A rigid motion at one time: the pose, the world angular velocity and the velocity of the
+/// origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidState {
+    /// Rotation (unit).
+    pub rotation: DQuat,
+    /// Translation.
+    pub translation: DVec3,
+    /// Angular velocity, in the frame the translation is in, per second.
+    pub angular_velocity: DVec3,
+    /// Velocity of the translation, per second.
+    pub velocity: DVec3,
+}
+
+impl RigidState {
+    /// Where the point `y` of the moving frame is.
+    pub fn point(&self, y: DVec3) -> DVec3 {
+        self.rotation * y + self.translation
+    }
+
+    /// The velocity of the point `y` of the moving frame.
+    pub fn point_velocity(&self, y: DVec3) -> DVec3 {
+        self.angular_velocity.cross(self.rotation * y) + self.velocity
+    }
+}
+
+/// A rigid motion over time that can bound its own points' accelerations.
+pub trait RigidPath {
+    /// The motion at `t`; at a time where it is not smooth, `side` says which limit.
+    fn state(&self, t: f64, side: Side) -> RigidState;
+    /// Times strictly inside `(a, b)` where the motion is not smooth (pieces start).
+    fn breaks(&self, a: f64, b: f64) -> Vec<f64>;
+    /// An upper bound on `|d^2/dt^2 (R(t) y + d(t))|` over `[a, b]`, an interval without
+    /// breaks; `+inf` when none can be given.
+    fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64;
+}
+
+/// What [`certify`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Certified {
+    /// An upper bound on the deviation over every time of the interval and every point.
+    pub bound: f64,
+    /// Near where the bound is largest (the middle of the sample step).
+    pub bound_time: f64,
+    /// The largest deviation at the samples.
+    pub sampled: f64,
+    /// Where.
+    pub sampled_time: f64,
+}
+
+impl Certified {
+    const NONE: Certified = Certified {
+        bound: 0.0,
+        bound_time: 0.0,
+        sampled: 0.0,
+        sampled_time: 0.0,
+    };
+
+    /// The larger of two results, each field on its own.
+    pub fn max(self, other: Certified) -> Certified {
+        let (bound, bound_time) = if other.bound > self.bound || other.bound.is_nan() {
+            (other.bound, other.bound_time)
+        } else {
+            (self.bound, self.bound_time)
+        };
+        let (sampled, sampled_time) = if other.sampled > self.sampled {
+            (other.sampled, other.sampled_time)
+        } else {
+            (self.sampled, self.sampled_time)
+        };
+        Certified {
+            bound,
+            bound_time,
+            sampled,
+            sampled_time,
+        }
+    }
+}
+
+fn nan_to_inf(x: f64) -> f64 {
+    if x.is_nan() {
+        f64::INFINITY
+    } else {
+        x
+    }
+}
+
+/// Bounds the deviation between `a` and `b` at `points` over `[t0, t1]`. Refinement stops
+/// when the bound is within 10% of the sampled maximum, or at most `floor` (a bound that
+/// small needs no refining; 0 for the tightest bound).
+pub fn certify(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    t0: f64,
+    t1: f64,
+    points: &[DVec3],
+    floor: f64,
+) -> Certified {
+    let mut cuts = a.breaks(t0, t1);
+    cuts.extend(b.breaks(t0, t1));
+    cuts.retain(|&c| c > t0 && c < t1);
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let mut ends = vec![t0];
+    ends.extend(cuts);
+    ends.push(t1);
+    let mut out = Certified::NONE;
+    out.bound_time = t0;
+    out.sampled_time = t0;
+    for w in ends.windows(2) {
+        out = out.max(certify_smooth(a, b, w[0], w[1], points, floor));
+    }
+    out
+}
+
+/// [`certify`] on an interval where both paths are smooth. Where an acceleration bound
+/// cannot be given on the whole interval (a normalized cubic whose hull reaches zero), the
+/// interval is halved, up to `MAX_HALVINGS` times.
+fn certify_smooth(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    s: f64,
+    e: f64,
+    points: &[DVec3],
+    floor: f64,
+) -> Certified {
+    certify_halving(a, b, s, e, points, floor, MAX_HALVINGS)
+}
+
+/// How often [`certify_smooth`] halves an interval.
+const MAX_HALVINGS: u32 = 12;
+
+fn certify_halving(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    s: f64,
+    e: f64,
+    points: &[DVec3],
+    floor: f64,
+    halvings: u32,
+) -> Certified {
+    let accel: Vec<f64> = points
+        .iter()
+        .map(|&y| nan_to_inf(a.accel_bound(s, e, y) + b.accel_bound(s, e, y)))
+        .collect();
+    if halvings > 0 && accel.iter().any(|x| x.is_infinite()) {
+        let m = 0.5 * (s + e);
+        return certify_halving(a, b, s, m, points, floor, halvings - 1).max(certify_halving(
+            a,
+            b,
+            m,
+            e,
+            points,
+            floor,
+            halvings - 1,
+        ));
+    }
+    let mut n = FIRST_SAMPLES;
+    loop {
+        let c = sampled_bound(a, b, s, e, points, &accel, n);
+        if c.bound <= TIGHT * c.sampled || c.bound <= floor || n >= MAX_SAMPLES {
+            return c;
+        }
+        n *= 2;
+    }
+}
+
+fn sampled_bound(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    s: f64,
+    e: f64,
+    points: &[DVec3],
+    accel: &[f64],
+    n: usize,
+) -> Certified {
+    let h = (e - s) / n as f64;
+    let mut out = Certified {
+        bound: 0.0,
+        bound_time: s,
+        sampled: 0.0,
+        sampled_time: s,
+    };
+    // Per point: the deviation and the velocity difference at the previous sample.
+    let mut prev: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for i in 0..=n {
+        let t = if i == n { e } else { s + h * i as f64 };
+        let side = if i == 0 { Side::After } else { Side::Before };
+        let (x, y) = (a.state(t, side), b.state(t, side));
+        for (k, &p) in points.iter().enumerate() {
+            let err = nan_to_inf((x.point(p) - y.point(p)).length());
+            let vel = nan_to_inf((x.point_velocity(p) - y.point_velocity(p)).length());
+            if err > out.sampled {
+                out.sampled = err;
+                out.sampled_time = t;
+            }
+            if i > 0 {
+                let (e0, v0) = prev[k];
+                let d = 0.5 * (v0 + vel + accel[k] * h);
+                let bound = 0.5 * (e0 + err + d * h);
+                if bound > out.bound || bound.is_nan() {
+                    out.bound = nan_to_inf(bound);
+                    out.bound_time = t - 0.5 * h;
+                }
+                prev[k] = (err, vel);
+            } else {
+                prev.push((err, vel));
+            }
+        }
+    }
+    out.bound = out.bound.max(out.sampled);
+    out
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,301 @@
+//! What a glTF player draws from keys, as a [`RigidPath`]: per interval between keys, a
+//! translation segment and a rotation segment (the two channels may have their keys at other
+//! times), with their velocities and closed-form acceleration bounds.
+//!
+//! Rotations: a unit-quaternion path `q(t)` moves the point `y` to `x = q y q*`, so
+//! `x'' = q'' y q* + 2 q' y q'* + q y q''*` and `|x''| <= 2 |y| (|q''| + |q'|^2)`. For
+//! `q = A / |A|`, `|q'| <= |A'| / |A|` and `|q''| <= |A''| / |A| + 3 |A'|^2 / |A|^2`. Slerp
+//! turns about a fixed axis at the constant rate `w = 2 a / dt`, so `|x''| <= w^2 |y|`
+//! exactly; nlerp stays on the same great circle at the rate `2 sin(a) / |A|^2` (per unit of
+//! the segment's parameter), whose derivative is `-2 sin(a) (|A|^2)' / |A|^4`.
+
+use glam::{DQuat, DVec3, DVec4};
+
+use super::exact::restrict;
+use super::{RigidPath, RigidState};
+use crate::math::bernstein;
+use crate::motion::Side;
+
+/// How the translation moves between two times.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TranslationSegment {
+    /// Held (STEP, or not animated).
+    Constant(DVec3),
+    /// LINEAR between the keys at `t0` and `t1`.
+    Linear {
+        /// Key time.
+        t0: f64,
+        /// Key time.
+        t1: f64,
+        /// Value at `t0`.
+        p0: DVec3,
+        /// Value at `t1`.
+        p1: DVec3,
+    },
+    /// CUBICSPLINE between the keys at `t0` and `t1`, as the cubic Bézier controls
+    /// `v0, v0 + b0 dt / 3, v1 - a1 dt / 3, v1`.
+    Cubic {
+        /// Key time.
+        t0: f64,
+        /// Key time.
+        t1: f64,
+        /// Bézier controls.
+        controls: [DVec3; 4],
+    },
+}
+
+/// How the rotation moves between two times.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RotationSegment {
+    /// Held (STEP, or not animated).
+    Constant(DQuat),
+    /// The glTF specification's slerp on the short arc (keys normalized).
+    Slerp {
+        /// Key time.
+        t0: f64,
+        /// Key time.
+        t1: f64,
+        /// Rotation at `t0`.
+        q0: DQuat,
+        /// Rotation at `t1`.
+        q1: DQuat,
+    },
+    /// Component-wise lerp on the short arc, normalized (Blender's importer).
+    Nlerp {
+        /// Key time.
+        t0: f64,
+        /// Key time.
+        t1: f64,
+        /// Rotation at `t0`.
+        q0: DQuat,
+        /// Rotation at `t1`.
+        q1: DQuat,
+    },
+    /// CUBICSPLINE of the components, normalized; cubic Bézier controls as for translations.
+    Cubic {
+        /// Key time.
+        t0: f64,
+        /// Key time.
+        t1: f64,
+        /// Bézier controls `(x, y, z, w)`.
+        controls: [DVec4; 4],
+    },
+}
+
+fn param(t0: f64, t1: f64, t: f64) -> f64 {
+    ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+}
+
+/// Value and derivative (per unit of parameter) of a cubic Bézier at `u`.
+fn cubic_at<T: bernstein::Vector>(c: &[T; 4], u: f64) -> (T, T) {
+    (
+        bernstein::eval(c, u),
+        bernstein::eval(&bernstein::hodograph(c), u),
+    )
+}
+
+/// Bounds of a cubic's `|value|` at `u` and `|first|`, `|second|` derivatives (per unit of
+/// the sub-interval's parameter) over `[ua, ub]`.
+fn cubic_bounds(c: &[DVec4; 4], ua: f64, ub: f64) -> (f64, f64, f64) {
+    let r = restrict(c, ua, ub);
+    let d1 = bernstein::hodograph(&r);
+    let d2 = bernstein::hodograph(&d1);
+    let max = |v: &[DVec4]| v.iter().map(|x| x.length()).fold(0.0, f64::max);
+    (bernstein::eval(&r, 0.5).length(), max(&d1), max(&d2))
+}
+
+impl TranslationSegment {
+    fn at(&self, t: f64) -> (DVec3, DVec3) {
+        match *self {
+            TranslationSegment::Constant(p) => (p, DVec3::ZERO),
+            TranslationSegment::Linear { t0, t1, p0, p1 } => {
+                let u = param(t0, t1, t);
+                (p0.lerp(p1, u), (p1 - p0) / (t1 - t0))
+            }
+            TranslationSegment::Cubic { t0, t1, controls } => {
+                let (p, d) = cubic_at(&controls, param(t0, t1, t));
+                (p, d / (t1 - t0))
+            }
+        }
+    }
+
+    fn accel_bound(&self, a: f64, b: f64) -> f64 {
+        match *self {
+            TranslationSegment::Constant(_) | TranslationSegment::Linear { .. } => 0.0,
+            TranslationSegment::Cubic { t0, t1, controls } => {
+                let c = controls.map(|p| p.extend(0.0));
+                let (_, _, d2) = cubic_bounds(&c, param(t0, t1, a), param(t0, t1, b));
+                let dt = b - a;
+                if dt <= 0.0 {
+                    0.0
+                } else {
+                    d2 / (dt * dt)
+                }
+            }
+        }
+    }
+}
+
+/// The short-arc, normalized pair.
+fn short_arc(q0: DQuat, q1: DQuat) -> (DQuat, DQuat) {
+    let (a, b) = (q0.normalize(), q1.normalize());
+    (a, if a.dot(b) < 0.0 { -b } else { b })
+}
+
+/// Below this angle (radians, of the quaternion arc) the specification's slerp lerps.
+const SLERP_LERP: f64 = 1e-6;
+
+impl RotationSegment {
+    /// Rotation and its derivative (per second, component-wise).
+    fn at(&self, t: f64) -> (DQuat, DVec4) {
+        match *self {
+            RotationSegment::Constant(q) => (q.normalize(), DVec4::ZERO),
+            RotationSegment::Slerp { t0, t1, q0, q1 } => {
+                let (a, b) = short_arc(q0, q1);
+                let angle = a.dot(b).min(1.0).acos();
+                if angle < SLERP_LERP {
+                    return nlerp_at(a, b, t0, t1, t);
+                }
+                let u = param(t0, t1, t);
+                let s = angle.sin();
+                let (va, vb) = (DVec4::from(a), DVec4::from(b));
+                let q = va * ((angle * (1.0 - u)).sin() / s) + vb * ((angle * u).sin() / s);
+                let dq = (va * (-(angle * (1.0 - u)).cos()) + vb * (angle * u).cos())
+                    * (angle / s / (t1 - t0));
+                let n = q.length();
+                (DQuat::from_vec4(q / n), dq / n)
+            }
+            RotationSegment::Nlerp { t0, t1, q0, q1 } => {
+                let (a, b) = short_arc(q0, q1);
+                nlerp_at(a, b, t0, t1, t)
+            }
+            RotationSegment::Cubic { t0, t1, controls } => {
+                let (h, dh) = cubic_at(&controls, param(t0, t1, t));
+                normalized(h, dh / (t1 - t0))
+            }
+        }
+    }
+
+    /// Bounds of `|q'|` and `|q''|` over `[a, b]`, per second.
+    fn derivative_bounds(&self, a: f64, b: f64) -> (f64, f64) {
+        let dt = b - a;
+        match *self {
+            RotationSegment::Constant(_) => (0.0, 0.0),
+            RotationSegment::Slerp { t0, t1, q0, q1 } => {
+                let (qa, qb) = short_arc(q0, q1);
+                let angle = qa.dot(qb).min(1.0).acos();
+                if angle < SLERP_LERP {
+                    return nlerp_bounds(qa, qb, t0, t1, a, b);
+                }
+                // A great circle at the constant rate `angle / (t1 - t0)`.
+                let rate = angle / (t1 - t0);
+                (rate, rate * rate)
+            }
+            RotationSegment::Nlerp { t0, t1, q0, q1 } => {
+                let (qa, qb) = short_arc(q0, q1);
+                nlerp_bounds(qa, qb, t0, t1, a, b)
+            }
+            RotationSegment::Cubic { t0, t1, controls } => {
+                if dt <= 0.0 {
+                    return (0.0, 0.0);
+                }
+                let (mid, d1, d2) = cubic_bounds(&controls, param(t0, t1, a), param(t0, t1, b));
+                let r = mid - 0.5 * d1;
+                if r <= 0.0 {
+                    return (f64::INFINITY, f64::INFINITY);
+                }
+                let (a1, a2) = (d1 / dt, d2 / (dt * dt));
+                (a1 / r, a2 / r + 3.0 * a1 * a1 / (r * r))
+            }
+        }
+    }
+}
+
+fn normalized(h: DVec4, dh: DVec4) -> (DQuat, DVec4) {
+    let n = h.length();
+    let q = h / n;
+    (DQuat::from_vec4(q), (dh - q * q.dot(dh)) / n)
+}
+
+fn nlerp_at(a: DQuat, b: DQuat, t0: f64, t1: f64, t: f64) -> (DQuat, DVec4) {
+    let u = param(t0, t1, t);
+    let (va, vb) = (DVec4::from(a), DVec4::from(b));
+    normalized(va.lerp(vb, u), (vb - va) / (t1 - t0))
+}
+
+/// `|q'|` and `|q''|` of a normalized lerp from unit `a` to unit `b` (dot >= 0) over the
+/// times `[ta, tb]` of the segment `[t0, t1]`: a great circle, where `|q'| = psi'` and
+/// `|q''| = sqrt(psi'^4 + psi''^2)` with `psi' = sin(al) / |A|^2`,
+/// `psi'' = -sin(al) (|A|^2)' / |A|^4`, `|A|^2 = 1 - 2 u (1 - u) (1 - c)`,
+/// `(|A|^2)' = 2 (2u - 1) (1 - c)`.
+fn nlerp_bounds(a: DQuat, b: DQuat, t0: f64, t1: f64, ta: f64, tb: f64) -> (f64, f64) {
+    let c = a.dot(b).clamp(-1.0, 1.0);
+    let sin = (1.0 - c * c).max(0.0).sqrt();
+    let (ua, ub) = (param(t0, t1, ta), param(t0, t1, tb));
+    let n2 = |u: f64| 1.0 - 2.0 * u * (1.0 - u) * (1.0 - c);
+    // |A|^2 is smallest at u = 1/2, else at the end nearer to it.
+    let n2_min = if ua <= 0.5 && ub >= 0.5 {
+        n2(0.5)
+    } else {
+        n2(ua).min(n2(ub))
+    };
+    let slope = 2.0 * (2.0 * ua - 1.0).abs().max((2.0 * ub - 1.0).abs()) * (1.0 - c);
+    let dt = t1 - t0;
+    let psi1 = sin / n2_min / dt;
+    let psi2 = sin * slope / (n2_min * n2_min) / (dt * dt);
+    (psi1, (psi1.powi(4) + psi2 * psi2).sqrt())
+}
+
+/// The played motion over an interval: pieces `(start, translation, rotation)` in time order,
+/// each up to the next one's start (the last up to `end`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayedPath {
+    /// The pieces.
+    pub pieces: Vec<(f64, TranslationSegment, RotationSegment)>,
+    /// The end of the last piece.
+    pub end: f64,
+}
+
+impl PlayedPath {
+    fn piece(&self, t: f64, side: Side) -> &(f64, TranslationSegment, RotationSegment) {
+        let k = match side {
+            Side::After => self.pieces.partition_point(|p| p.0 <= t),
+            Side::Before => self.pieces.partition_point(|p| p.0 < t),
+        };
+        &self.pieces[k.saturating_sub(1).min(self.pieces.len() - 1)]
+    }
+}
+
+impl RigidPath for PlayedPath {
+    fn state(&self, t: f64, side: Side) -> RigidState {
+        let (_, tr, rot) = self.piece(t, side);
+        let (p, v) = tr.at(t);
+        let (q, dq) = rot.at(t);
+        let w = DQuat::from_vec4(dq) * q.conjugate();
+        RigidState {
+            rotation: q,
+            translation: p,
+            angular_velocity: 2.0 * DVec3::new(w.x, w.y, w.z),
+            velocity: v,
+        }
+    }
+
+    fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
+        self.pieces
+            .iter()
+            .map(|p| p.0)
+            .filter(|&s| s > a && s < b)
+            .collect()
+    }
+
+    fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
+        let (_, tr, rot) = self.piece(0.5 * (a + b), Side::After);
+        let (q1, q2) = rot.derivative_bounds(a, b);
+        let r = y.length();
+        if r == 0.0 {
+            return tr.accel_bound(a, b);
+        }
+        // For slerp (`|q''| = |q'|^2`) this is `w^2 |y|` with `w = 2 |q'|`: exact.
+        tr.accel_bound(a, b) + 2.0 * r * (q2 + q1 * q1)
+    }
+}

@@ -1,0 +1,175 @@
+//! Each path's velocity against a central difference of its positions, and each acceleration
+//! bound against second differences at many times inside the interval.
+
+use glam::{DQuat, DVec3, DVec4};
+
+use super::*;
+use crate::math::dual::Dual;
+use crate::math::pose::Pose;
+use crate::motion::{BezierMotion, Motion};
+
+fn points() -> Vec<DVec3> {
+    vec![
+        DVec3::new(1.5, -0.5, 0.25),
+        DVec3::new(-2.0, 1.0, 3.0),
+        DVec3::ZERO,
+    ]
+}
+
+fn check_path(p: &dyn RigidPath, a: f64, b: f64) {
+    let h = 1e-5 * (b - a);
+    for j in 1..40 {
+        let t = a + (b - a) * f64::from(j) / 40.0;
+        for y in points() {
+            let x = |t: f64| p.state(t, Side::After).point(y);
+            let fd = (x(t + h) - x(t - h)) / (2.0 * h);
+            let v = p.state(t, Side::After).point_velocity(y);
+            assert!(
+                (fd - v).length() <= 1e-5 * (1.0 + v.length()),
+                "t = {t}, y = {y}: velocity {v}, central difference {fd}"
+            );
+            let h2 = 1e-3 * (b - a);
+            let acc = (x(t + h2) - 2.0 * x(t) + x(t - h2)) / (h2 * h2);
+            let bound = p.accel_bound(a, b, y);
+            assert!(
+                acc.length() <= bound * (1.0 + 1e-3) + 1e-6,
+                "t = {t}, y = {y}: second difference {} above the bound {bound}",
+                acc.length()
+            );
+        }
+    }
+}
+
+fn q(axis: DVec3, deg: f64) -> DQuat {
+    DQuat::from_axis_angle(axis.normalize(), deg.to_radians())
+}
+
+#[test]
+fn played_segments_have_their_velocities_and_bounds() {
+    let (q0, q1) = (
+        q(DVec3::new(1.0, 2.0, 0.5), 20.0),
+        q(DVec3::new(0.0, 1.0, 1.0), 130.0),
+    );
+    let (p0, p1) = (DVec3::new(0.0, 1.0, 2.0), DVec3::new(3.0, -1.0, 0.5));
+    let (t0, t1) = (0.5, 1.7);
+    let tr = [
+        TranslationSegment::Linear { t0, t1, p0, p1 },
+        TranslationSegment::Cubic {
+            t0,
+            t1,
+            controls: [p0, p0 + DVec3::new(2.0, 0.0, 1.0), p1 - DVec3::Y, p1],
+        },
+    ];
+    let m = |a: DVec4| a * 0.4;
+    let (v0, v1) = (DVec4::from(q0), DVec4::from(q1));
+    let rot = [
+        RotationSegment::Slerp { t0, t1, q0, q1 },
+        RotationSegment::Nlerp { t0, t1, q0, q1 },
+        RotationSegment::Cubic {
+            t0,
+            t1,
+            controls: [
+                v0,
+                v0 + m(DVec4::new(1.0, 0.0, 0.5, 0.0)),
+                v1 - m(DVec4::X),
+                v1,
+            ],
+        },
+    ];
+    for t in tr {
+        for r in rot {
+            let path = PlayedPath {
+                pieces: vec![(t0, t, r)],
+                end: t1,
+            };
+            check_path(&path, t0, t1);
+            // And on a sub-interval, where the bounds are tighter (and finite).
+            check_path(&path, 0.9, 1.1);
+            for y in points() {
+                assert!(path.accel_bound(0.9, 1.1, y).is_finite());
+            }
+        }
+    }
+}
+
+fn motion() -> BezierMotion {
+    let poses = vec![
+        Pose::new(DQuat::IDENTITY, DVec3::ZERO),
+        Pose::new(q(DVec3::Z, 80.0), DVec3::new(2.0, 1.0, 0.0)),
+        Pose::new(
+            q(DVec3::new(1.0, 1.0, 0.0), 150.0),
+            DVec3::new(0.0, 3.0, 1.0),
+        ),
+        Pose::new(q(DVec3::X, 200.0), DVec3::new(-1.0, 0.0, 2.0)),
+    ];
+    let weights = vec![
+        Dual::new(1.0, 0.0),
+        Dual::new(2.5, 1.5),
+        Dual::new(0.5, -2.0),
+        Dual::new(1.0, 0.0),
+    ];
+    BezierMotion::try_new(poses, weights, 2.0).expect("a motion")
+}
+
+#[test]
+fn the_exact_path_has_its_velocities_and_bounds() {
+    let m = motion();
+    let path = ExactPath::new(&m);
+    check_path(&path, 0.0, 2.0);
+    check_path(&path, 0.3, 0.5);
+    check_path(&path, 1.9, 2.0);
+}
+
+#[test]
+fn the_bound_holds_between_samples_and_is_tight() {
+    let m = motion();
+    let exact = ExactPath::new(&m);
+    // A played path from keys of the motion at a few times, slerp and lerp.
+    let times = [0.0, 0.35, 0.8, 1.2, 2.0];
+    let mut pieces = Vec::new();
+    for w in times.windows(2) {
+        let (a, b) = (m.pose(w[0]), m.pose(w[1]));
+        pieces.push((
+            w[0],
+            TranslationSegment::Linear {
+                t0: w[0],
+                t1: w[1],
+                p0: a.translation,
+                p1: b.translation,
+            },
+            RotationSegment::Slerp {
+                t0: w[0],
+                t1: w[1],
+                q0: a.rotation,
+                q1: b.rotation,
+            },
+        ));
+    }
+    let played = PlayedPath { pieces, end: 2.0 };
+    let c = certify(&exact, &played, 0.0, 2.0, &points(), 0.0);
+    // The deviation sampled much more finely, with glam's slerp.
+    let mut dense = 0.0f64;
+    for j in 0..=40_000 {
+        let t = 2.0 * f64::from(j) / 40_000.0;
+        let k = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
+        let u = (t - times[k]) / (times[k + 1] - times[k]);
+        let (a, b) = (m.pose(times[k]), m.pose(times[k + 1]));
+        let r = a.rotation.slerp(b.rotation, u);
+        let d = a.translation.lerp(b.translation, u);
+        let e = m.pose(t);
+        for y in points() {
+            dense = dense.max((e.rotation * y + e.translation - (r * y + d)).length());
+        }
+    }
+    assert!(
+        c.bound >= dense,
+        "bound {} below the dense maximum {dense}",
+        c.bound
+    );
+    assert!(
+        c.bound <= 1.15 * dense,
+        "bound {} loose against {dense}",
+        c.bound
+    );
+    assert!(c.sampled <= dense * (1.0 + 1e-9));
+}
