@@ -13,8 +13,8 @@
 //! where `v` is the sampled difference of the points' velocities and `M` an upper bound on
 //! the difference of their accelerations over the interval, the sum of each path's own bound
 //! ([`RigidPath::accel_bound`]: Bernstein coefficients for the exact motion, closed forms for
-//! slerp, nlerp and the normalized cubic Hermite). Samples are refined until the bound is
-//! within 10% of the sampled maximum.
+//! slerp, nlerp and the normalized cubic Hermite). Intervals are halved until the bound is
+//! within 10% of the largest deviation sampled.
 
 mod exact;
 mod played;
@@ -26,11 +26,9 @@ pub use played::{PlayedPath, RotationSegment, TranslationSegment};
 
 use crate::motion::Side;
 
-/// Samples per smooth interval at the start of refinement.
-const FIRST_SAMPLES: usize = 16;
-/// Samples per smooth interval at most.
-pub const MAX_SAMPLES: usize = 4096;
-/// Refinement stops once the bound is within this factor of the sampled maximum.
+/// Samples per interval of the refinement.
+const SAMPLES: usize = 16;
+/// Refinement stops once the bound is within this factor of the largest deviation sampled.
 const TIGHT: f64 = 1.1;
 
 /// A rigid motion at one time: the pose, the world angular velocity and the velocity of the
@@ -148,9 +146,10 @@ pub fn certify(
     out
 }
 
-/// [`certify`] on an interval where both paths are smooth. Where an acceleration bound
-/// cannot be given on the whole interval (a normalized cubic whose hull reaches zero), the
-/// interval is halved, up to `MAX_HALVINGS` times.
+/// [`certify`] on an interval where both paths are smooth: sampled with a first estimate of
+/// the largest deviation, then halved wherever the bound is not yet within 10% of the largest
+/// deviation sampled so far (or within `floor`); each half gets its own, tighter, acceleration
+/// bounds and its own samples.
 fn certify_smooth(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
@@ -159,13 +158,26 @@ fn certify_smooth(
     points: &[DVec3],
     floor: f64,
 ) -> Certified {
-    certify_halving(a, b, s, e, points, floor, MAX_HALVINGS)
+    let mut seen = 0.0f64;
+    // A first estimate of the largest deviation, so that refinement knows what tight means.
+    for i in 0..=SEED_SAMPLES {
+        let t = s + (e - s) * i as f64 / SEED_SAMPLES as f64;
+        let side = if i == 0 { Side::After } else { Side::Before };
+        let (x, y) = (a.state(t, side), b.state(t, side));
+        for &p in points {
+            seen = seen.max(nan_to_inf((x.point(p) - y.point(p)).length()));
+        }
+    }
+    refine(a, b, s, e, points, floor, MAX_HALVINGS, &mut seen)
 }
 
-/// How often [`certify_smooth`] halves an interval.
-const MAX_HALVINGS: u32 = 12;
+/// Samples of the first estimate.
+const SEED_SAMPLES: usize = 64;
+/// How often an interval is halved at most.
+const MAX_HALVINGS: u32 = 16;
 
-fn certify_halving(
+#[allow(clippy::too_many_arguments)]
+fn refine(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
     s: f64,
@@ -173,31 +185,21 @@ fn certify_halving(
     points: &[DVec3],
     floor: f64,
     halvings: u32,
+    seen: &mut f64,
 ) -> Certified {
     let accel: Vec<f64> = points
         .iter()
         .map(|&y| nan_to_inf(a.accel_bound(s, e, y) + b.accel_bound(s, e, y)))
         .collect();
-    if halvings > 0 && accel.iter().any(|x| x.is_infinite()) {
-        let m = 0.5 * (s + e);
-        return certify_halving(a, b, s, m, points, floor, halvings - 1).max(certify_halving(
-            a,
-            b,
-            m,
-            e,
-            points,
-            floor,
-            halvings - 1,
-        ));
+    let c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
+    *seen = seen.max(c.sampled);
+    if c.bound <= floor.max(TIGHT * *seen) || halvings == 0 {
+        return c;
     }
-    let mut n = FIRST_SAMPLES;
-    loop {
-        let c = sampled_bound(a, b, s, e, points, &accel, n);
-        if c.bound <= TIGHT * c.sampled || c.bound <= floor || n >= MAX_SAMPLES {
-            return c;
-        }
-        n *= 2;
-    }
+    let m = 0.5 * (s + e);
+    let left = refine(a, b, s, m, points, floor, halvings - 1, seen);
+    let right = refine(a, b, m, e, points, floor, halvings - 1, seen);
+    left.max(right)
 }
 
 fn sampled_bound(

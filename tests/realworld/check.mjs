@@ -247,7 +247,8 @@ async function runCase(c, interp) {
   }
   const tol = summary.tolerance;
   const checks = [];
-  row.details.push(`bake: ${summary.interpolation}, tolerance ${exp(tol)}; ` +
+  if (!(summary.certified_error <= tol)) { row.details.push(`bake: certified ${exp(summary.certified_error)} beyond the tolerance`); checks.push(false); }
+  row.details.push(`bake: ${summary.interpolation}, tolerance ${exp(tol)}, certified ${exp(summary.certified_error)}; ` +
     summary.channels.map((ch) => `motions[${ch.motion}] -> \`${ch.node_name}\`: ${ch.keys} keys, largest error ${exp(ch.max_error)}`).join('; ') +
     (summary.warnings?.length ? `; warnings: ${summary.warnings.join(' | ')}` : ''));
 
@@ -264,9 +265,13 @@ async function runCase(c, interp) {
   let vOk = ver.status === 0;
   try {
     const v = JSON.parse(ver.stdout);
-    row.cells.verify = `${exp(v.max_error)}/${exp(v.tolerance)}` + (ver.status ? ` (exit ${ver.status})` : '');
+    row.cells.verify = `${exp(v.max_error)} (cert ${exp(v.certified_error)})/${exp(v.tolerance)}` + (ver.status ? ` (exit ${ver.status})` : '');
     if (v.problems?.length) row.details.push(`verify problems: ${v.problems.join('; ')}`);
     if (!(v.max_error <= v.tolerance * SLACK)) vOk = false;
+    if (v.outcome !== 'within' || !(v.certified_error <= v.tolerance)) {
+      row.details.push(`verify: ${v.outcome}, certified ${exp(v.certified_error)}`);
+      vOk = false;
+    }
   } catch {
     row.cells.verify = `exit ${ver.status}`;
     row.details.push(`verify: ${firstLine(ver.stderr) || '(no message)'}`);
@@ -295,7 +300,10 @@ async function runCase(c, interp) {
     row.cells.kinds = r.kinds.map((k) => `${names[k]} ${exp(r.worst[k])}`).join(', ');
     const points = { corners: 'box corners', morphed: 'morphed vertices', skinned: 'skinned vertices', instanced: 'instance box corners' };
     row.details.push(`three.js: ${r.samples} times; ` + r.kinds.map((k) => `${r.count[k]} ${points[k]}, worst ${exp(r.worst[k])}`).join('; '));
-    checks.push(r.max <= tol * SLACK);
+    // The certified bound holds what three.js draws (skins, instances, morphs included).
+    const cert = summary.certified_error;
+    if (!(r.max <= cert * SLACK)) row.details.push(`three.js ${exp(r.max)} above the certified bound ${exp(cert)}`);
+    checks.push(r.max <= tol * SLACK && r.max <= cert * SLACK);
   } catch (e) {
     row.cells.three = 'error';
     row.cells.kinds = '-';
@@ -349,7 +357,7 @@ const cols = [
   ['spec', (r) => r.spec, 15],
   ['interp', (r) => r.interp, 7],
   ['bake', (r) => r.cells.bake, 16],
-  ['verify err/tol', (r) => r.cells.verify ?? '-', 20],
+  ['verify err (certified)/tol', (r) => r.cells.verify ?? '-', 36],
   ['validator added', (r) => r.cells.validator ?? '-', 28],
   ['three.js err/tol', (r) => r.cells.three ?? '-', 18],
   ['three.js by kind', (r) => r.cells.kinds ?? '-', 36],
