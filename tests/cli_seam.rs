@@ -349,3 +349,59 @@ fn plots_are_pictures_too_and_can_be_png() {
         "{err}"
     );
 }
+
+#[test]
+fn verify_says_when_the_sampled_deviation_passes_but_the_bound_does_not() {
+    let dir = std::env::temp_dir().join(format!("ratmotion-unproven-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("fig5.glb");
+    let spec = fixture("paper/fig5.json");
+    let teapot = fixture("teapot.obj");
+    let o = run(
+        &dir,
+        &[
+            "bake",
+            &teapot,
+            "--motion",
+            &spec,
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = |args: &[&str]| {
+        let o = run(&dir, args);
+        (
+            o.status.code(),
+            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap(),
+        )
+    };
+    let base = [
+        "verify",
+        out.to_str().unwrap(),
+        "--motion",
+        &spec,
+        "--input",
+        &teapot,
+    ];
+    let (code, r) = json(&[&base[..], &["--json"]].concat());
+    assert_eq!(code, Some(0));
+    let (sampled, certified) = (
+        r["max_error"].as_f64().unwrap(),
+        r["certified_error"].as_f64().unwrap(),
+    );
+    assert!(sampled < certified, "{r}");
+    // A tolerance between the two: the samples pass, the bound does not.
+    let between = format!("{}", 0.5 * (sampled + certified));
+    let (code, r) = json(&[&base[..], &["--json", "--tolerance", &between]].concat());
+    assert_eq!(code, Some(1));
+    assert_eq!(r["outcome"], "unproven", "{r}");
+    let o = run(&dir, &[&base[..], &["--tolerance", &between]].concat());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("NOT PROVEN"), "{text}");
+    // Below the samples: beyond.
+    let below = format!("{}", 0.5 * sampled);
+    let (code, r) = json(&[&base[..], &["--json", "--tolerance", &below]].concat());
+    assert_eq!(code, Some(1));
+    assert_eq!(r["outcome"], "beyond", "{r}");
+}

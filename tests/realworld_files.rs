@@ -247,6 +247,15 @@ fn bake_ok(dir: &Path, input: &Path, spec: &Path, extra: &[&str]) -> (Value, Val
         String::from_utf8_lossy(&v.stderr)
     );
     let verified: Value = serde_json::from_slice(&v.stdout).unwrap();
+    // The certified bound holds the bake within the tolerance, and verify finds it so too.
+    let tol = report["tolerance"].as_f64().unwrap();
+    assert!(
+        report["certified_error"].as_f64().unwrap() <= tol,
+        "{report}"
+    );
+    assert!(report["certified_error"].as_f64() >= report["max_error"].as_f64());
+    assert_eq!(verified["outcome"], "within", "{verified}");
+    assert!(verified["certified_error"].as_f64() >= verified["max_error"].as_f64());
     (report, verified, out)
 }
 

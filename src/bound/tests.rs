@@ -173,3 +173,60 @@ fn the_bound_holds_between_samples_and_is_tight() {
     );
     assert!(c.sampled <= dense * (1.0 + 1e-9));
 }
+
+/// Two played paths (as re-keying compares them): the keys of a motion at 9 times against the
+/// same motion's keys at 3 of them, bounded against a dense sampling with glam's slerp.
+#[test]
+fn two_played_paths_are_bounded_too() {
+    let m = motion();
+    let path = |times: &[f64]| {
+        let pieces = times
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (m.pose(w[0]), m.pose(w[1]));
+                (
+                    w[0],
+                    TranslationSegment::Linear {
+                        t0: w[0],
+                        t1: w[1],
+                        p0: a.translation,
+                        p1: b.translation,
+                    },
+                    RotationSegment::Slerp {
+                        t0: w[0],
+                        t1: w[1],
+                        q0: a.rotation,
+                        q1: b.rotation,
+                    },
+                )
+            })
+            .collect();
+        PlayedPath { pieces, end: 2.0 }
+    };
+    let fine: Vec<f64> = (0..=8).map(|i| 0.25 * f64::from(i)).collect();
+    let coarse = [0.0, 1.0, 2.0];
+    let c = certify(&path(&fine), &path(&coarse), 0.0, 2.0, &points(), 0.0);
+    let play = |times: &[f64], t: f64| {
+        let k = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
+        let u = (t - times[k]) / (times[k + 1] - times[k]);
+        let (a, b) = (m.pose(times[k]), m.pose(times[k + 1]));
+        (
+            a.rotation.slerp(b.rotation, u),
+            a.translation.lerp(b.translation, u),
+        )
+    };
+    let mut dense = 0.0f64;
+    for j in 0..=40_000 {
+        let t = 2.0 * f64::from(j) / 40_000.0;
+        let ((r1, d1), (r2, d2)) = (play(&fine, t), play(&coarse, t));
+        for y in points() {
+            dense = dense.max((r1 * y + d1 - (r2 * y + d2)).length());
+        }
+    }
+    assert!(c.bound >= dense, "bound {} below {dense}", c.bound);
+    assert!(
+        c.bound <= 1.15 * dense,
+        "bound {} loose against {dense}",
+        c.bound
+    );
+}
