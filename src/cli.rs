@@ -37,6 +37,9 @@ pub enum Command {
     Preview(PreviewArgs),
     /// Plot speed against time (linear speed of a point and angular speed) as SVG or PNG.
     Plot(PlotArgs),
+    /// Re-key the existing animations of a glTF file within a tolerance of how it plays now,
+    /// with the bake's certified bound.
+    Reduce(ReduceArgs),
     /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
     /// other speed. Writes a motion spec.
     Reparam(ReparamArgs),
@@ -120,14 +123,26 @@ pub struct BakeArgs {
 /// `verify`.
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
-    /// The baked file.
+    /// The baked (or re-keyed) file.
     pub output: PathBuf,
     /// The motion spec it was baked from.
-    #[arg(long)]
-    pub motion: PathBuf,
+    #[arg(
+        long,
+        required_unless_present = "against",
+        requires = "input",
+        conflicts_with = "against"
+    )]
+    pub motion: Option<PathBuf>,
     /// The mesh file it was baked from.
+    #[arg(long, requires = "motion", conflicts_with = "against")]
+    pub input: Option<PathBuf>,
+    /// Compare with the file it was re-keyed from (`reduce`): both files' animations played,
+    /// instead of a motion spec.
     #[arg(long)]
-    pub input: PathBuf,
+    pub against: Option<PathBuf>,
+    /// With --against: compare only this animation (by name); may be given several times.
+    #[arg(long = "animation", requires = "against")]
+    pub animations: Vec<String>,
     /// Tolerance in scene units [default: as `bake`'s].
     #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
@@ -137,6 +152,35 @@ pub struct VerifyArgs {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `reduce`.
+#[derive(Debug, Args)]
+pub struct ReduceArgs {
+    /// A `.gltf` or `.glb` file with animations.
+    pub input: PathBuf,
+    /// Output: `.glb`, or `.gltf` with a `.bin` beside it.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Largest vertex deviation from the input's own playback, in scene units
+    /// [default: 1e-4 of the scene's bounding-box diagonal].
+    #[arg(long, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// The new keys' interpolation: LINEAR, or CUBICSPLINE with fitted tangents.
+    #[arg(long, value_enum, default_value = "linear")]
+    pub interpolation: InterpolationArg,
+    /// Whose playback of the new keys the tolerance holds for.
+    #[arg(long, value_enum, default_value = "gltf")]
+    pub player: PlayerArg,
+    /// Re-key only this animation (by name); may be given several times [default: all].
+    #[arg(long = "animation")]
+    pub animations: Vec<String>,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `info`.

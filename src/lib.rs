@@ -42,6 +42,7 @@ pub mod job;
 pub mod math;
 pub mod motion;
 pub mod preview;
+pub mod reduce;
 pub mod scene;
 pub mod spec;
 pub mod verify;

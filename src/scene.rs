@@ -12,6 +12,24 @@ pub enum SceneError {
     /// A node is its own ancestor.
     #[error("nodes[{0}] is its own ancestor")]
     Cycle(usize),
+    /// A scene lists a node that has a parent (glTF: a scene's nodes are roots).
+    #[error("scenes[{scene}] lists nodes[{node}], which is a child of nodes[{parent}]; a scene's nodes must be roots")]
+    SceneNonRoot {
+        /// The scene.
+        scene: usize,
+        /// The node.
+        node: usize,
+        /// Its parent.
+        parent: usize,
+    },
+    /// A scene lists a node twice.
+    #[error("scenes[{scene}] lists nodes[{node}] twice")]
+    SceneDuplicate {
+        /// The scene.
+        scene: usize,
+        /// The node.
+        node: usize,
+    },
 }
 
 /// An axis-aligned box.
@@ -212,6 +230,20 @@ impl SceneGraph {
                     return Err(SceneError::TwoParents(c));
                 }
                 nodes[c].parent = Some(i);
+            }
+        }
+        for (si, list) in scenes.iter().enumerate() {
+            for (k, &r) in list.iter().enumerate() {
+                if let Some(parent) = nodes.get(r).and_then(|n| n.parent) {
+                    return Err(SceneError::SceneNonRoot {
+                        scene: si,
+                        node: r,
+                        parent,
+                    });
+                }
+                if list[..k].contains(&r) {
+                    return Err(SceneError::SceneDuplicate { scene: si, node: r });
+                }
             }
         }
         let graph = SceneGraph {

@@ -10,7 +10,11 @@
 //! Beside that sampled maximum, the certified bound over every time ([`crate::bound`]) of the
 //! file's keys against the exact motions; the file passes on the certified bound.
 
+mod against;
 mod certified;
+
+pub use against::verify_against;
+pub(crate) use certified::{rest as rest_of, sampling as sampling_of};
 
 use std::collections::BTreeSet;
 
@@ -205,8 +209,15 @@ pub fn verify(
             }
         }
     }
-    let (certified_error, certified_error_time) =
-        certified::certified_error(input, &out_graph, &targets, placements, &played, player);
+    let (certified_error, certified_error_time) = certified::certified_error(
+        input,
+        &out_graph,
+        &targets,
+        placements,
+        &played,
+        player,
+        1e-3 * tolerance,
+    );
     let outcome = if !problems.is_empty() || worst.0.is_nan() || worst.0 > tolerance {
         Outcome::Beyond
     } else if certified_error <= tolerance {

@@ -9,12 +9,34 @@
 //! and any segment whose bound exceeds the tolerance is split where the bound is largest
 //! until all pass. No key is dropped without that recheck.
 
-use glam::{DVec3, DVec4};
+use glam::{DQuat, DVec3, DVec4};
 
 use super::player::{play_segment, played_path, Interpolation, Player, StoredKey};
-use crate::bound::{certify, Certified, ExactPath};
+use crate::bound::{certify, Certified, RigidPath};
 use crate::math::dual_quat::quat_to_vec4;
-use crate::motion::{Motion, Side};
+use crate::motion::Side;
+
+/// What keys are placed for: a reference motion over its domain (the exact rational motion,
+/// or an animation as a glTF player draws it), and how cubic tangents are taken from it.
+#[derive(Clone, Copy)]
+pub struct Reference<'a> {
+    /// The motion.
+    pub path: &'a dyn RigidPath,
+    /// Its time domain.
+    pub domain: (f64, f64),
+    /// How CUBICSPLINE tangents are taken.
+    pub tangents: Tangents,
+}
+
+/// How CUBICSPLINE tangents are taken from a reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tangents {
+    /// The one-sided time derivatives at the key (a smooth reference).
+    Derivative,
+    /// The slope of the secant over `t - h` to `t + h` (a reference that is only C0 at its
+    /// own keys, such as a LINEAR animation): fitted, not a derivative.
+    Secant(f64),
+}
 
 /// Samples per segment during placement.
 const SEARCH_SAMPLES: usize = 24;
@@ -86,7 +108,7 @@ pub struct Keys {
 const CERTIFY_FLOOR: f64 = 0.25;
 
 /// The certified bound on one segment, against the keys as stored.
-fn certified(exact: &ExactPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> Certified {
+fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> Certified {
     let played = played_path(k0, k1, job.interpolation, job.player);
     certify(
         exact,
@@ -105,10 +127,11 @@ fn f32_spacing(x: f64) -> f64 {
     f64::from(f32::from_bits(v.to_bits() + 1) - v)
 }
 
-fn resolution_error(motion: &(impl Motion + ?Sized), time: f64, tolerance: f64) -> KeyError {
-    let (a, b) = motion.domain();
-    let magnitude = motion
-        .pose(time.clamp(a, b))
+fn resolution_error(r: &Reference, time: f64, tolerance: f64) -> KeyError {
+    let (a, b) = r.domain;
+    let magnitude = r
+        .path
+        .state(time.clamp(a, b), Side::After)
         .translation
         .abs()
         .max_element();
@@ -135,15 +158,21 @@ fn f32_vec4(v: DVec4) -> DVec4 {
     DVec4::new(f32_of(v.x), f32_of(v.y), f32_of(v.z), f32_of(v.w))
 }
 
+/// The quaternion derivative `q' = (0, w) q / 2` of a state, component-wise.
+fn rotation_rate(state: &crate::bound::RigidState) -> DVec4 {
+    let w = state.angular_velocity;
+    quat_to_vec4(DQuat::from_xyzw(w.x, w.y, w.z, 0.0) * state.rotation) * 0.5
+}
+
 /// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
 /// `prev` (and tangents of the same sign).
-pub fn make_key(motion: &(impl Motion + ?Sized), t: f64, prev: Option<DVec4>) -> StoredKey {
-    // The value is the exact pose at the time as stored.
-    let (a, b) = motion.domain();
+pub fn make_key(r: &Reference, t: f64, prev: Option<DVec4>) -> StoredKey {
+    // The value is the reference at the time as stored.
+    let (a, b) = r.domain;
     let t = f32_of(t).clamp(a, b);
-    let (pose, before) = motion.pose_deriv(t, Side::Before);
-    let (_, after) = motion.pose_deriv(t, Side::After);
-    let mut q = quat_to_vec4(pose.rotation);
+    let before = r.path.state(t, Side::Before);
+    let after = r.path.state(t, Side::After);
+    let mut q = quat_to_vec4(before.rotation);
     let mut sign = 1.0;
     if let Some(p) = prev {
         if p.dot(q) < 0.0 {
@@ -151,22 +180,45 @@ pub fn make_key(motion: &(impl Motion + ?Sized), t: f64, prev: Option<DVec4>) ->
             q = -q;
         }
     }
+    let (tin, tout) = match r.tangents {
+        Tangents::Derivative => (
+            (before.velocity, rotation_rate(&before) * sign),
+            (after.velocity, rotation_rate(&after) * sign),
+        ),
+        Tangents::Secant(h) => {
+            let (t0, t1) = ((t - h).max(a), (t + h).min(b));
+            let (s0, s1) = (
+                r.path.state(t0, Side::After),
+                r.path.state(t1, Side::Before),
+            );
+            let (mut q0, mut q1) = (quat_to_vec4(s0.rotation), quat_to_vec4(s1.rotation));
+            if q0.dot(q) < 0.0 {
+                q0 = -q0;
+            }
+            if q1.dot(q) < 0.0 {
+                q1 = -q1;
+            }
+            let dt = (t1 - t0).max(f64::MIN_POSITIVE);
+            let tr = (s1.translation - s0.translation) / dt;
+            let rot = (q1 - q0) / dt;
+            // Tangent to the unit sphere at the key's value.
+            let rot = rot - q * q.dot(rot);
+            ((tr, rot), (tr, rot))
+        }
+    };
     StoredKey {
         time: f32_of(t),
-        translation: f32_vec3(pose.translation),
+        translation: f32_vec3(before.translation),
         rotation: f32_vec4(q),
-        in_tangent: (
-            f32_vec3(before.translation),
-            f32_vec4(before.rotation * sign),
-        ),
-        out_tangent: (f32_vec3(after.translation), f32_vec4(after.rotation * sign)),
+        in_tangent: (f32_vec3(tin.0), f32_vec4(tin.1)),
+        out_tangent: (f32_vec3(tout.0), f32_vec4(tout.1)),
     }
 }
 
 /// The largest deviation over the corners between the exact motion and the played segment,
 /// over `samples` interior times (and the ends), with the time where it is largest.
 pub fn segment_error(
-    motion: &(impl Motion + ?Sized),
+    r: &Reference,
     job: &KeyJob,
     k0: &StoredKey,
     k1: &StoredKey,
@@ -175,7 +227,7 @@ pub fn segment_error(
     let mut worst = (0.0f64, k0.time);
     for j in 0..=samples {
         let t = k0.time + (k1.time - k0.time) * (j as f64) / (samples as f64);
-        let exact = motion.pose(t);
+        let exact = r.path.state(t, Side::After);
         let (tr, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
         for &c in job.corners {
             let e = (exact.rotation * c + exact.translation - (rot * c + tr)).length();
@@ -188,29 +240,25 @@ pub fn segment_error(
 }
 
 fn feasible(
-    motion: &(impl Motion + ?Sized),
+    r: &Reference,
     job: &KeyJob,
     k0: &StoredKey,
     t: f64,
     samples: usize,
     limit: f64,
 ) -> Option<StoredKey> {
-    let k1 = make_key(motion, t, Some(k0.rotation));
+    let k1 = make_key(r, t, Some(k0.rotation));
     if k1.time <= k0.time || k0.rotation.dot(k1.rotation) < MIN_DOT {
         return None;
     }
-    (segment_error(motion, job, k0, &k1, samples).0 <= limit).then_some(k1)
+    (segment_error(r, job, k0, &k1, samples).0 <= limit).then_some(k1)
 }
 
 /// Places keys on `[start, end]` with keys forced at `breaks` (times where the motion is
 /// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
 /// the tolerance at the corners.
-pub fn place_keys(
-    motion: &(dyn Motion + Sync),
-    job: &KeyJob,
-    breaks: &[f64],
-) -> Result<Keys, KeyError> {
-    let (start, end) = motion.domain();
+pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, KeyError> {
+    let (start, end) = r.domain;
     let limit = job.tolerance * MARGIN;
     let mut stops: Vec<f64> = breaks
         .iter()
@@ -218,7 +266,7 @@ pub fn place_keys(
         .filter(|&b| b > start && b < end)
         .collect();
     stops.push(end);
-    let mut keys = vec![make_key(motion, start, None)];
+    let mut keys = vec![make_key(r, start, None)];
     let mut step = (end - start) / 8.0;
     for &stop in &stops {
         loop {
@@ -227,7 +275,7 @@ pub fn place_keys(
             if f32_of(stop) <= cur {
                 break;
             }
-            if let Some(k) = feasible(motion, job, &k0, stop, SEARCH_SAMPLES, limit) {
+            if let Some(k) = feasible(r, job, &k0, stop, SEARCH_SAMPLES, limit) {
                 keys.push(k);
                 break;
             }
@@ -240,7 +288,7 @@ pub fn place_keys(
                 if t >= stop {
                     break;
                 }
-                match feasible(motion, job, &k0, t, SEARCH_SAMPLES, limit) {
+                match feasible(r, job, &k0, t, SEARCH_SAMPLES, limit) {
                     Some(k) => {
                         good = Some((t, k));
                         h *= 2.0;
@@ -257,7 +305,7 @@ pub fn place_keys(
                 if bad - lo <= 1e-4 * (bad - cur) {
                     break;
                 }
-                match feasible(motion, job, &k0, mid, SEARCH_SAMPLES, limit) {
+                match feasible(r, job, &k0, mid, SEARCH_SAMPLES, limit) {
                     Some(k) => {
                         good = Some((mid, k));
                         lo = mid;
@@ -266,7 +314,7 @@ pub fn place_keys(
                 }
             }
             let Some((t, k)) = good else {
-                return Err(resolution_error(motion, cur, job.tolerance));
+                return Err(resolution_error(r, cur, job.tolerance));
             };
             step = t - cur;
             keys.push(k);
@@ -276,24 +324,23 @@ pub fn place_keys(
         }
     }
     // The last key sits exactly at the end.
-    finish(motion, job, keys)
+    finish(r, job, keys)
 }
 
 /// Keys at given times (the dense mode), checked like the adaptive ones but never split.
-pub fn keys_at(motion: &(dyn Motion + Sync), job: &KeyJob, times: &[f64]) -> Keys {
+pub fn keys_at(r: &Reference, job: &KeyJob, times: &[f64]) -> Keys {
     let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
     for &t in times {
         let prev = keys.last().map(|k| k.rotation);
-        let k = make_key(motion, t, prev);
+        let k = make_key(r, t, prev);
         if keys.last().is_some_and(|p| p.time >= k.time) {
             continue; // Two frame times round to one f32 time: keep the first.
         }
         keys.push(k);
     }
-    let exact = ExactPath::new(motion);
     let c = keys
         .windows(2)
-        .map(|w| certified(&exact, job, &w[0], &w[1]))
+        .map(|w| certified(r.path, job, &w[0], &w[1]))
         .fold(none(keys[0].time), Certified::max);
     keys_of(keys, c)
 }
@@ -319,16 +366,11 @@ fn keys_of(keys: Vec<StoredKey>, c: Certified) -> Keys {
 
 /// The final check of every segment against the stored keys, by the certified bound;
 /// failing segments are split where their bound is largest until every one passes.
-fn finish(
-    motion: &(dyn Motion + Sync),
-    job: &KeyJob,
-    mut keys: Vec<StoredKey>,
-) -> Result<Keys, KeyError> {
-    let exact = ExactPath::new(motion);
+fn finish(r: &Reference, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
     let mut i = 0;
     let mut worst = none(keys[0].time);
     while i + 1 < keys.len() {
-        let c = certified(&exact, job, &keys[i], &keys[i + 1]);
+        let c = certified(r.path, job, &keys[i], &keys[i + 1]);
         let ok_dot = keys[i].rotation.dot(keys[i + 1].rotation) >= MIN_DOT;
         if c.bound <= job.tolerance && ok_dot {
             worst = worst.max(c);
@@ -341,9 +383,9 @@ fn finish(
         } else {
             0.5 * (keys[i].time + keys[i + 1].time)
         };
-        let k = make_key(motion, split, Some(keys[i].rotation));
+        let k = make_key(r, split, Some(keys[i].rotation));
         if k.time <= keys[i].time || k.time >= keys[i + 1].time {
-            return Err(resolution_error(motion, split, job.tolerance));
+            return Err(resolution_error(r, split, job.tolerance));
         }
         keys.insert(i + 1, k);
         // Signs after the split continue from it.

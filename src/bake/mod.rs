@@ -2,18 +2,19 @@
 //! shared with `verify`), and keys placed so that, as glTF consumers play them ([`Player`]),
 //! the motion stays within a tolerance.
 
-mod keys;
+pub(crate) mod keys;
 pub mod placement;
 mod player;
 
 use serde::Serialize;
 use serde_json::{json, Value};
 
+use crate::bound::ExactPath;
 use crate::frames::{frame_times, FrameRate};
 use crate::io::{min_max, Document};
 use crate::motion::Motion;
 use crate::scene::{Bound, SceneGraph};
-use keys::{keys_at, place_keys, KeyJob, Keys};
+use keys::{keys_at, place_keys, KeyJob, Keys, Reference, Tangents};
 pub use keys::{KeyError, MAX_KEYS};
 use placement::{default_tolerance, resolve, Driven, Target};
 pub use placement::{Place, Placement, TargetError, ToleranceBasis};
@@ -269,14 +270,26 @@ fn keys_for(
                     fps: fps.get(),
                 });
             }
-            Ok(keys_at(m, &job, &frame_times(a, b, fps.get())))
+            let exact = ExactPath::new(m);
+            let r = Reference {
+                path: &exact,
+                domain: (a, b),
+                tangents: Tangents::Derivative,
+            };
+            Ok(keys_at(&r, &job, &frame_times(a, b, fps.get())))
         }
         None => {
             let order = match opts.interpolation {
                 Interpolation::Linear => 0,
                 Interpolation::Cubic => 1,
             };
-            place_keys(m, &job, &m.breaks(order)).map_err(|source| BakeError::Keys {
+            let exact = ExactPath::new(m);
+            let r = Reference {
+                path: &exact,
+                domain: m.domain(),
+                tangents: Tangents::Derivative,
+            };
+            place_keys(&r, &job, &m.breaks(order)).map_err(|source| BakeError::Keys {
                 motion: t.motion,
                 source,
             })
@@ -350,42 +363,74 @@ fn write_keys(
     keys: &[StoredKey],
     interp: Interpolation,
 ) -> (usize, usize, usize) {
+    (
+        write_times(doc, keys),
+        write_translations(doc, keys, interp),
+        write_rotations(doc, keys, interp),
+    )
+}
+
+/// The keys' times as a sampler input accessor (with its `min` and `max`).
+pub(crate) fn write_times(doc: &mut Document, keys: &[StoredKey]) -> usize {
     let times = f32s(&keys.iter().map(|k| k.time).collect::<Vec<_>>());
     let (tmin, tmax) = min_max(&times, 1);
-    let input = doc.push_f32_accessor(&times, "SCALAR", Some((tmin, tmax)), None);
+    doc.push_f32_accessor(&times, "SCALAR", Some((tmin, tmax)), None)
+}
+
+/// The values of a sampler output: per key the value, or for CUBICSPLINE the in-tangent, the
+/// value and the out-tangent (the first in-tangent and the last out-tangent zero, as the
+/// specification says they SHOULD be: they are never used).
+fn outputs<const N: usize>(
+    keys: &[StoredKey],
+    interp: Interpolation,
+    part: impl Fn(&StoredKey) -> ([f64; N], [f64; N], [f64; N]),
+) -> Vec<f32> {
     let n = keys.len();
-    let mut tr: Vec<f64> = Vec::new();
-    let mut rot: Vec<f64> = Vec::new();
+    let mut out: Vec<f64> = Vec::new();
     for (i, k) in keys.iter().enumerate() {
+        let (value, a, b) = part(k);
         match interp {
-            Interpolation::Linear => {
-                tr.extend(k.translation.to_array());
-                rot.extend(k.rotation.to_array());
-            }
+            Interpolation::Linear => out.extend(value),
             Interpolation::Cubic => {
-                // a_1 and b_n SHOULD be zero (never used in playback).
-                let (ti, ri) = if i == 0 {
-                    (glam::DVec3::ZERO, glam::DVec4::ZERO)
-                } else {
-                    k.in_tangent
-                };
-                let (to, ro) = if i + 1 == n {
-                    (glam::DVec3::ZERO, glam::DVec4::ZERO)
-                } else {
-                    k.out_tangent
-                };
-                tr.extend(ti.to_array());
-                tr.extend(k.translation.to_array());
-                tr.extend(to.to_array());
-                rot.extend(ri.to_array());
-                rot.extend(k.rotation.to_array());
-                rot.extend(ro.to_array());
+                out.extend(if i == 0 { [0.0; N] } else { a });
+                out.extend(value);
+                out.extend(if i + 1 == n { [0.0; N] } else { b });
             }
         }
     }
-    let t_out = doc.push_f32_accessor(&f32s(&tr), "VEC3", None, None);
-    let r_out = doc.push_f32_accessor(&f32s(&rot), "VEC4", None, None);
-    (input, t_out, r_out)
+    f32s(&out)
+}
+
+/// The keys' translations as a sampler output accessor.
+pub(crate) fn write_translations(
+    doc: &mut Document,
+    keys: &[StoredKey],
+    interp: Interpolation,
+) -> usize {
+    let v = outputs(keys, interp, |k| {
+        (
+            k.translation.to_array(),
+            k.in_tangent.0.to_array(),
+            k.out_tangent.0.to_array(),
+        )
+    });
+    doc.push_f32_accessor(&v, "VEC3", None, None)
+}
+
+/// The keys' rotations as a sampler output accessor.
+pub(crate) fn write_rotations(
+    doc: &mut Document,
+    keys: &[StoredKey],
+    interp: Interpolation,
+) -> usize {
+    let v = outputs(keys, interp, |k| {
+        (
+            k.rotation.to_array(),
+            k.in_tangent.1.to_array(),
+            k.out_tangent.1.to_array(),
+        )
+    });
+    doc.push_f32_accessor(&v, "VEC4", None, None)
 }
 
 /// `name`, or `name.1`, `name.2`, ... when a node already has it.

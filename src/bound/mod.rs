@@ -16,6 +16,7 @@
 //! slerp, nlerp and the normalized cubic Hermite). Intervals are halved until the bound is
 //! within 10% of the largest deviation sampled.
 
+pub mod channels;
 mod exact;
 mod played;
 
@@ -168,13 +169,16 @@ fn certify_smooth(
             seen = seen.max(nan_to_inf((x.point(p) - y.point(p)).length()));
         }
     }
+    // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
+    let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
+    let floor = floor.max(1e-12 * scale);
     refine(a, b, s, e, points, floor, MAX_HALVINGS, &mut seen)
 }
 
 /// Samples of the first estimate.
 const SEED_SAMPLES: usize = 64;
 /// How often an interval is halved at most.
-const MAX_HALVINGS: u32 = 16;
+const MAX_HALVINGS: u32 = 10;
 
 #[allow(clippy::too_many_arguments)]
 fn refine(

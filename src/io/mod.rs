@@ -2,6 +2,7 @@
 //! validated [`GltfView`], and writing documents (and every other output) safely.
 
 mod atomic;
+mod compact;
 mod document;
 pub mod extensions;
 mod geometry;
@@ -12,6 +13,7 @@ mod view;
 
 pub(crate) use atomic::same_file;
 pub use atomic::{write_atomic, Destination, OutputError};
+pub use compact::compact;
 pub(crate) use document::min_max;
 pub use document::Document;
 pub use gltf_read::from_bytes;

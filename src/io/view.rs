@@ -33,6 +33,17 @@ pub enum ComponentType {
     F32,
 }
 
+impl ComponentType {
+    /// Bytes per component.
+    pub fn size(self) -> usize {
+        match self {
+            ComponentType::I8 | ComponentType::U8 => 1,
+            ComponentType::I16 | ComponentType::U16 => 2,
+            ComponentType::U32 | ComponentType::F32 => 4,
+        }
+    }
+}
+
 /// How many components an accessor's elements have.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ElementType {
@@ -186,6 +197,16 @@ impl ChannelValues {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The channel path, as glTF names it.
+    pub fn path_name(&self) -> &'static str {
+        match self {
+            ChannelValues::Translation(_) => "translation",
+            ChannelValues::Rotation(_) => "rotation",
+            ChannelValues::Scale(_) => "scale",
+            ChannelValues::Weights(_) => "weights",
+        }
     }
 }
 

@@ -9,6 +9,7 @@ mod bake;
 mod frames;
 mod info;
 mod picture;
+mod reduce;
 mod reparam;
 mod verify;
 
@@ -19,8 +20,9 @@ pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
 pub use frames::{FramesJob, Times, TrajectoryJob};
 pub use info::{info, InfoJob};
 pub use picture::{PictureFormat, PlotJob, PreviewJob};
+pub use reduce::{run_reduce, ReduceJob, ReduceOutcome};
 pub use reparam::ReparamJob;
-pub use verify::{run_verify, VerifyJob};
+pub use verify::{run_verify, run_verify_against, VerifyAgainstJob, VerifyJob};
 
 use crate::bake::{BakeError, OptionsError, ToleranceError};
 use crate::cli::Command;
@@ -86,6 +88,9 @@ pub enum UsageError {
     /// `--lambda`.
     #[error("--lambda: {0}")]
     Lambda(MotionError),
+    /// `verify` with neither a spec and its input nor `--against`.
+    #[error("verify needs --motion SPEC --input FILE, or --against FILE")]
+    VerifyReference,
 }
 
 /// Why `reparam` cannot take a motion.
@@ -203,6 +208,20 @@ pub enum JobError {
         /// Why.
         source: ReparamError,
     },
+    /// An input that must be glTF.
+    #[error("{}: re-keying needs a glTF or GLB file with animations", file.display())]
+    NotGltf {
+        /// The input.
+        file: PathBuf,
+    },
+    /// The re-keying.
+    #[error("{}: {source}", file.display())]
+    Reduce {
+        /// The input.
+        file: PathBuf,
+        /// Why.
+        source: Box<crate::reduce::ReduceError>,
+    },
     /// A spec that cannot be written back.
     #[error("{}: {source}", spec.display())]
     WriteBack {
@@ -224,6 +243,8 @@ pub enum Job {
     Bake(BakeJob, Printing),
     /// `verify`, with whether to print JSON.
     Verify(VerifyJob, Printing),
+    /// `verify --against`, with whether to print JSON.
+    VerifyAgainst(VerifyAgainstJob, Printing),
     /// `info`.
     Info(InfoJob, Printing),
     /// `preview`.
@@ -232,6 +253,8 @@ pub enum Job {
     Plot(PlotJob),
     /// `reparam`.
     Reparam(ReparamJob),
+    /// `reduce`, with whether to print JSON and whether to be quiet.
+    Reduce(ReduceJob, Printing),
 }
 
 /// How a report is printed.
@@ -257,13 +280,7 @@ impl TryFrom<Command> for Job {
                 };
                 Job::Bake(a.try_into()?, printing)
             }
-            Command::Verify(a) => {
-                let printing = Printing {
-                    json: a.json,
-                    quiet: false,
-                };
-                Job::Verify(a.try_into()?, printing)
-            }
+            Command::Verify(a) => verify::verify_job(a)?,
             Command::Info(a) => {
                 let printing = Printing {
                     json: a.json,
@@ -274,6 +291,13 @@ impl TryFrom<Command> for Job {
             Command::Preview(a) => Job::Preview(a.try_into()?),
             Command::Plot(a) => Job::Plot(a.try_into()?),
             Command::Reparam(a) => Job::Reparam(a.try_into()?),
+            Command::Reduce(a) => {
+                let printing = Printing {
+                    json: a.json,
+                    quiet: a.quiet,
+                };
+                Job::Reduce(a.try_into()?, printing)
+            }
         })
     }
 }
@@ -289,6 +313,8 @@ pub enum Outcome {
     Verify(VerifyReport, Printing),
     /// The summary of a file.
     Info(serde_json::Value, Printing),
+    /// A re-keying.
+    Reduce(ReduceOutcome, Printing),
 }
 
 impl Job {
@@ -305,10 +331,12 @@ impl Job {
             Job::Trajectory(j) => written(j.run()),
             Job::Bake(j, p) => Ok(Outcome::Bake(run_bake(j, progress)?, *p)),
             Job::Verify(j, p) => Ok(Outcome::Verify(run_verify(j)?, *p)),
+            Job::VerifyAgainst(j, p) => Ok(Outcome::Verify(run_verify_against(j)?, *p)),
             Job::Info(j, p) => Ok(Outcome::Info(info(&j.file)?, *p)),
             Job::Preview(j) => written(j.run()),
             Job::Plot(j) => written(j.run()),
             Job::Reparam(j) => written(j.run()),
+            Job::Reduce(j, p) => Ok(Outcome::Reduce(run_reduce(j)?, *p)),
         }
     }
 }
@@ -341,6 +369,9 @@ impl Outcome {
             Outcome::Verify(r, _) => verify::print_summary(out, r),
             Outcome::Info(v, p) if p.json => print_json(out, v),
             Outcome::Info(v, _) => info::print_summary(out, v),
+            Outcome::Reduce(o, p) if p.json => print_json(out, o),
+            Outcome::Reduce(_, p) if p.quiet => Ok(()),
+            Outcome::Reduce(o, _) => reduce::print_summary(out, o),
         }
     }
 }

@@ -9,9 +9,9 @@ use crate::bake::{Player, Tolerance};
 use crate::cli::VerifyArgs;
 use crate::io;
 use crate::spec::SpecFile;
-use crate::verify::{verify, Baked, Outcome, VerifyReport};
+use crate::verify::{verify, verify_against, Baked, Outcome, VerifyReport};
 
-/// A checked verify job.
+/// A checked verify job: a baked file against the exact motions of its spec.
 #[derive(Clone, Debug)]
 pub struct VerifyJob {
     /// The baked file.
@@ -26,18 +26,52 @@ pub struct VerifyJob {
     pub player: Player,
 }
 
-impl TryFrom<VerifyArgs> for VerifyJob {
-    type Error = UsageError;
+/// A checked `verify --against` job: a re-keyed file against the file it was re-keyed from.
+#[derive(Clone, Debug)]
+pub struct VerifyAgainstJob {
+    /// The re-keyed file.
+    pub output: PathBuf,
+    /// The file it was re-keyed from.
+    pub against: PathBuf,
+    /// The animations to compare; empty: all.
+    pub animations: Vec<String>,
+    /// The tolerance; `None`: as `reduce`'s default.
+    pub tolerance: Option<Tolerance>,
+    /// Whose playback of the output to check.
+    pub player: Player,
+}
 
-    fn try_from(a: VerifyArgs) -> Result<VerifyJob, UsageError> {
-        Ok(VerifyJob {
-            output: a.output,
-            spec: a.motion,
-            input: a.input,
-            tolerance: tolerance(a.tolerance)?,
-            player: a.player.into(),
-        })
-    }
+/// Either kind of verification, from `verify`'s arguments.
+pub(super) fn verify_job(a: VerifyArgs) -> Result<super::Job, UsageError> {
+    let printing = super::Printing {
+        json: a.json,
+        quiet: false,
+    };
+    let tolerance = tolerance(a.tolerance)?;
+    let player = a.player.into();
+    Ok(match (a.against, a.motion, a.input) {
+        (Some(against), None, None) => super::Job::VerifyAgainst(
+            VerifyAgainstJob {
+                output: a.output,
+                against,
+                animations: a.animations,
+                tolerance,
+                player,
+            },
+            printing,
+        ),
+        (None, Some(spec), Some(input)) => super::Job::Verify(
+            VerifyJob {
+                output: a.output,
+                spec,
+                input,
+                tolerance,
+                player,
+            },
+            printing,
+        ),
+        _ => return Err(UsageError::VerifyReference),
+    })
 }
 
 /// Re-imports the baked file and compares it with the exact motions applied to the input.
@@ -57,6 +91,29 @@ pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
         &placements,
         &animation_name(&job.spec),
         job.tolerance,
+        job.player,
+    )
+    .map_err(|source| JobError::Verify {
+        file: job.output.clone(),
+        source,
+    })
+}
+
+/// Plays both files' animations and compares them.
+pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobError> {
+    let original = io::load(&job.against)?;
+    let baked = io::load(&job.output)?;
+    verify_against(
+        Baked {
+            view: &baked.view,
+            bin: &baked.document.bin,
+        },
+        Baked {
+            view: &original.view,
+            bin: &original.document.bin,
+        },
+        &job.animations,
+        job.tolerance.map(Tolerance::get),
         job.player,
     )
     .map_err(|source| JobError::Verify {

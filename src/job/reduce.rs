@@ -1,0 +1,139 @@
+//! The `reduce` job: a glTF file with animations in, the same file with re-keyed animations
+//! and a summary out.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::{JobError, UsageError};
+use crate::bake::{Interpolation, OptionsError, Player};
+use crate::cli::ReduceArgs;
+use crate::io::{self, write, Container, Extension, Source};
+use crate::reduce::{reduce, ReduceOptions, ReduceReport};
+
+/// A checked reduce job.
+#[derive(Clone, Debug)]
+pub struct ReduceJob {
+    /// The glTF file.
+    pub input: PathBuf,
+    /// The output file.
+    pub output: PathBuf,
+    /// Its container.
+    pub container: Container,
+    /// How to re-key.
+    pub options: ReduceOptions,
+}
+
+impl TryFrom<ReduceArgs> for ReduceJob {
+    type Error = UsageError;
+
+    fn try_from(a: ReduceArgs) -> Result<ReduceJob, UsageError> {
+        let container = match Extension::of(&a.output) {
+            Some(Extension::Glb) => Container::Glb,
+            Some(Extension::Gltf) => Container::Gltf,
+            _ => {
+                return Err(UsageError::Extension {
+                    path: a.output,
+                    expected: ".glb or .gltf",
+                })
+            }
+        };
+        let interpolation: Interpolation = a.interpolation.into();
+        let player: Player = a.player.into();
+        if interpolation == Interpolation::Cubic && player == Player::Blender {
+            return Err(UsageError::Options {
+                flags: "--player blender --interpolation cubic",
+                source: OptionsError::BlenderCubic,
+            });
+        }
+        Ok(ReduceJob {
+            input: a.input,
+            output: a.output,
+            container,
+            options: ReduceOptions {
+                tolerance: super::bake::tolerance(a.tolerance)?.map(crate::bake::Tolerance::get),
+                interpolation,
+                player,
+                animations: a.animations,
+            },
+        })
+    }
+}
+
+/// What a re-keying wrote.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReduceOutcome {
+    /// The report.
+    #[serde(flatten)]
+    pub report: ReduceReport,
+    /// The files written and their sizes in bytes.
+    pub files: Vec<(PathBuf, u64)>,
+}
+
+/// Loads, re-keys and writes.
+pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
+    let loaded = io::load(&job.input)?;
+    if loaded.source != Source::Gltf {
+        return Err(JobError::NotGltf {
+            file: job.input.clone(),
+        });
+    }
+    let graph = loaded.scene_graph(&job.input)?;
+    let (doc, report) =
+        reduce(loaded.document, &loaded.view, &graph, &job.options).map_err(|source| {
+            JobError::Reduce {
+                file: job.input.clone(),
+                source: Box::new(source),
+            }
+        })?;
+    let mut inputs: Vec<PathBuf> = vec![job.input.clone()];
+    inputs.extend(loaded.resources);
+    let refs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
+    let written = write(doc, &job.output, job.container, &refs)?;
+    Ok(ReduceOutcome {
+        report,
+        files: written.files,
+    })
+}
+
+/// The summary: per animation, keys and bytes before and after, and the largest error.
+pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::Result<()> {
+    let r = &o.report;
+    writeln!(
+        out,
+        "reduce: {}, player {}, tolerance {:.3e} ({})",
+        r.interpolation, r.player, r.tolerance, r.tolerance_basis
+    )?;
+    for a in &r.animations {
+        writeln!(
+            out,
+            "  animation `{}`: {} -> {} keys, {} -> {} bytes of animation data, largest error \
+             {:.3e}, certified bound {:.3e}",
+            a.name.as_deref().unwrap_or("-"),
+            a.keys_before,
+            a.keys_after,
+            a.bytes_before,
+            a.bytes_after,
+            a.max_error,
+            a.certified_error
+        )?;
+        for n in &a.nodes {
+            writeln!(
+                out,
+                "    node `{}`: {} -> {} keys per channel, certified bound {:.3e}",
+                n.name.as_deref().unwrap_or("-"),
+                n.keys_before,
+                n.keys_after,
+                n.certified_error
+            )?;
+        }
+        for k in &a.kept {
+            writeln!(out, "    kept: {k}")?;
+        }
+    }
+    for (f, size) in &o.files {
+        writeln!(out, "  wrote {} ({size} bytes)", f.display())?;
+    }
+    Ok(())
+}

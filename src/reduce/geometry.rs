@@ -1,0 +1,111 @@
+//! What each animated node moves, for re-keying: boxes in each node's frame that hold every
+//! vertex below it at every time of an animation, where the animated nodes below are swept
+//! conservatively (any rotation, the hull of their translations and scales), and the bound on
+//! how much the nodes above stretch an error.
+
+use glam::{DMat4, DVec3};
+
+use crate::scene::{max_stretch, Aabb, Local, SceneGraph};
+
+/// The range of a node's animated values in one animation: the hull of every value a player
+/// can reach (for CUBICSPLINE, of the Bézier control points).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Animated {
+    /// The translation's range, if translation is animated.
+    pub translation: Option<Aabb>,
+    /// Whether rotation is animated.
+    pub rotation: bool,
+    /// The scale's range, if scale is animated.
+    pub scale: Option<Aabb>,
+}
+
+/// The box of `{s * y}` for `s` in `scale` and `y` in `b`, component by component.
+pub fn scaled(b: &Aabb, scale: &Aabb) -> Aabb {
+    let mut lo = DVec3::ZERO;
+    let mut hi = DVec3::ZERO;
+    for k in 0..3 {
+        let products = [
+            b.min[k] * scale.min[k],
+            b.min[k] * scale.max[k],
+            b.max[k] * scale.min[k],
+            b.max[k] * scale.max[k],
+        ];
+        lo[k] = products.iter().copied().fold(f64::INFINITY, f64::min);
+        hi[k] = products.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    }
+    Aabb { min: lo, max: hi }
+}
+
+fn rest_trs(local: Local) -> (DVec3, glam::DQuat, DVec3) {
+    match local {
+        Local::Trs { t, r, s } => (t, r, s),
+        Local::Matrix(m) => {
+            let (s, r, t) = m.to_scale_rotation_translation();
+            (t, r, s)
+        }
+    }
+}
+
+/// The box, in the parent's frame, of `content` (a box in `node`'s frame) under `node`'s
+/// transform at every time: the rest transform where nothing is animated, else any rotation,
+/// the scale's range and the translation's range.
+fn placed(graph: &SceneGraph, node: usize, content: &Aabb, anim: &Animated) -> Aabb {
+    let local = graph.nodes[node].local;
+    if anim.translation.is_none() && !anim.rotation && anim.scale.is_none() {
+        return content.transformed(&local.matrix());
+    }
+    let (t, r, s) = rest_trs(local);
+    let s_range = anim.scale.unwrap_or(Aabb { min: s, max: s });
+    let b = scaled(content, &s_range);
+    let b = if anim.rotation {
+        let radius = b.corners().iter().map(|c| c.length()).fold(0.0, f64::max);
+        Aabb {
+            min: DVec3::splat(-radius),
+            max: DVec3::splat(radius),
+        }
+    } else {
+        b.transformed(&DMat4::from_quat(r))
+    };
+    let t_range = anim.translation.unwrap_or(Aabb { min: t, max: t });
+    Aabb {
+        min: b.min + t_range.min,
+        max: b.max + t_range.max,
+    }
+}
+
+/// The box in `node`'s own frame (below its transform) of everything drawn below it, at every
+/// time of the animation described by `animated` (one entry per node).
+pub fn content(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option<Aabb> {
+    let mut out = graph.nodes[node].mesh_box;
+    for &c in &graph.nodes[node].children {
+        if let Some(b) = content(graph, c, animated) {
+            let p = placed(graph, c, &b, &animated[c]);
+            out = Some(out.map_or(p, |o| o.union(&p)));
+        }
+    }
+    out
+}
+
+/// The corners, in the frame `node`'s translation and rotation act on, of a box around every
+/// vertex that `node` moves: its content under its (possibly animated) scale.
+pub fn corners(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option<Vec<DVec3>> {
+    let b = content(graph, node, animated)?;
+    let (_, _, s) = rest_trs(graph.nodes[node].local);
+    let s_range = animated[node].scale.unwrap_or(Aabb { min: s, max: s });
+    Some(scaled(&b, &s_range).corners().to_vec())
+}
+
+/// An upper bound on how much the transforms above `node` stretch a length at any time: the
+/// product of each ancestor's own stretch (rest scale, or the largest animated scale).
+pub fn stretch(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {
+    let mut product = 1.0;
+    let mut p = graph.nodes[node].parent;
+    while let Some(q) = p {
+        product *= match animated[q].scale {
+            Some(s) => s.min.abs().max(s.max.abs()).max_element(),
+            None => max_stretch(&graph.nodes[q].local.matrix()),
+        };
+        p = graph.nodes[q].parent;
+    }
+    product
+}

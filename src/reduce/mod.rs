@@ -1,0 +1,610 @@
+//! Re-keying existing animations (`reduce`): each animated node's translation and rotation, as
+//! the input's own keys play them by the glTF rules, become the reference of the same key
+//! placement that `bake` uses, with the certified bound; the new keys replace the old ones.
+//!
+//! What moves: per node, the box of everything below it in its own frame (animated nodes
+//! below swept conservatively, [`geometry`]), under its scale (a kept scale channel's range).
+//! Errors add up along a chain of re-keyed nodes: each of a chain of `k` gets `T / k`,
+//! divided by the largest stretch of the nodes above it, so the sum stays within `T` in scene
+//! units. A node that draws nothing (a camera, a light, an empty) is measured at the corners of
+//! a unit box around its origin. Scale channels, STEP channels, morph weights, and nodes whose
+//! translation or rotation is STEP are kept as they are.
+
+pub mod geometry;
+
+use glam::{DQuat, DVec3};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use crate::bake::keys::{place_keys, KeyError, KeyJob, Keys, Reference, Tangents};
+use crate::bake::{
+    write_rotations, write_times, write_translations, Interpolation, OptionsError, Player,
+};
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::io::{ChannelError, ChannelValues, Document, GltfView};
+use crate::scene::{Aabb, SceneGraph};
+use geometry::Animated;
+
+/// What to re-key and how.
+#[derive(Clone, Debug)]
+pub struct ReduceOptions {
+    /// Tolerance in scene units; `None`: 1e-4 of the scene's diagonal.
+    pub tolerance: Option<f64>,
+    /// The interpolation of the new keys.
+    pub interpolation: Interpolation,
+    /// Whose playback the new keys are placed for.
+    pub player: Player,
+    /// The animations to re-key (by name); empty: all.
+    pub animations: Vec<String>,
+}
+
+/// Why a re-keying failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReduceError {
+    /// Options that do not go together.
+    #[error(transparent)]
+    Options(#[from] OptionsError),
+    /// The input has no animation.
+    #[error("the file has no animations to re-key")]
+    NoAnimations,
+    /// A name given that no animation has.
+    #[error("no animation is named `{name}`; the animations are: {available}")]
+    NoSuchAnimation {
+        /// The name.
+        name: String,
+        /// The names there are.
+        available: String,
+    },
+    /// A channel whose data cannot be read.
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
+    /// Keys could not meet the tolerance.
+    #[error("animations[{animation}] `{name}`, node `{node}`: {source}")]
+    Keys {
+        /// Animation index.
+        animation: usize,
+        /// Its name.
+        name: String,
+        /// The node.
+        node: String,
+        /// Why.
+        source: KeyError,
+    },
+}
+
+/// One re-keyed node.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NodeReport {
+    /// Node index.
+    pub node: usize,
+    /// Its name.
+    pub name: Option<String>,
+    /// Keys of its translation and rotation channels before (the larger).
+    pub keys_before: usize,
+    /// Keys per channel after.
+    pub keys_after: usize,
+    /// The largest deviation sampled, in scene units.
+    pub max_error: f64,
+    /// The certified bound, in scene units.
+    pub certified_error: f64,
+}
+
+/// One animation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AnimationReport {
+    /// Index.
+    pub index: usize,
+    /// Name.
+    pub name: Option<String>,
+    /// Keys over all channels, before.
+    pub keys_before: usize,
+    /// Keys over all channels, after.
+    pub keys_after: usize,
+    /// Bytes of sampler data (inputs and outputs), before.
+    pub bytes_before: usize,
+    /// Bytes of sampler data, after.
+    pub bytes_after: usize,
+    /// The largest sampled deviation of any vertex, in scene units.
+    pub max_error: f64,
+    /// The certified bound on any vertex at any time (added along chains), in scene units.
+    pub certified_error: f64,
+    /// The nodes re-keyed.
+    pub nodes: Vec<NodeReport>,
+    /// Channels kept as they were (`node.path (why)`).
+    pub kept: Vec<String>,
+}
+
+/// What a re-keying did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReduceReport {
+    /// The tolerance, in scene units.
+    pub tolerance: f64,
+    /// `given`, `diagonal` or `absolute`.
+    pub tolerance_basis: &'static str,
+    /// `"LINEAR"` or `"CUBICSPLINE"`.
+    pub interpolation: &'static str,
+    /// `"gltf"` or `"blender"`.
+    pub player: &'static str,
+    /// Per animation re-keyed.
+    pub animations: Vec<AnimationReport>,
+    /// Whether every certified bound is within the tolerance.
+    pub within_tolerance: bool,
+}
+
+struct NodeChannels {
+    translation: Option<(usize, Sampling, Vec<f64>, Vec<DVec3>)>,
+    rotation: Option<(usize, Sampling, Vec<f64>, Vec<DQuat>)>,
+}
+
+fn sampling(i: crate::io::SamplerInterpolation) -> Sampling {
+    crate::verify::sampling_of(i)
+}
+
+/// The hull of a channel's reachable values (values, and for CUBICSPLINE the Bézier control
+/// points of each segment).
+fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
+    match sampling {
+        Sampling::Step | Sampling::Linear => Aabb::around(v.iter().copied()),
+        Sampling::Cubic => {
+            let n = times.len();
+            let mut pts = Vec::new();
+            for k in 0..n {
+                pts.push(v[3 * k + 1]);
+                if k + 1 < n {
+                    let td = times[k + 1] - times[k];
+                    pts.push(v[3 * k + 1] + v[3 * k + 2] * (td / 3.0));
+                    pts.push(v[3 * k + 4] - v[3 * k + 3] * (td / 3.0));
+                }
+            }
+            Aabb::around(pts)
+        }
+    }
+}
+
+/// A JSON index.
+fn idx(v: &Value) -> Option<usize> {
+    v.as_u64().and_then(|x| usize::try_from(x).ok())
+}
+
+fn bytes_of(view: &GltfView, accessor: usize) -> usize {
+    view.accessors
+        .get(accessor)
+        .map_or(0, |a| a.count * a.element.width() * a.component.size())
+}
+
+/// The default tolerance: 1e-4 of the diagonal of the scene's box at rest.
+pub fn scene_tolerance(graph: &SceneGraph) -> Option<f64> {
+    let locals: Vec<_> = graph.nodes.iter().map(|n| n.local.matrix()).collect();
+    let worlds = graph.worlds(&locals, glam::DMat4::IDENTITY);
+    let mut bx: Option<Aabb> = None;
+    for n in graph.scene_nodes() {
+        if let Some(b) = graph.nodes[n].mesh_box {
+            let w = b.transformed(&worlds[n]);
+            bx = Some(bx.map_or(w, |x| x.union(&w)));
+        }
+    }
+    bx.map(|b| 1e-4 * b.diagonal()).filter(|&t| t > 0.0)
+}
+
+/// Re-keys the animations of `doc` (its view `view`, hierarchy `graph`).
+pub fn reduce(
+    mut doc: Document,
+    view: &GltfView,
+    graph: &SceneGraph,
+    opts: &ReduceOptions,
+) -> Result<(Document, ReduceReport), ReduceError> {
+    if opts.player == Player::Blender && opts.interpolation == Interpolation::Cubic {
+        return Err(OptionsError::BlenderCubic.into());
+    }
+    if view.animations.is_empty() {
+        return Err(ReduceError::NoAnimations);
+    }
+    let names: Vec<String> = view
+        .animations
+        .iter()
+        .enumerate()
+        .map(|(i, a)| a.name.clone().unwrap_or_else(|| format!("animations[{i}]")))
+        .collect();
+    for want in &opts.animations {
+        if !names.contains(want) {
+            return Err(ReduceError::NoSuchAnimation {
+                name: want.clone(),
+                available: names
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+    }
+    let (tolerance, basis) = match opts.tolerance {
+        Some(t) => (t, "given"),
+        None => match scene_tolerance(graph) {
+            Some(t) => (t, "diagonal"),
+            None => (1e-4, "absolute"),
+        },
+    };
+    let mut reports = Vec::new();
+    let mut removed_samplers: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (a, name) in names.iter().enumerate() {
+        if !opts.animations.is_empty() && !opts.animations.contains(name) {
+            continue;
+        }
+        let (report, dropped) = reduce_animation(&mut doc, view, graph, a, name, tolerance, opts)?;
+        removed_samplers.push((a, dropped));
+        reports.push(report);
+    }
+    drop_samplers(&mut doc, &removed_samplers);
+    crate::io::compact(&mut doc);
+    let within = reports.iter().all(|r| r.certified_error <= tolerance);
+    Ok((
+        doc,
+        ReduceReport {
+            tolerance,
+            tolerance_basis: basis,
+            interpolation: match opts.interpolation {
+                Interpolation::Linear => "LINEAR",
+                Interpolation::Cubic => "CUBICSPLINE",
+            },
+            player: match opts.player {
+                Player::Gltf => "gltf",
+                Player::Blender => "blender",
+            },
+            animations: reports,
+            within_tolerance: within,
+        },
+    ))
+}
+
+/// Reads an animation's channels per node.
+fn node_channels(
+    view: &GltfView,
+    bin: &[u8],
+    a: usize,
+    kept: &mut Vec<String>,
+    graph: &SceneGraph,
+) -> Result<(Vec<Option<NodeChannels>>, Vec<Animated>), ReduceError> {
+    let n = graph.nodes.len();
+    let mut per: Vec<Option<NodeChannels>> = (0..n).map(|_| None).collect();
+    let mut animated = vec![Animated::default(); n];
+    let label = |node: usize| {
+        graph.nodes[node]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("nodes[{node}]"))
+    };
+    for (c, info) in view.animations[a].channels.iter().enumerate() {
+        let data = view.channel_data(bin, a, c)?;
+        let s = sampling(info.interpolation);
+        let node = info.node;
+        if node >= n || data.times.len() < 2 {
+            continue;
+        }
+        let entry = per[node].get_or_insert(NodeChannels {
+            translation: None,
+            rotation: None,
+        });
+        match data.values {
+            ChannelValues::Translation(v) => {
+                animated[node].translation = hull(s, &data.times, &v);
+                entry.translation = Some((c, s, data.times, v));
+            }
+            ChannelValues::Rotation(v) => {
+                animated[node].rotation = true;
+                entry.rotation = Some((c, s, data.times, v));
+            }
+            ChannelValues::Scale(v) => {
+                animated[node].scale = hull(s, &data.times, &v);
+                kept.push(format!("{}.scale (scale channels are kept)", label(node)));
+            }
+            ChannelValues::Weights(_) => {
+                kept.push(format!("{}.weights (morph weights are kept)", label(node)));
+            }
+        }
+    }
+    Ok((per, animated))
+}
+
+/// Re-keys one animation in `doc`; returns its report and the samplers it no longer uses.
+fn reduce_animation(
+    doc: &mut Document,
+    view: &GltfView,
+    graph: &SceneGraph,
+    a: usize,
+    name: &str,
+    tolerance: f64,
+    opts: &ReduceOptions,
+) -> Result<(AnimationReport, Vec<usize>), ReduceError> {
+    let bin = doc.bin.clone();
+    let mut kept = Vec::new();
+    let (per, animated) = node_channels(view, &bin, a, &mut kept, graph)?;
+    let label = |node: usize| {
+        graph.nodes[node]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("nodes[{node}]"))
+    };
+    // The nodes to re-key: translation and rotation, neither STEP.
+    let mut rekey: Vec<usize> = Vec::new();
+    for (node, ch) in per.iter().enumerate() {
+        let Some(ch) = ch else { continue };
+        let step = [
+            ch.translation.as_ref().map(|t| t.1),
+            ch.rotation.as_ref().map(|r| r.1),
+        ]
+        .contains(&Some(Sampling::Step));
+        if ch.translation.is_none() && ch.rotation.is_none() {
+            continue;
+        }
+        if step {
+            kept.push(format!("{} (a STEP channel: kept as it is)", label(node)));
+            continue;
+        }
+        rekey.push(node);
+    }
+    // Errors add up along chains of re-keyed nodes.
+    let above = |node: usize| {
+        rekey
+            .iter()
+            .filter(|&&o| o != node && graph.is_ancestor_or_self(o, node))
+            .count()
+    };
+    let depth = rekey.iter().map(|&n| above(n) + 1).max().unwrap_or(1);
+    let samplers_info: Vec<(usize, usize, usize)> = view.animations[a]
+        .channels
+        .iter()
+        .map(|c| (c.input, c.output, c.node))
+        .collect();
+    let mut keys_before = 0usize;
+    let mut bytes_before = 0usize;
+    let mut seen_samplers = std::collections::BTreeSet::new();
+    let anim_json = &doc.array("animations")[a];
+    let channel_sampler =
+        |c: usize| -> usize { idx(&anim_json["channels"][c]["sampler"]).unwrap_or(0) };
+    let channel_samplers: Vec<usize> = (0..samplers_info.len()).map(channel_sampler).collect();
+    for (c, &(input, output, _)) in samplers_info.iter().enumerate() {
+        if seen_samplers.insert(channel_samplers[c]) {
+            bytes_before += bytes_of(view, input) + bytes_of(view, output);
+        }
+        keys_before += view.accessors.get(input).map_or(0, |x| x.count);
+    }
+    let mut nodes = Vec::new();
+    let mut values = Vec::new();
+    let mut new_samplers: Vec<(usize, Value)> = Vec::new(); // (channel, sampler)
+    for &node in &rekey {
+        let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+        // A node that draws nothing (a camera, a light, an empty): the corners of a unit box
+        // around its origin, so that its turn is bounded as well as its path.
+        let corners = geometry::corners(graph, node, &animated).unwrap_or_else(|| {
+            Aabb {
+                min: DVec3::splat(-1.0),
+                max: DVec3::splat(1.0),
+            }
+            .corners()
+            .to_vec()
+        });
+        let stretch = geometry::stretch(graph, node, &animated);
+        let tr = ch.translation.as_ref().map(|(_, s, t, v)| Track {
+            sampling: *s,
+            times: t,
+            values: v,
+        });
+        let rot = ch.rotation.as_ref().map(|(_, s, t, v)| Track {
+            sampling: *s,
+            times: t,
+            values: v,
+        });
+        let start = [tr.map(|x| x.times[0]), rot.map(|x| x.times[0])]
+            .into_iter()
+            .flatten()
+            .fold(f64::INFINITY, f64::min);
+        let end = [
+            tr.map(|x| x.times[x.times.len() - 1]),
+            rot.map(|x| x.times[x.times.len() - 1]),
+        ]
+        .into_iter()
+        .flatten()
+        .fold(f64::NEG_INFINITY, f64::max);
+        let rest = crate::verify::rest_of(graph, node);
+        let reference = channel_path(
+            tr.as_ref(),
+            rot.as_ref(),
+            rest,
+            LinearRotation::Slerp,
+            (start, end),
+        );
+        // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over
+        // half the input's typical key spacing), not taken as derivatives.
+        let linear_input =
+            [tr.map(|x| x.sampling), rot.map(|x| x.sampling)].contains(&Some(Sampling::Linear));
+        let spacing = [tr.map(|x| x.times), rot.map(|x| x.times)]
+            .into_iter()
+            .flatten()
+            .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
+            .fold(f64::INFINITY, f64::min);
+        let r = Reference {
+            path: &reference,
+            domain: (start, end),
+            tangents: if linear_input {
+                Tangents::Secant(0.5 * spacing)
+            } else {
+                Tangents::Derivative
+            },
+        };
+        let job = KeyJob {
+            corners: &corners,
+            tolerance: tolerance / (stretch.max(1e-300) * depth as f64),
+            interpolation: opts.interpolation,
+            player: opts.player,
+        };
+        let keys: Keys = place_keys(&r, &job, &[]).map_err(|source| ReduceError::Keys {
+            animation: a,
+            name: name.to_string(),
+            node: label(node),
+            source,
+        })?;
+        let interp = match opts.interpolation {
+            Interpolation::Linear => "LINEAR",
+            Interpolation::Cubic => "CUBICSPLINE",
+        };
+        let input = write_times(doc, &keys.keys);
+        if let Some((c, ..)) = &ch.translation {
+            let out = write_translations(doc, &keys.keys, opts.interpolation);
+            new_samplers.push((
+                *c,
+                json!({"input": input, "output": out, "interpolation": interp}),
+            ));
+        }
+        if let Some((c, ..)) = &ch.rotation {
+            let out = write_rotations(doc, &keys.keys, opts.interpolation);
+            new_samplers.push((
+                *c,
+                json!({"input": input, "output": out, "interpolation": interp}),
+            ));
+        }
+        let before = [
+            ch.translation.as_ref().map(|x| x.2.len()),
+            ch.rotation.as_ref().map(|x| x.2.len()),
+        ]
+        .into_iter()
+        .flatten()
+        .max()
+        .unwrap_or(0);
+        values.push((node, keys.certified_error * stretch));
+        nodes.push(NodeReport {
+            node,
+            name: graph.nodes[node].name.clone(),
+            keys_before: before,
+            keys_after: keys.keys.len(),
+            max_error: keys.max_error * stretch,
+            certified_error: keys.certified_error * stretch,
+        });
+    }
+    // Point the re-keyed channels at their new samplers.
+    let mut dropped = Vec::new();
+    {
+        let anims = doc.array_mut("animations");
+        let anim = anims[a].as_object_mut().expect("an animation object");
+        let samplers_len = anim
+            .get("samplers")
+            .and_then(Value::as_array)
+            .map_or(0, Vec::len);
+        for (next, (c, sampler)) in (samplers_len..).zip(new_samplers) {
+            if let Some(old) = idx(&anim["channels"][c]["sampler"]) {
+                dropped.push(old);
+            }
+            anim["channels"][c]["sampler"] = json!(next);
+            anim.get_mut("samplers")
+                .and_then(Value::as_array_mut)
+                .expect("samplers")
+                .push(sampler);
+        }
+    }
+    // The certified error at a vertex below several re-keyed nodes is their sum.
+    let certified = values
+        .iter()
+        .map(|&(n, _)| {
+            values
+                .iter()
+                .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
+                .map(|&(_, v)| v)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    let sampled = nodes.iter().map(|n| n.max_error).fold(0.0, f64::max);
+    let (keys_after, bytes_after) = sampler_totals(doc, a, &dropped);
+    Ok((
+        AnimationReport {
+            index: a,
+            name: view.animations[a].name.clone(),
+            keys_before,
+            keys_after,
+            bytes_before,
+            bytes_after,
+            max_error: sampled,
+            certified_error: certified,
+            nodes,
+            kept,
+        },
+        dropped,
+    ))
+}
+
+/// Keys over all channels and bytes of sampler data of animation `a` in `doc`, the samplers
+/// `dropped` not counted.
+fn sampler_totals(doc: &Document, a: usize, dropped: &[usize]) -> (usize, usize) {
+    let anim = &doc.array("animations")[a];
+    let accessors = doc.array("accessors");
+    let size = |i: &Value| -> (usize, usize) {
+        let Some(acc) = idx(i).and_then(|i| accessors.get(i)) else {
+            return (0, 0);
+        };
+        let count = idx(&acc["count"]).unwrap_or(0);
+        let width = match acc["type"].as_str() {
+            Some("SCALAR") => 1,
+            Some("VEC2") => 2,
+            Some("VEC3") => 3,
+            Some("VEC4") | Some("MAT2") => 4,
+            Some("MAT3") => 9,
+            _ => 16,
+        };
+        let comp = match acc["componentType"].as_u64() {
+            Some(5120 | 5121) => 1,
+            Some(5122 | 5123) => 2,
+            _ => 4,
+        };
+        (count, count * width * comp)
+    };
+    let samplers = anim["samplers"].as_array().cloned().unwrap_or_default();
+    let mut keys = 0;
+    for ch in anim["channels"].as_array().cloned().unwrap_or_default() {
+        if let Some(s) = idx(&ch["sampler"]).and_then(|s| samplers.get(s)) {
+            keys += size(&s["input"]).0;
+        }
+    }
+    let mut bytes = 0;
+    for (i, s) in samplers.iter().enumerate() {
+        if dropped.contains(&i) {
+            continue;
+        }
+        bytes += size(&s["input"]).1 + size(&s["output"]).1;
+    }
+    (keys, bytes)
+}
+
+/// Removes the samplers no channel uses any more and renumbers the channels' references.
+fn drop_samplers(doc: &mut Document, dropped: &[(usize, Vec<usize>)]) {
+    for (a, list) in dropped {
+        let anims = doc.array_mut("animations");
+        let Some(anim) = anims.get_mut(*a).and_then(Value::as_object_mut) else {
+            continue;
+        };
+        let used: std::collections::BTreeSet<usize> = anim
+            .get("channels")
+            .and_then(Value::as_array)
+            .map(|cs| cs.iter().filter_map(|c| idx(&c["sampler"])).collect())
+            .unwrap_or_default();
+        let samplers = anim
+            .get("samplers")
+            .and_then(Value::as_array)
+            .cloned()
+            .unwrap_or_default();
+        let mut map = vec![usize::MAX; samplers.len()];
+        let mut kept = Vec::new();
+        for (i, s) in samplers.into_iter().enumerate() {
+            if list.contains(&i) && !used.contains(&i) {
+                continue;
+            }
+            map[i] = kept.len();
+            kept.push(s);
+        }
+        anim.insert("samplers".into(), Value::Array(kept));
+        if let Some(cs) = anim.get_mut("channels").and_then(Value::as_array_mut) {
+            for c in cs {
+                if let Some(s) = idx(&c["sampler"]) {
+                    c["sampler"] = json!(map[s]);
+                }
+            }
+        }
+    }
+}

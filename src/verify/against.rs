@@ -1,0 +1,297 @@
+//! `verify OUTPUT --against INPUT`: two files of one scene, each animation played from both
+//! with this module's own playback and compared at the corners of every node's box, and the
+//! certified bound between their channels ([`crate::bound::channels`]) at the corners that
+//! re-keying measures ([`crate::reduce::geometry`]), added up along chains of animated nodes.
+
+use std::collections::BTreeSet;
+
+use glam::DVec3;
+
+use super::certified::{linear_rotation, rest, sampling};
+use super::{
+    check_input, check_same_nodes, checked_channel, played_worlds, sample_times, Baked, Channel,
+    Outcome, VerifyError, VerifyReport,
+};
+use crate::bake::Player;
+use crate::bound::certify;
+use crate::bound::channels::{channel_path, LinearRotation, Track};
+use crate::io::ChannelValues;
+use crate::reduce::geometry::{self, Animated};
+use crate::scene::{Aabb, SceneGraph};
+
+/// The channels of one animation of a file, as verify plays them.
+fn channels(
+    file: Baked,
+    animation: usize,
+    problems: &mut Vec<String>,
+) -> Result<Vec<Channel>, VerifyError> {
+    let mut out = Vec::new();
+    for (index, info) in file.view.animations[animation].channels.iter().enumerate() {
+        let data = file.view.channel_data(file.bin, animation, index)?;
+        check_input(&file.view.accessors[info.input], &data.times, problems);
+        if let Some(ch) = checked_channel(info, data, problems) {
+            out.push(ch);
+        }
+    }
+    Ok(out)
+}
+
+fn ranges(graph: &SceneGraph, sets: &[&[Channel]]) -> Vec<Animated> {
+    let mut a = vec![Animated::default(); graph.nodes.len()];
+    let grow = |r: &mut Option<Aabb>, v: &[DVec3]| {
+        if let Some(b) = Aabb::around(v.iter().copied()) {
+            *r = Some(r.map_or(b, |x| x.union(&b)));
+        }
+    };
+    for set in sets {
+        for c in *set {
+            let Some(n) = a.get_mut(c.node) else { continue };
+            match &c.values {
+                ChannelValues::Translation(v) => grow(&mut n.translation, &hull_points(c, v)),
+                ChannelValues::Rotation(_) => n.rotation = true,
+                ChannelValues::Scale(v) => grow(&mut n.scale, &hull_points(c, v)),
+                ChannelValues::Weights(_) => {}
+            }
+        }
+    }
+    a
+}
+
+/// The points whose hull holds every value a channel plays (CUBICSPLINE: Bézier controls).
+fn hull_points(c: &Channel, v: &[DVec3]) -> Vec<DVec3> {
+    if c.interpolation != crate::io::SamplerInterpolation::CubicSpline {
+        return v.to_vec();
+    }
+    let n = c.times.len();
+    let mut pts = Vec::new();
+    for k in 0..n {
+        pts.push(v[3 * k + 1]);
+        if k + 1 < n {
+            let td = c.times[k + 1] - c.times[k];
+            pts.push(v[3 * k + 1] + v[3 * k + 2] * (td / 3.0));
+            pts.push(v[3 * k + 4] - v[3 * k + 3] * (td / 3.0));
+        }
+    }
+    pts
+}
+
+fn tracks(
+    set: &[Channel],
+    node: usize,
+) -> (Option<Track<'_, DVec3>>, Option<Track<'_, glam::DQuat>>) {
+    let mut t = None;
+    let mut r = None;
+    for c in set.iter().filter(|c| c.node == node) {
+        match &c.values {
+            ChannelValues::Translation(v) => {
+                t = Some(Track {
+                    sampling: sampling(c.interpolation),
+                    times: &c.times,
+                    values: v,
+                });
+            }
+            ChannelValues::Rotation(v) => {
+                r = Some(Track {
+                    sampling: sampling(c.interpolation),
+                    times: &c.times,
+                    values: v,
+                });
+            }
+            _ => {}
+        }
+    }
+    (t, r)
+}
+
+/// The certified bound between two plays of one animation, in scene units.
+fn certified(
+    graph: &SceneGraph,
+    a: &[Channel],
+    b: &[Channel],
+    player: Player,
+    floor: f64,
+) -> (f64, f64) {
+    let animated = ranges(graph, &[a, b]);
+    let nodes: BTreeSet<usize> = a
+        .iter()
+        .chain(b)
+        .filter(|c| {
+            matches!(
+                c.values,
+                ChannelValues::Translation(_) | ChannelValues::Rotation(_)
+            )
+        })
+        .map(|c| c.node)
+        .filter(|&n| n < graph.nodes.len())
+        .collect();
+    let end = a
+        .iter()
+        .chain(b)
+        .filter_map(|c| c.times.last().copied())
+        .fold(0.0f64, f64::max);
+    let start = a
+        .iter()
+        .chain(b)
+        .filter_map(|c| c.times.first().copied())
+        .fold(end, f64::min);
+    let mut values = Vec::new();
+    let mut worst = (0.0f64, start);
+    for &n in &nodes {
+        let corners = geometry::corners(graph, n, &animated).unwrap_or_else(|| {
+            Aabb {
+                min: DVec3::splat(-1.0),
+                max: DVec3::splat(1.0),
+            }
+            .corners()
+            .to_vec()
+        });
+        let rest = rest(graph, n);
+        let (ta, ra) = tracks(a, n);
+        let (tb, rb) = tracks(b, n);
+        // The input plays by the glTF rules; the output as `player` plays it.
+        let pa = channel_path(
+            ta.as_ref(),
+            ra.as_ref(),
+            rest,
+            LinearRotation::Slerp,
+            (start, end),
+        );
+        let pb = channel_path(
+            tb.as_ref(),
+            rb.as_ref(),
+            rest,
+            linear_rotation(player),
+            (start, end),
+        );
+        let c = certify(&pa, &pb, start, end, &corners, floor);
+        let v = c.bound * geometry::stretch(graph, n, &animated);
+        if v > worst.0 {
+            worst = (v, c.bound_time);
+        }
+        values.push((n, v));
+    }
+    let total = values
+        .iter()
+        .map(|&(n, _)| {
+            values
+                .iter()
+                .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
+                .map(|&(_, v)| v)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    (total, worst.1)
+}
+
+/// Compares every animation of `output` (or those named) with the same animation of `input`.
+pub fn verify_against(
+    output: Baked,
+    input: Baked,
+    animations: &[String],
+    tolerance: Option<f64>,
+    player: Player,
+) -> Result<VerifyReport, VerifyError> {
+    let in_graph = input.view.scene_graph(input.bin)?;
+    let out_graph = output.view.scene_graph(output.bin)?;
+    check_same_nodes(&in_graph, &out_graph, false, &[])?;
+    let tolerance =
+        tolerance.unwrap_or_else(|| crate::reduce::scene_tolerance(&in_graph).unwrap_or(1e-4));
+    let name_of = |v: &crate::io::GltfView, i: usize| {
+        v.animations[i]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animations[{i}]"))
+    };
+    for want in animations {
+        if !(0..input.view.animations.len()).any(|i| &name_of(input.view, i) == want) {
+            return Err(VerifyError::NoAnimation(want.clone()));
+        }
+    }
+    let mut problems = Vec::new();
+    let mut report_channels = Vec::new();
+    let mut worst = (0.0f64, None, 0.0);
+    let mut cert = (0.0f64, 0.0);
+    let mut samples = 0;
+    let mesh_nodes: Vec<usize> = in_graph
+        .scene_nodes()
+        .into_iter()
+        .filter(|&n| in_graph.nodes[n].mesh_box.is_some())
+        .collect();
+    for i in 0..input.view.animations.len() {
+        let name = name_of(input.view, i);
+        if !animations.is_empty() && !animations.contains(&name) {
+            continue;
+        }
+        let j = (0..output.view.animations.len())
+            .find(|&j| name_of(output.view, j) == name)
+            .ok_or_else(|| VerifyError::NoAnimation(name.clone()))?;
+        let a = channels(input, i, &mut Vec::new())?;
+        let b = channels(output, j, &mut problems)?;
+        for c in &b {
+            report_channels.push((
+                out_graph.nodes[c.node].name.clone().unwrap_or_default(),
+                format!("{}:{}", name, c.values.path_name()),
+                c.interpolation.name().to_string(),
+                c.times.len(),
+            ));
+        }
+        let mut all: Vec<Channel> = a.clone();
+        all.extend(b.iter().cloned());
+        let times = sample_times(&all);
+        samples += times.len();
+        for &t in &times {
+            let expected = played_worlds(&in_graph, &a, t, Player::Gltf);
+            let actual = played_worlds(&out_graph, &b, t, player);
+            for &n in &mesh_nodes {
+                let bx = in_graph.nodes[n].mesh_box.expect("filtered");
+                for c in bx.corners() {
+                    let e = expected[n]
+                        .transform_point3(c)
+                        .distance(actual[n].transform_point3(c));
+                    if e > worst.0 || e.is_nan() {
+                        worst = (if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
+                    }
+                }
+            }
+        }
+        let c = certified(&in_graph, &a, &b, player, 1e-3 * tolerance);
+        if c.0 > cert.0 {
+            cert = c;
+        }
+    }
+    let outcome = if !problems.is_empty() || worst.0.is_nan() || worst.0 > tolerance {
+        Outcome::Beyond
+    } else if cert.0 <= tolerance {
+        Outcome::Within
+    } else {
+        Outcome::Unproven
+    };
+    let bound = in_graph
+        .nodes
+        .iter()
+        .fold(crate::scene::Bound::default(), |b, n| b.union(n.bound))
+        .names();
+    Ok(VerifyReport {
+        animation: if animations.is_empty() {
+            "(all)".to_string()
+        } else {
+            animations.join(", ")
+        },
+        tolerance,
+        max_error: worst.0,
+        max_error_node: worst.1.map(|n| {
+            in_graph.nodes[n]
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("nodes[{n}]"))
+        }),
+        max_error_time: worst.2,
+        samples,
+        channels: report_channels,
+        problems,
+        bound,
+        certified_error: cert.0,
+        certified_error_time: cert.1,
+        outcome,
+    })
+}

@@ -1,0 +1,497 @@
+//! `reduce` and `verify --against` as processes (issue #13): round trips on dense and cubic
+//! bakes, a parent and a child both animated, a turn of more than 180 degrees between two
+//! input keys, STEP channels kept, bad input. Each re-keyed file is checked by `verify
+//! --against` and by a playback written here (the gltf crate reads the keys, glam's slerp and
+//! the Hermite basis play them) at dense times, at the corners of the mesh boxes.
+#![allow(clippy::cast_possible_truncation)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use glam::{DMat4, DQuat, DVec3};
+use serde_json::{json, Value};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ratmotion"))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(name)
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ratmotion-reduce-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: &Output) -> Value {
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn bake(input: &Path, spec: &Path, out: &Path, extra: &[&str]) {
+    let o = bin()
+        .arg("bake")
+        .arg(input)
+        .arg("--motion")
+        .arg(spec)
+        .arg("-o")
+        .arg(out)
+        .arg("--json")
+        .args(extra)
+        .output()
+        .unwrap();
+    ok(&o);
+}
+
+fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
+    let o = bin()
+        .arg("reduce")
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .arg("--json")
+        .args(extra)
+        .output()
+        .unwrap();
+    ok(&o)
+}
+
+fn against(out: &Path, input: &Path) -> Value {
+    let o = bin()
+        .arg("verify")
+        .arg(out)
+        .arg("--against")
+        .arg(input)
+        .arg("--json")
+        .output()
+        .unwrap();
+    ok(&o)
+}
+
+/// One channel as stored.
+struct Chan {
+    node: usize,
+    path: String,
+    interp: String,
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+struct Scene {
+    locals: Vec<(DVec3, DQuat, DVec3)>,
+    parents: Vec<Option<usize>>,
+    boxes: Vec<Option<[DVec3; 2]>>,
+    channels: Vec<Chan>,
+}
+
+fn read(path: &Path) -> Scene {
+    let doc = gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let blob = doc.blob.clone().unwrap();
+    let get = |b: gltf::Buffer| (b.index() == 0).then_some(blob.as_slice());
+    let n = doc.nodes().count();
+    let mut parents = vec![None; n];
+    let mut locals = Vec::new();
+    let mut boxes = Vec::new();
+    for node in doc.nodes() {
+        for c in node.children() {
+            parents[c.index()] = Some(node.index());
+        }
+        let (t, r, s) = node.transform().decomposed();
+        locals.push((
+            DVec3::from(t.map(f64::from)),
+            DQuat::from_array(r.map(f64::from)),
+            DVec3::from(s.map(f64::from)),
+        ));
+        boxes.push(node.mesh().map(|m| {
+            let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+            for p in m.primitives() {
+                let b = p.bounding_box();
+                lo = lo.min(DVec3::from(b.min.map(f64::from)));
+                hi = hi.max(DVec3::from(b.max.map(f64::from)));
+            }
+            [lo, hi]
+        }));
+    }
+    let mut channels = Vec::new();
+    for anim in doc.animations() {
+        for ch in anim.channels() {
+            let r = ch.reader(get);
+            let times: Vec<f64> = r.read_inputs().unwrap().map(f64::from).collect();
+            use gltf::animation::util::ReadOutputs;
+            let values: Vec<Vec<f64>> = match r.read_outputs().unwrap() {
+                ReadOutputs::Translations(v) | ReadOutputs::Scales(v) => {
+                    v.map(|x| x.map(f64::from).to_vec()).collect()
+                }
+                ReadOutputs::Rotations(v) => {
+                    v.into_f32().map(|x| x.map(f64::from).to_vec()).collect()
+                }
+                ReadOutputs::MorphTargetWeights(_) => continue,
+            };
+            channels.push(Chan {
+                node: ch.target().node().index(),
+                path: format!("{:?}", ch.target().property()),
+                interp: format!("{:?}", ch.sampler().interpolation()),
+                times,
+                values,
+            });
+        }
+    }
+    Scene {
+        locals,
+        parents,
+        boxes,
+        channels,
+    }
+}
+
+/// A channel's value at `t` by the glTF specification.
+fn play(c: &Chan, t: f64) -> Vec<f64> {
+    let n = c.times.len();
+    let cubic = c.interp == "CubicSpline";
+    let value = |k: usize| {
+        if cubic {
+            c.values[3 * k + 1].clone()
+        } else {
+            c.values[k].clone()
+        }
+    };
+    if t <= c.times[0] {
+        return value(0);
+    }
+    if t >= c.times[n - 1] {
+        return value(n - 1);
+    }
+    let k = c.times.partition_point(|&x| x <= t) - 1;
+    let td = c.times[k + 1] - c.times[k];
+    let u = (t - c.times[k]) / td;
+    match c.interp.as_str() {
+        "Step" => value(k),
+        "Linear" if c.path == "Rotation" => {
+            let q = |v: Vec<f64>| DQuat::from_xyzw(v[0], v[1], v[2], v[3]).normalize();
+            q(value(k)).slerp(q(value(k + 1)), u).to_array().to_vec()
+        }
+        "Linear" => {
+            let (a, b) = (value(k), value(k + 1));
+            a.iter().zip(&b).map(|(x, y)| x + (y - x) * u).collect()
+        }
+        _ => {
+            let (u2, u3) = (u * u, u * u * u);
+            let h = [
+                2.0 * u3 - 3.0 * u2 + 1.0,
+                u3 - 2.0 * u2 + u,
+                -2.0 * u3 + 3.0 * u2,
+                u3 - u2,
+            ];
+            let (v0, b0) = (&c.values[3 * k + 1], &c.values[3 * k + 2]);
+            let (a1, v1) = (&c.values[3 * k + 3], &c.values[3 * k + 4]);
+            let mut out: Vec<f64> = (0..v0.len())
+                .map(|i| h[0] * v0[i] + h[1] * td * b0[i] + h[2] * v1[i] + h[3] * td * a1[i])
+                .collect();
+            if c.path == "Rotation" {
+                let l = out.iter().map(|x| x * x).sum::<f64>().sqrt();
+                out.iter_mut().for_each(|x| *x /= l);
+            }
+            out
+        }
+    }
+}
+
+/// World positions of every mesh box corner at `t`.
+fn corners_at(s: &Scene, t: f64) -> Vec<DVec3> {
+    let mut locals = s.locals.clone();
+    for c in &s.channels {
+        let v = play(c, t);
+        let l = &mut locals[c.node];
+        match c.path.as_str() {
+            "Translation" => l.0 = DVec3::new(v[0], v[1], v[2]),
+            "Rotation" => l.1 = DQuat::from_xyzw(v[0], v[1], v[2], v[3]),
+            "Scale" => l.2 = DVec3::new(v[0], v[1], v[2]),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    for (i, b) in s.boxes.iter().enumerate() {
+        let Some([lo, hi]) = b else { continue };
+        let mut m = DMat4::IDENTITY;
+        let mut j = Some(i);
+        while let Some(q) = j {
+            let (t, r, sc) = locals[q];
+            m = DMat4::from_scale_rotation_translation(sc, r, t) * m;
+            j = s.parents[q];
+        }
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            out.push(m.transform_point3(c));
+        }
+    }
+    out
+}
+
+/// The largest distance between the two files' mesh corners over dense times of `[0, end]`.
+fn played_distance(a: &Path, b: &Path, end: f64) -> f64 {
+    let (x, y) = (read(a), read(b));
+    let mut worst = 0.0f64;
+    for j in 0..=20_000 {
+        let t = end * f64::from(j) / 20_000.0;
+        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
+            worst = worst.max(p.distance(q));
+        }
+    }
+    worst
+}
+
+fn check_round_trip(input: &Path, out: &Path, extra: &[&str], end: f64) -> Value {
+    let r = reduce(input, out, extra);
+    let tol = r["tolerance"].as_f64().unwrap();
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = against(out, input);
+    assert_eq!(v["outcome"], "within", "{v}");
+    let e = played_distance(input, out, end);
+    assert!(e <= tol * (1.0 + 1e-6), "played {e} beyond {tol}: {r}");
+    for a in r["animations"].as_array().unwrap() {
+        assert!(a["certified_error"].as_f64().unwrap() <= tol, "{a}");
+        assert!(a["certified_error"].as_f64().unwrap() + 1e-12 >= e * (1.0 - 1e-6) || e == 0.0);
+    }
+    r
+}
+
+#[test]
+fn dense_and_cubic_bakes_are_re_keyed_within_the_tolerance() {
+    let d = dir("dense");
+    let teapot = fixture("teapot.obj");
+    let spec = fixture("paper/fig5.json");
+    let dense = d.join("dense.glb");
+    bake(&teapot, &spec, &dense, &["--dense", "--fps", "240"]);
+    for interp in ["linear", "cubic"] {
+        let out = d.join(format!("reduced_{interp}.glb"));
+        let r = check_round_trip(&dense, &out, &["--interpolation", interp], 3.0);
+        let a = &r["animations"][0];
+        assert_eq!(a["keys_before"], 2 * 721);
+        let after = a["keys_after"].as_u64().unwrap();
+        assert!(after < 2 * 721 / 4, "{a}");
+        assert!(a["bytes_after"].as_u64() < a["bytes_before"].as_u64());
+        // The old keys are gone from the file, not only from the animation.
+        assert!(std::fs::metadata(&out).unwrap().len() < std::fs::metadata(&dense).unwrap().len());
+    }
+    // CUBICSPLINE input (the bake's own cubic keys), re-keyed as LINEAR.
+    let cubic = d.join("cubic.glb");
+    bake(&teapot, &spec, &cubic, &["--interpolation", "cubic"]);
+    check_round_trip(&cubic, &d.join("from_cubic.glb"), &[], 3.0);
+}
+
+#[test]
+fn a_parent_and_a_child_both_animated() {
+    let d = dir("nested");
+    let input = d.join("nested.glb");
+    bake(
+        &fixture("hierarchy.glb"),
+        &fixture("hierarchy_targets.json"),
+        &input,
+        &["--dense", "--fps", "120"],
+    );
+    let r = check_round_trip(
+        &input,
+        &d.join("out.glb"),
+        &["--animation", "hierarchy_targets"],
+        2.0,
+    );
+    let a = &r["animations"][0];
+    assert_eq!(a["nodes"].as_array().unwrap().len(), 3, "{a}");
+}
+
+/// A document with one box mesh on node `spin` (child of `base`), and the given animation.
+fn hand_made(path: &Path, channels: Value, samplers: Value, data: &[(Vec<f32>, &str, bool)]) {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let pos: Vec<f32> = vec![-1.0, -0.5, -0.25, 2.0, 0.5, 0.25, 2.0, -0.5, 0.25];
+    let mut push = |v: &[f32], kind: &str, minmax: bool, accessors: &mut Vec<Value>| {
+        let off = bin.len();
+        for x in v {
+            bin.extend_from_slice(&x.to_le_bytes());
+        }
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": v.len() * 4}));
+        let width = match kind {
+            "SCALAR" => 1,
+            "VEC3" => 3,
+            _ => 4,
+        };
+        let mut a = json!({"bufferView": views.len() - 1, "componentType": 5126,
+            "count": v.len() / width, "type": kind});
+        if minmax {
+            let lo: Vec<f32> = (0..width)
+                .map(|k| {
+                    v.iter()
+                        .skip(k)
+                        .step_by(width)
+                        .copied()
+                        .fold(f32::INFINITY, f32::min)
+                })
+                .collect();
+            let hi: Vec<f32> = (0..width)
+                .map(|k| {
+                    v.iter()
+                        .skip(k)
+                        .step_by(width)
+                        .copied()
+                        .fold(f32::NEG_INFINITY, f32::max)
+                })
+                .collect();
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        accessors.push(a);
+    };
+    push(&pos, "VEC3", true, &mut accessors);
+    for (v, kind, minmax) in data {
+        push(v, kind, *minmax, &mut accessors);
+    }
+    let j = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [
+            {"name": "base", "children": [1], "translation": [0.0, 1.0, 0.0]},
+            {"name": "spin", "mesh": 0, "translation": [3.0, 0.0, 0.0]}
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": bin.len()}],
+        "animations": [{"name": "Spin", "channels": channels, "samplers": samplers}],
+    });
+    let mut j = j;
+    if j["animations"][0]["channels"]
+        .as_array()
+        .is_some_and(Vec::is_empty)
+    {
+        j.as_object_mut().unwrap().remove("animations");
+    }
+    let mut text = serde_json::to_vec(&j).unwrap();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let total = 12 + 8 + text.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    std::fs::write(path, out).unwrap();
+}
+
+fn quat_z(deg: f64) -> [f32; 4] {
+    let q = DQuat::from_rotation_z(deg.to_radians());
+    [q.x as f32, q.y as f32, q.z as f32, q.w as f32]
+}
+
+#[test]
+fn a_turn_of_more_than_180_degrees_between_two_keys_and_step_channels() {
+    let d = dir("turn");
+    let input = d.join("turn.glb");
+    // Rotation keys 0, 100, 290 degrees about z: the glTF player turns the short way between
+    // the last two (170 degrees back), a turn the re-keyed file must follow.
+    let rot: Vec<f32> = [0.0, 100.0, 290.0]
+        .iter()
+        .flat_map(|&a| quat_z(a))
+        .collect();
+    hand_made(
+        &input,
+        json!([
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 0, "path": "translation"}}
+        ]),
+        json!([
+            {"input": 1, "output": 2, "interpolation": "LINEAR"},
+            {"input": 3, "output": 4, "interpolation": "STEP"}
+        ]),
+        &[
+            (vec![0.0, 1.0, 2.0], "SCALAR", true),
+            (rot, "VEC4", false),
+            (vec![0.0, 1.5], "SCALAR", true),
+            (vec![0.0, 1.0, 0.0, 2.0, 1.0, 0.0], "VEC3", false),
+        ],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &[], 2.0);
+    let a = &r["animations"][0];
+    assert_eq!(a["nodes"][0]["name"], "spin", "{a}");
+    assert!(
+        a["kept"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|k| k.as_str().unwrap().contains("base")),
+        "{a}"
+    );
+    // The STEP channel is the same in the output.
+    let s = read(&out);
+    let step = s
+        .channels
+        .iter()
+        .find(|c| c.interp == "Step")
+        .expect("the STEP channel");
+    assert_eq!(step.times, vec![0.0, 1.5]);
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let d = dir("bad");
+    let out = d.join("out.glb");
+    let cases: Vec<(PathBuf, Vec<&str>, &str)> = vec![
+        (fixture("teapot.obj"), vec![], "glTF"),
+        (
+            fixture("hierarchy.glb"),
+            vec!["--animation", "Nope"],
+            "`Slide`",
+        ),
+    ];
+    for (input, extra, says) in cases {
+        let o = bin()
+            .arg("reduce")
+            .arg(&input)
+            .arg("-o")
+            .arg(&out)
+            .args(&extra)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(says), "{e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(!out.exists());
+    }
+    // A file without animations.
+    let none = d.join("none.glb");
+    hand_made(&none, json!([]), json!([]), &[]);
+    let o = bin()
+        .arg("reduce")
+        .arg(&none)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("no animations"), "{e}");
+    assert!(!out.exists());
+}
