@@ -14,10 +14,13 @@
 //! reading OBJ, glTF and GLB into a [`Document`] with its validated [`GltfView`] and writing
 //! every output atomically; [`scene`] is a document's node hierarchy at rest; [`bake`](mod@bake)
 //! places motions in a document ([`bake::placement`], shared with `verify`) and keys within
-//! a tolerance; [`verify`](mod@verify) plays a baked file back with a player of its own and compares it
-//! with the exact motions; [`frames`] samples motions frame by frame; [`preview`] draws
-//! pictures and plots; [`cli`] holds the command line's raw arguments and [`job`] turns them
-//! into checked jobs, runs them and prints their outcomes.
+//! a tolerance; [`bound`] certifies the error between two rigid motions over every time (the
+//! exact motion and what a player draws from keys, or two played animations); [`reduce`]
+//! re-keys a file's existing animations with the same placement and bound;
+//! [`verify`](mod@verify) plays a baked file back with a player of its own and compares it
+//! with the exact motions (or with the file it was re-keyed from); [`frames`] samples motions
+//! frame by frame; [`preview`] draws pictures and plots; [`cli`] holds the command line's raw
+//! arguments and [`job`] turns them into checked jobs, runs them and prints their outcomes.
 //!
 //! ```
 //! use ratmotion::{Motion, Side, SpecFile};

@@ -188,26 +188,12 @@ pub fn verify(
         return Err(VerifyError::NoChannels(animation_name.to_string()));
     }
     let times = sample_times(&played);
-    let mesh_nodes: Vec<usize> = input
-        .scene_nodes()
-        .into_iter()
-        .filter(|&n| input.nodes[n].mesh_box.is_some())
-        .collect();
-    let mut worst = (0.0f64, None, 0.0);
+    let meshes = mesh_nodes(input);
+    let mut worst = Worst::default();
     for &t in &times {
         let expected = expected_worlds(input, &targets, placements, t);
         let actual = played_worlds(&out_graph, &played, t, player);
-        for &n in &mesh_nodes {
-            let bx = input.nodes[n].mesh_box.expect("filtered");
-            for c in bx.corners() {
-                let e = expected[n]
-                    .transform_point3(c)
-                    .distance(actual[n].transform_point3(c));
-                if e > worst.0 || e.is_nan() {
-                    worst = (if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
-                }
-            }
-        }
+        worst.compare(input, &meshes, &expected, &actual, t);
     }
     let (certified_error, certified_error_time) = certified::certified_error(
         input,
@@ -244,6 +230,45 @@ pub fn verify(
         certified_error_time,
         outcome,
     })
+}
+
+/// The nodes of a graph's scenes that draw.
+fn mesh_nodes(graph: &SceneGraph) -> Vec<usize> {
+    graph
+        .scene_nodes()
+        .into_iter()
+        .filter(|&n| graph.nodes[n].mesh_box.is_some())
+        .collect()
+}
+
+/// The largest deviation found so far: its size, the node and the time.
+#[derive(Clone, Copy, Debug, Default)]
+struct Worst(f64, Option<usize>, f64);
+
+impl Worst {
+    /// Compares two sets of world transforms at the corners of each mesh box.
+    fn compare(
+        &mut self,
+        graph: &SceneGraph,
+        meshes: &[usize],
+        expected: &[DMat4],
+        actual: &[DMat4],
+        t: f64,
+    ) {
+        for &n in meshes {
+            let Some(bx) = graph.nodes[n].mesh_box else {
+                continue;
+            };
+            for c in bx.corners() {
+                let e = expected[n]
+                    .transform_point3(c)
+                    .distance(actual[n].transform_point3(c));
+                if e > self.0 || e.is_nan() {
+                    *self = Worst(if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
+                }
+            }
+        }
+    }
 }
 
 /// The output holds the input's nodes, in order, with their names and children (and the new

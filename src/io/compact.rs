@@ -152,25 +152,6 @@ fn drop_views(doc: &mut Document) {
     }
     // Views named anywhere else (compression extensions) stay: any "bufferView" key outside
     // accessors and images counts.
-    fn scan(v: &Value, used: &mut Vec<bool>, top: bool) {
-        match v {
-            Value::Object(m) => {
-                for (k, x) in m {
-                    if top && (k == "accessors" || k == "images" || k == "bufferViews") {
-                        continue;
-                    }
-                    if k == "bufferView" {
-                        if let Some(i) = index(x).filter(|&i| i < used.len()) {
-                            used[i] = true;
-                        }
-                    }
-                    scan(x, used, false);
-                }
-            }
-            Value::Array(a) => a.iter().for_each(|x| scan(x, used, false)),
-            _ => {}
-        }
-    }
     scan(&Value::Object(doc.json.clone()), &mut used, true);
     // Views of other buffers, or with extensions, are kept whatever reads them.
     for (i, v) in views.iter().enumerate() {
@@ -181,6 +162,52 @@ fn drop_views(doc: &mut Document) {
     if used.iter().all(|&u| u) {
         return;
     }
+    repack(doc, views, &used);
+}
+
+/// Every "bufferView" key outside the top-level accessors, images and views marks its view.
+fn scan(v: &Value, used: &mut Vec<bool>, top: bool) {
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                if top && (k == "accessors" || k == "images" || k == "bufferViews") {
+                    continue;
+                }
+                if k == "bufferView" {
+                    if let Some(i) = index(x).filter(|&i| i < used.len()) {
+                        used[i] = true;
+                    }
+                }
+                scan(x, used, false);
+            }
+        }
+        Value::Array(a) => a.iter().for_each(|x| scan(x, used, false)),
+        _ => {}
+    }
+}
+
+/// Applies `f` to every "bufferView" value of the document but the views themselves.
+fn walk(v: &mut Value, f: &dyn Fn(&mut Value), top: bool) {
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m.iter_mut() {
+                if top && k == "bufferViews" {
+                    continue;
+                }
+                if k == "bufferView" {
+                    f(x);
+                } else {
+                    walk(x, f, false);
+                }
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(|x| walk(x, f, false)),
+        _ => {}
+    }
+}
+
+/// Keeps the views marked `used`, repacks buffer 0 around them and renumbers references.
+fn repack(doc: &mut Document, views: Vec<Value>, used: &[bool]) {
     let mut map = vec![usize::MAX; views.len()];
     let mut kept = Vec::new();
     let mut bin = Vec::new();
@@ -232,24 +259,6 @@ fn drop_views(doc: &mut Document) {
             *v = Value::from(map[i]);
         }
     };
-    fn walk(v: &mut Value, f: &dyn Fn(&mut Value), top: bool) {
-        match v {
-            Value::Object(m) => {
-                for (k, x) in m.iter_mut() {
-                    if top && k == "bufferViews" {
-                        continue;
-                    }
-                    if k == "bufferView" {
-                        f(x);
-                    } else {
-                        walk(x, f, false);
-                    }
-                }
-            }
-            Value::Array(a) => a.iter_mut().for_each(|x| walk(x, f, false)),
-            _ => {}
-        }
-    }
     let mut root = Value::Object(std::mem::take(&mut doc.json));
     walk(&mut root, &remap, true);
     if let Value::Object(m) = root {

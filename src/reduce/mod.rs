@@ -305,6 +305,227 @@ fn node_channels(
     Ok((per, animated))
 }
 
+fn label(graph: &SceneGraph, node: usize) -> String {
+    graph.nodes[node]
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("nodes[{node}]"))
+}
+
+/// The nodes to re-key: translation or rotation animated, neither STEP.
+fn nodes_to_rekey(
+    per: &[Option<NodeChannels>],
+    graph: &SceneGraph,
+    kept: &mut Vec<String>,
+) -> Vec<usize> {
+    let mut rekey = Vec::new();
+    for (node, ch) in per.iter().enumerate() {
+        let Some(ch) = ch else { continue };
+        if ch.translation.is_none() && ch.rotation.is_none() {
+            continue;
+        }
+        let step = [
+            ch.translation.as_ref().map(|t| t.1),
+            ch.rotation.as_ref().map(|r| r.1),
+        ]
+        .contains(&Some(Sampling::Step));
+        if step {
+            kept.push(format!(
+                "{} (a STEP channel: kept as it is)",
+                label(graph, node)
+            ));
+            continue;
+        }
+        rekey.push(node);
+    }
+    rekey
+}
+
+/// Keys over all channels and bytes of sampler data of animation `a` as the input has it.
+fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
+    let anim_json = &doc.array("animations")[a];
+    let mut seen = std::collections::BTreeSet::new();
+    let (mut keys, mut bytes) = (0, 0);
+    for (c, info) in view.animations[a].channels.iter().enumerate() {
+        let sampler = idx(&anim_json["channels"][c]["sampler"]).unwrap_or(0);
+        if seen.insert(sampler) {
+            bytes += bytes_of(view, info.input) + bytes_of(view, info.output);
+        }
+        keys += view.accessors.get(info.input).map_or(0, |x| x.count);
+    }
+    (keys, bytes)
+}
+
+/// What re-keying one node needs to know of its animation.
+struct NodeJob<'a> {
+    graph: &'a SceneGraph,
+    animated: &'a [Animated],
+    tolerance: f64,
+    depth: usize,
+    opts: &'a ReduceOptions,
+    animation: usize,
+    name: &'a str,
+}
+
+/// Re-keys one node: writes its new accessors, returns its report and the new samplers of
+/// its channels (channel index, sampler).
+fn rekey_node(
+    doc: &mut Document,
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+) -> Result<(NodeReport, Vec<(usize, Value)>), ReduceError> {
+    let graph = job.graph;
+    // A node that draws nothing (a camera, a light, an empty): the corners of a unit box
+    // around its origin, so that its turn is bounded as well as its path.
+    let corners = geometry::corners(graph, node, job.animated).unwrap_or_else(|| {
+        Aabb {
+            min: DVec3::splat(-1.0),
+            max: DVec3::splat(1.0),
+        }
+        .corners()
+        .to_vec()
+    });
+    let stretch = geometry::stretch(graph, node, job.animated);
+    let tr = ch.translation.as_ref().map(|(_, s, t, v)| Track {
+        sampling: *s,
+        times: t,
+        values: v,
+    });
+    let rot = ch.rotation.as_ref().map(|(_, s, t, v)| Track {
+        sampling: *s,
+        times: t,
+        values: v,
+    });
+    let times: Vec<&[f64]> = [tr.map(|x| x.times), rot.map(|x| x.times)]
+        .into_iter()
+        .flatten()
+        .collect();
+    let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
+    let end = times
+        .iter()
+        .map(|t| t[t.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let reference = channel_path(
+        tr.as_ref(),
+        rot.as_ref(),
+        crate::verify::rest_of(graph, node),
+        LinearRotation::Slerp,
+        (start, end),
+    );
+    // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over half
+    // the input's typical key spacing), not taken as derivatives.
+    let linear_input =
+        [tr.map(|x| x.sampling), rot.map(|x| x.sampling)].contains(&Some(Sampling::Linear));
+    let spacing = times
+        .iter()
+        .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
+        .fold(f64::INFINITY, f64::min);
+    let r = Reference {
+        path: &reference,
+        domain: (start, end),
+        tangents: if linear_input {
+            Tangents::Secant(0.5 * spacing)
+        } else {
+            Tangents::Derivative
+        },
+    };
+    let key_job = KeyJob {
+        corners: &corners,
+        tolerance: job.tolerance / (stretch.max(1e-300) * job.depth as f64),
+        interpolation: job.opts.interpolation,
+        player: job.opts.player,
+    };
+    let keys: Keys = place_keys(&r, &key_job, &[]).map_err(|source| ReduceError::Keys {
+        animation: job.animation,
+        name: job.name.to_string(),
+        node: label(graph, node),
+        source,
+    })?;
+    let samplers = write_samplers(doc, ch, &keys, job.opts.interpolation);
+    let before = times.iter().map(|t| t.len()).max().unwrap_or(0);
+    Ok((
+        NodeReport {
+            node,
+            name: graph.nodes[node].name.clone(),
+            keys_before: before,
+            keys_after: keys.keys.len(),
+            max_error: keys.max_error * stretch,
+            certified_error: keys.certified_error * stretch,
+        },
+        samplers,
+    ))
+}
+
+/// Writes a node's new keys; returns the sampler of each of its channels (channel index,
+/// sampler), the translation and rotation sharing one input.
+fn write_samplers(
+    doc: &mut Document,
+    ch: &NodeChannels,
+    keys: &Keys,
+    interpolation: Interpolation,
+) -> Vec<(usize, Value)> {
+    let interp = match interpolation {
+        Interpolation::Linear => "LINEAR",
+        Interpolation::Cubic => "CUBICSPLINE",
+    };
+    let input = write_times(doc, &keys.keys);
+    let mut samplers = Vec::new();
+    if let Some((c, ..)) = &ch.translation {
+        let out = write_translations(doc, &keys.keys, interpolation);
+        samplers.push((
+            *c,
+            json!({"input": input, "output": out, "interpolation": interp}),
+        ));
+    }
+    if let Some((c, ..)) = &ch.rotation {
+        let out = write_rotations(doc, &keys.keys, interpolation);
+        samplers.push((
+            *c,
+            json!({"input": input, "output": out, "interpolation": interp}),
+        ));
+    }
+    samplers
+}
+
+/// Points the re-keyed channels of animation `a` at their new samplers; returns the old
+/// samplers' indices.
+fn point_channels(doc: &mut Document, a: usize, new_samplers: Vec<(usize, Value)>) -> Vec<usize> {
+    let mut dropped = Vec::new();
+    let anims = doc.array_mut("animations");
+    let anim = anims[a].as_object_mut().expect("an animation object");
+    let samplers_len = anim
+        .get("samplers")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    for (next, (c, sampler)) in (samplers_len..).zip(new_samplers) {
+        if let Some(old) = idx(&anim["channels"][c]["sampler"]) {
+            dropped.push(old);
+        }
+        anim["channels"][c]["sampler"] = json!(next);
+        anim.get_mut("samplers")
+            .and_then(Value::as_array_mut)
+            .expect("samplers")
+            .push(sampler);
+    }
+    dropped
+}
+
+/// The largest sum of the nodes' certified errors along a chain: a vertex below several
+/// re-keyed nodes carries all their errors.
+fn chain_total(graph: &SceneGraph, nodes: &[NodeReport]) -> f64 {
+    nodes
+        .iter()
+        .map(|n| {
+            nodes
+                .iter()
+                .filter(|o| graph.is_ancestor_or_self(o.node, n.node))
+                .map(|o| o.certified_error)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Re-keys one animation in `doc`; returns its report and the samplers it no longer uses.
 fn reduce_animation(
     doc: &mut Document,
@@ -318,30 +539,7 @@ fn reduce_animation(
     let bin = doc.bin.clone();
     let mut kept = Vec::new();
     let (per, animated) = node_channels(view, &bin, a, &mut kept, graph)?;
-    let label = |node: usize| {
-        graph.nodes[node]
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("nodes[{node}]"))
-    };
-    // The nodes to re-key: translation and rotation, neither STEP.
-    let mut rekey: Vec<usize> = Vec::new();
-    for (node, ch) in per.iter().enumerate() {
-        let Some(ch) = ch else { continue };
-        let step = [
-            ch.translation.as_ref().map(|t| t.1),
-            ch.rotation.as_ref().map(|r| r.1),
-        ]
-        .contains(&Some(Sampling::Step));
-        if ch.translation.is_none() && ch.rotation.is_none() {
-            continue;
-        }
-        if step {
-            kept.push(format!("{} (a STEP channel: kept as it is)", label(node)));
-            continue;
-        }
-        rekey.push(node);
-    }
+    let rekey = nodes_to_rekey(&per, graph, &mut kept);
     // Errors add up along chains of re-keyed nodes.
     let above = |node: usize| {
         rekey
@@ -350,168 +548,25 @@ fn reduce_animation(
             .count()
     };
     let depth = rekey.iter().map(|&n| above(n) + 1).max().unwrap_or(1);
-    let samplers_info: Vec<(usize, usize, usize)> = view.animations[a]
-        .channels
-        .iter()
-        .map(|c| (c.input, c.output, c.node))
-        .collect();
-    let mut keys_before = 0usize;
-    let mut bytes_before = 0usize;
-    let mut seen_samplers = std::collections::BTreeSet::new();
-    let anim_json = &doc.array("animations")[a];
-    let channel_sampler =
-        |c: usize| -> usize { idx(&anim_json["channels"][c]["sampler"]).unwrap_or(0) };
-    let channel_samplers: Vec<usize> = (0..samplers_info.len()).map(channel_sampler).collect();
-    for (c, &(input, output, _)) in samplers_info.iter().enumerate() {
-        if seen_samplers.insert(channel_samplers[c]) {
-            bytes_before += bytes_of(view, input) + bytes_of(view, output);
-        }
-        keys_before += view.accessors.get(input).map_or(0, |x| x.count);
-    }
+    let (keys_before, bytes_before) = totals_before(view, doc, a);
+    let job = NodeJob {
+        graph,
+        animated: &animated,
+        tolerance,
+        depth,
+        opts,
+        animation: a,
+        name,
+    };
     let mut nodes = Vec::new();
-    let mut values = Vec::new();
-    let mut new_samplers: Vec<(usize, Value)> = Vec::new(); // (channel, sampler)
+    let mut new_samplers = Vec::new();
     for &node in &rekey {
         let ch = per[node].as_ref().expect("re-keyed nodes have channels");
-        // A node that draws nothing (a camera, a light, an empty): the corners of a unit box
-        // around its origin, so that its turn is bounded as well as its path.
-        let corners = geometry::corners(graph, node, &animated).unwrap_or_else(|| {
-            Aabb {
-                min: DVec3::splat(-1.0),
-                max: DVec3::splat(1.0),
-            }
-            .corners()
-            .to_vec()
-        });
-        let stretch = geometry::stretch(graph, node, &animated);
-        let tr = ch.translation.as_ref().map(|(_, s, t, v)| Track {
-            sampling: *s,
-            times: t,
-            values: v,
-        });
-        let rot = ch.rotation.as_ref().map(|(_, s, t, v)| Track {
-            sampling: *s,
-            times: t,
-            values: v,
-        });
-        let start = [tr.map(|x| x.times[0]), rot.map(|x| x.times[0])]
-            .into_iter()
-            .flatten()
-            .fold(f64::INFINITY, f64::min);
-        let end = [
-            tr.map(|x| x.times[x.times.len() - 1]),
-            rot.map(|x| x.times[x.times.len() - 1]),
-        ]
-        .into_iter()
-        .flatten()
-        .fold(f64::NEG_INFINITY, f64::max);
-        let rest = crate::verify::rest_of(graph, node);
-        let reference = channel_path(
-            tr.as_ref(),
-            rot.as_ref(),
-            rest,
-            LinearRotation::Slerp,
-            (start, end),
-        );
-        // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over
-        // half the input's typical key spacing), not taken as derivatives.
-        let linear_input =
-            [tr.map(|x| x.sampling), rot.map(|x| x.sampling)].contains(&Some(Sampling::Linear));
-        let spacing = [tr.map(|x| x.times), rot.map(|x| x.times)]
-            .into_iter()
-            .flatten()
-            .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
-            .fold(f64::INFINITY, f64::min);
-        let r = Reference {
-            path: &reference,
-            domain: (start, end),
-            tangents: if linear_input {
-                Tangents::Secant(0.5 * spacing)
-            } else {
-                Tangents::Derivative
-            },
-        };
-        let job = KeyJob {
-            corners: &corners,
-            tolerance: tolerance / (stretch.max(1e-300) * depth as f64),
-            interpolation: opts.interpolation,
-            player: opts.player,
-        };
-        let keys: Keys = place_keys(&r, &job, &[]).map_err(|source| ReduceError::Keys {
-            animation: a,
-            name: name.to_string(),
-            node: label(node),
-            source,
-        })?;
-        let interp = match opts.interpolation {
-            Interpolation::Linear => "LINEAR",
-            Interpolation::Cubic => "CUBICSPLINE",
-        };
-        let input = write_times(doc, &keys.keys);
-        if let Some((c, ..)) = &ch.translation {
-            let out = write_translations(doc, &keys.keys, opts.interpolation);
-            new_samplers.push((
-                *c,
-                json!({"input": input, "output": out, "interpolation": interp}),
-            ));
-        }
-        if let Some((c, ..)) = &ch.rotation {
-            let out = write_rotations(doc, &keys.keys, opts.interpolation);
-            new_samplers.push((
-                *c,
-                json!({"input": input, "output": out, "interpolation": interp}),
-            ));
-        }
-        let before = [
-            ch.translation.as_ref().map(|x| x.2.len()),
-            ch.rotation.as_ref().map(|x| x.2.len()),
-        ]
-        .into_iter()
-        .flatten()
-        .max()
-        .unwrap_or(0);
-        values.push((node, keys.certified_error * stretch));
-        nodes.push(NodeReport {
-            node,
-            name: graph.nodes[node].name.clone(),
-            keys_before: before,
-            keys_after: keys.keys.len(),
-            max_error: keys.max_error * stretch,
-            certified_error: keys.certified_error * stretch,
-        });
+        let (report, samplers) = rekey_node(doc, &job, node, ch)?;
+        nodes.push(report);
+        new_samplers.extend(samplers);
     }
-    // Point the re-keyed channels at their new samplers.
-    let mut dropped = Vec::new();
-    {
-        let anims = doc.array_mut("animations");
-        let anim = anims[a].as_object_mut().expect("an animation object");
-        let samplers_len = anim
-            .get("samplers")
-            .and_then(Value::as_array)
-            .map_or(0, Vec::len);
-        for (next, (c, sampler)) in (samplers_len..).zip(new_samplers) {
-            if let Some(old) = idx(&anim["channels"][c]["sampler"]) {
-                dropped.push(old);
-            }
-            anim["channels"][c]["sampler"] = json!(next);
-            anim.get_mut("samplers")
-                .and_then(Value::as_array_mut)
-                .expect("samplers")
-                .push(sampler);
-        }
-    }
-    // The certified error at a vertex below several re-keyed nodes is their sum.
-    let certified = values
-        .iter()
-        .map(|&(n, _)| {
-            values
-                .iter()
-                .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
-                .map(|&(_, v)| v)
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max);
-    let sampled = nodes.iter().map(|n| n.max_error).fold(0.0, f64::max);
+    let dropped = point_channels(doc, a, new_samplers);
     let (keys_after, bytes_after) = sampler_totals(doc, a, &dropped);
     Ok((
         AnimationReport {
@@ -521,8 +576,8 @@ fn reduce_animation(
             keys_after,
             bytes_before,
             bytes_after,
-            max_error: sampled,
-            certified_error: certified,
+            max_error: nodes.iter().map(|n| n.max_error).fold(0.0, f64::max),
+            certified_error: chain_total(graph, &nodes),
             nodes,
             kept,
         },

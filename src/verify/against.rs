@@ -9,8 +9,8 @@ use glam::DVec3;
 
 use super::certified::{linear_rotation, rest, sampling};
 use super::{
-    check_input, check_same_nodes, checked_channel, played_worlds, sample_times, Baked, Channel,
-    Outcome, VerifyError, VerifyReport,
+    check_input, check_same_nodes, checked_channel, mesh_nodes, played_worlds, sample_times, Baked,
+    Channel, Outcome, VerifyError, VerifyReport, Worst,
 };
 use crate::bake::Player;
 use crate::bound::certify;
@@ -209,14 +209,10 @@ pub fn verify_against(
     }
     let mut problems = Vec::new();
     let mut report_channels = Vec::new();
-    let mut worst = (0.0f64, None, 0.0);
+    let mut worst = Worst::default();
     let mut cert = (0.0f64, 0.0);
     let mut samples = 0;
-    let mesh_nodes: Vec<usize> = in_graph
-        .scene_nodes()
-        .into_iter()
-        .filter(|&n| in_graph.nodes[n].mesh_box.is_some())
-        .collect();
+    let meshes = mesh_nodes(&in_graph);
     for i in 0..input.view.animations.len() {
         let name = name_of(input.view, i);
         if !animations.is_empty() && !animations.contains(&name) {
@@ -242,17 +238,7 @@ pub fn verify_against(
         for &t in &times {
             let expected = played_worlds(&in_graph, &a, t, Player::Gltf);
             let actual = played_worlds(&out_graph, &b, t, player);
-            for &n in &mesh_nodes {
-                let bx = in_graph.nodes[n].mesh_box.expect("filtered");
-                for c in bx.corners() {
-                    let e = expected[n]
-                        .transform_point3(c)
-                        .distance(actual[n].transform_point3(c));
-                    if e > worst.0 || e.is_nan() {
-                        worst = (if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
-                    }
-                }
-            }
+            worst.compare(&in_graph, &meshes, &expected, &actual, t);
         }
         let c = certified(&in_graph, &a, &b, player, 1e-3 * tolerance);
         if c.0 > cert.0 {
