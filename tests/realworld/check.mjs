@@ -351,6 +351,106 @@ for (const c of CASES) {
   }
 }
 
+// --- reduce: re-keying animations of these files -------------------------------------------------
+// Each input gets a dense 60 fps bake of its spec (the animation to re-key); `reduce` re-keys it
+// (LINEAR and CUBICSPLINE), then `verify --against`, the validator (nothing added to what the
+// dense file had) and three.js playing both files (node world transforms, skinned vertices,
+// instances, morphed vertices) at the same times must agree within the tolerance.
+const REDUCE_CASES = [
+  { input: 'teapot_gltfpack.glb', spec: 'whole', kind: 'reduce: gltfpack (quantized)' },
+  { input: 'skinned.glb', spec: 'skin_bone', kind: 'reduce: Blender skin, bone' },
+  { input: 'instancing.glb', spec: 'instanced', kind: 'reduce: instancing (12)' },
+  { input: 'morph.glb', spec: 'whole', kind: 'reduce: Blender shape keys' },
+  { input: 'hierarchy.glb', spec: 'whole', kind: 'reduce: fixture (camera, matrix, animation)' },
+];
+
+async function reduceCase(c, interp) {
+  const row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: {}, details: [], ok: false };
+  const stem = `${path.basename(c.input).replace(/\.[^.]+$/, '')}_${c.spec}`;
+  const dense = path.join(work, 'out', `${stem}_dense60.glb`);
+  const out = path.join(work, 'out', `${stem}_reduced_${interp}.glb`);
+  if (!fs.existsSync(dense)) {
+    const b = run(['bake', c.inPath, '--motion', c.specPath, '-o', dense, '--dense', '--fps', '60', '--quiet']);
+    if (b.status !== 0) { row.details.push(`dense bake: ${firstLine(b.stderr)}`); row.cells.bake = `${b.status}`; return row; }
+  }
+  const r = run(['reduce', dense, '-o', out, '--interpolation', interp, '--json']);
+  row.cells.bake = `${r.status}`;
+  if (r.status !== 0) { row.details.push(`reduce: ${firstLine(r.stderr)}`); return row; }
+  const rep = JSON.parse(r.stdout);
+  const tol = rep.tolerance;
+  const checks = [rep.within_tolerance === true];
+  row.details.push('reduce: ' + rep.animations.map((a) => `\`${a.name}\` ${a.keys_before} -> ${a.keys_after} keys, ${a.bytes_before} -> ${a.bytes_after} bytes, certified ${exp(a.certified_error)}`).join('; '));
+  const v = run(['verify', out, '--against', dense, '--json']);
+  try {
+    const j = JSON.parse(v.stdout);
+    row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
+    checks.push(v.status === 0 && j.outcome === 'within');
+  } catch {
+    row.cells.verify = `exit ${v.status}`;
+    row.details.push(`verify --against: ${firstLine(v.stderr)}`);
+    checks.push(false);
+  }
+  try {
+    const { added } = await validatorAdded(dense, out);
+    row.cells.validator = added.length ? added.map((x) => x.code).join(', ') : 'none';
+    checks.push(added.length === 0);
+  } catch (e) {
+    row.cells.validator = 'crashed';
+    checks.push(false);
+  }
+  try {
+    const A = await loadGltf(dense), B = await loadGltf(out);
+    const clips = A.animations.map((a) => a.name);
+    const worst = { corners: 0, morphed: 0, skinned: 0, instanced: 0 };
+    const count = {};
+    let samples = 0;
+    for (const clip of clips) {
+      const pa = player(A, clip), pb = player(B, clip);
+      const end = pa.keys[pa.keys.length - 1];
+      const times = [...Array.from({ length: SAMPLES }, (_, j) => (end * (j + 0.37)) / SAMPLES), ...pb.keys];
+      const la = measurables(A.scene), lb = measurables(B.scene);
+      for (const t of times) {
+        pa.play(t); pb.play(t);
+        const a = measure(la), b = measure(lb);
+        for (const key of Object.keys(worst)) {
+          count[key] = a[key].length;
+          worst[key] = Math.max(worst[key], maxDistance(a[key], b[key]));
+        }
+      }
+      samples += times.length;
+    }
+    const kinds = Object.keys(worst).filter((key) => count[key] > 0);
+    const max = Math.max(...kinds.map((key) => worst[key]));
+    row.cells.three = `${exp(max)}/${exp(tol)}`;
+    row.cells.kinds = kinds.map((k) => `${k} ${exp(worst[k])}`).join(', ');
+    row.details.push(`three.js: ${samples} times, both files played`);
+    checks.push(max <= tol * SLACK);
+  } catch (e) {
+    row.cells.three = 'error';
+    row.details.push(`three.js: ${String(e.message ?? e).split('\n')[0]}`);
+    checks.push(false);
+  }
+  row.cells.preserve = 'n/a';
+  row.ok = checks.every(Boolean);
+  return row;
+}
+
+for (const c of REDUCE_CASES) {
+  if (only && !c.input.includes(only)) continue;
+  c.inPath = path.join(work, c.input);
+  c.specPath = path.join(here, 'specs', `${c.spec}.json`);
+  for (const interp of INTERPOLATIONS) {
+    let row;
+    try {
+      row = await reduceCase(c, interp);
+    } catch (e) {
+      row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
+    }
+    rows.push(row);
+    process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} reduce ${c.input} ${c.spec} ${interp}\n`);
+  }
+}
+
 const cols = [
   ['input kind', (r) => r.kind, 38],
   ['file', (r) => r.input, 24],

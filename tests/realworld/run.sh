@@ -6,7 +6,9 @@
 # warning the input did not have), three.js in Node playing the file (node world transforms,
 # CPU-skinned vertices, instance transforms, against the exact motion within the tolerance), and
 # preservation (everything the input had is in the output, byte for byte where bytes are
-# concerned); two inputs must be refused with a one-line message. Installs what it needs itself
+# concerned); two inputs must be refused with a one-line message. Then `reduce` re-keys dense
+# bakes of five of them (quantized, skinned, instanced, morphed, a hierarchy with an animation of
+# its own), checked by `verify --against`, the validator and three.js playing both files. Installs what it needs itself
 # (Debian's blender and python3-numpy, the npm packages pinned by tests/realworld/package-lock.json). Prints one
 # row per case and `N passed, N failed`; exits non-zero when any case fails.
 #
