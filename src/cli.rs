@@ -40,6 +40,8 @@ pub enum Command {
     /// Re-key the existing animations of a glTF file within a tolerance of how it plays now,
     /// with the bake's certified bound.
     Reduce(ReduceArgs),
+    /// Fit an animated node's translation and rotation as an exact B-spline motion spec.
+    Fit(FitArgs),
     /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
     /// other speed. Writes a motion spec.
     Reparam(ReparamArgs),
@@ -181,6 +183,32 @@ pub struct ReduceArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `fit`.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// A `.gltf` or `.glb` file with animations.
+    pub input: PathBuf,
+    /// The animated node, by name.
+    #[arg(long)]
+    pub node: String,
+    /// The animation [default: the first that moves the node].
+    #[arg(long)]
+    pub animation: Option<String>,
+    /// Output: the motion spec (JSON).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Largest vertex deviation from the animation, in scene units
+    /// [default: 1e-4 of the scene's bounding-box diagonal].
+    #[arg(long, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// The B-spline degree.
+    #[arg(long, default_value_t = 3)]
+    pub degree: usize,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `info`.

@@ -39,6 +39,7 @@
 pub mod bake;
 pub mod bound;
 pub mod cli;
+pub mod fit;
 pub mod frames;
 pub mod io;
 pub mod job;

@@ -95,6 +95,11 @@ struct Scene {
 }
 
 fn read(path: &Path) -> Scene {
+    read_only(path, None)
+}
+
+/// The scene, with the channels of every animation or only of the one named.
+fn read_only(path: &Path, animation: Option<&str>) -> Scene {
     let doc = gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
     let blob = doc.blob.clone().unwrap();
     let get = |b: gltf::Buffer| (b.index() == 0).then_some(blob.as_slice());
@@ -124,6 +129,9 @@ fn read(path: &Path) -> Scene {
     }
     let mut channels = Vec::new();
     for anim in doc.animations() {
+        if animation.is_some_and(|a| anim.name() != Some(a)) {
+            continue;
+        }
         for ch in anim.channels() {
             let r = ch.reader(get);
             let times: Vec<f64> = r.read_inputs().unwrap().map(f64::from).collect();
@@ -494,4 +502,81 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.contains("no animations"), "{e}");
     assert!(!out.exists());
+}
+
+#[test]
+fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_tolerance() {
+    let d = dir("fit");
+    let teapot = fixture("teapot.obj");
+    let dense = d.join("dense.glb");
+    bake(
+        &teapot,
+        &fixture("paper/fig5.json"),
+        &dense,
+        &["--dense", "--fps", "240"],
+    );
+    let spec = d.join("fitted.json");
+    let o = bin()
+        .arg("fit")
+        .arg(&dense)
+        .args(["--node", "teapot", "-o"])
+        .arg(&spec)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let r = ok(&o);
+    let tol = r["tolerance"].as_f64().unwrap();
+    assert!(r["certified_error"].as_f64().unwrap() <= tol, "{r}");
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(&spec).unwrap()).unwrap();
+    assert_eq!(s["kind"], "bspline");
+    assert_eq!(s["target"], "teapot");
+    assert!(
+        s["poses"].as_array().unwrap().len() < 60,
+        "{}",
+        s["poses"].as_array().unwrap().len()
+    );
+    // Baked back onto the input, with the node as target: the original animation within 2T.
+    let back = d.join("back.glb");
+    bake(&dense, &spec, &back, &["--tolerance", &format!("{tol}")]);
+    let (x, y) = (
+        read_only(&dense, Some("fig5")),
+        read_only(&back, Some("fitted")),
+    );
+    let mut worst = 0.0f64;
+    for j in 0..=6000 {
+        let t = 3.0 * f64::from(j) / 6000.0;
+        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
+            worst = worst.max(p.distance(q));
+        }
+    }
+    assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
+}
+
+#[test]
+fn fit_refuses_what_it_cannot_fit() {
+    let d = dir("fit-bad");
+    let input = d.join("scaled.glb");
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "scale"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[
+            (vec![0.0, 1.0], "SCALAR", true),
+            (vec![1.0, 1.0, 1.0, 2.0, 2.0, 2.0], "VEC3", false),
+        ],
+    );
+    let out = d.join("spec.json");
+    for (node, says) in [("spin", "scale"), ("nope", "`spin`")] {
+        let o = bin()
+            .arg("fit")
+            .arg(&input)
+            .args(["--node", node, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(says), "{e}");
+        assert!(!out.exists());
+    }
 }

@@ -20,7 +20,7 @@ pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
 pub use frames::{FramesJob, Times, TrajectoryJob};
 pub use info::{info, InfoJob};
 pub use picture::{PictureFormat, PlotJob, PreviewJob};
-pub use reduce::{run_reduce, ReduceJob, ReduceOutcome};
+pub use reduce::{run_fit, run_reduce, FitJob, ReduceJob, ReduceOutcome};
 pub use reparam::ReparamJob;
 pub use verify::{run_verify, run_verify_against, VerifyAgainstJob, VerifyJob};
 
@@ -222,6 +222,14 @@ pub enum JobError {
         /// Why.
         source: Box<crate::reduce::ReduceError>,
     },
+    /// The fit.
+    #[error("{}: {source}", file.display())]
+    Fit {
+        /// The input.
+        file: PathBuf,
+        /// Why.
+        source: Box<crate::fit::FitError>,
+    },
     /// A spec that cannot be written back.
     #[error("{}: {source}", spec.display())]
     WriteBack {
@@ -255,6 +263,8 @@ pub enum Job {
     Reparam(ReparamJob),
     /// `reduce`, with whether to print JSON and whether to be quiet.
     Reduce(ReduceJob, Printing),
+    /// `fit`, with whether to print JSON.
+    Fit(FitJob, Printing),
 }
 
 /// How a report is printed.
@@ -298,6 +308,13 @@ impl TryFrom<Command> for Job {
                 };
                 Job::Reduce(a.try_into()?, printing)
             }
+            Command::Fit(a) => {
+                let printing = Printing {
+                    json: a.json,
+                    quiet: false,
+                };
+                Job::Fit(a.try_into()?, printing)
+            }
         })
     }
 }
@@ -315,6 +332,8 @@ pub enum Outcome {
     Info(serde_json::Value, Printing),
     /// A re-keying.
     Reduce(ReduceOutcome, Printing),
+    /// A fit.
+    Fit(crate::fit::FitReport, Printing),
 }
 
 impl Job {
@@ -337,6 +356,7 @@ impl Job {
             Job::Plot(j) => written(j.run()),
             Job::Reparam(j) => written(j.run()),
             Job::Reduce(j, p) => Ok(Outcome::Reduce(run_reduce(j)?, *p)),
+            Job::Fit(j, p) => Ok(Outcome::Fit(run_fit(j)?, *p)),
         }
     }
 }
@@ -372,6 +392,8 @@ impl Outcome {
             Outcome::Reduce(o, p) if p.json => print_json(out, o),
             Outcome::Reduce(_, p) if p.quiet => Ok(()),
             Outcome::Reduce(o, _) => reduce::print_summary(out, o),
+            Outcome::Fit(r, p) if p.json => print_json(out, r),
+            Outcome::Fit(r, _) => reduce::print_fit(out, r),
         }
     }
 }

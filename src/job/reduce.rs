@@ -137,3 +137,75 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
     }
     Ok(())
 }
+
+/// A checked fit job.
+#[derive(Clone, Debug)]
+pub struct FitJob {
+    /// The glTF file.
+    pub input: PathBuf,
+    /// The spec to write.
+    pub output: PathBuf,
+    /// What to fit.
+    pub options: crate::fit::FitOptions,
+}
+
+impl TryFrom<crate::cli::FitArgs> for FitJob {
+    type Error = UsageError;
+
+    fn try_from(a: crate::cli::FitArgs) -> Result<FitJob, UsageError> {
+        Ok(FitJob {
+            input: a.input,
+            output: a.output,
+            options: crate::fit::FitOptions {
+                node: a.node,
+                animation: a.animation,
+                tolerance: super::bake::tolerance(a.tolerance)?.map(crate::bake::Tolerance::get),
+                degree: a.degree,
+            },
+        })
+    }
+}
+
+/// Loads, fits and writes the spec; returns the report.
+pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
+    let loaded = io::load(&job.input)?;
+    if loaded.source != Source::Gltf {
+        return Err(JobError::NotGltf {
+            file: job.input.clone(),
+        });
+    }
+    let graph = loaded.scene_graph(&job.input)?;
+    let (spec, report) = crate::fit::fit(&loaded.view, &loaded.document.bin, &graph, &job.options)
+        .map_err(|source| JobError::Fit {
+            file: job.input.clone(),
+            source: Box::new(source),
+        })?;
+    io::write_atomic(
+        &io::Destination::from_arg(&job.output),
+        &[job.input.as_path()],
+        |w| {
+            serde_json::to_writer_pretty(&mut *w, &spec)?;
+            w.write_all(b"\n")
+        },
+    )?;
+    Ok(report)
+}
+
+/// The fit's summary.
+pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "fit node `{}` of animation `{}`: a degree-{} B-spline of {} control poses over {:.6} s \
+         (the animation's t = {:.6} s is the spec's 0), largest error {:.3e}, certified bound \
+         {:.3e}, tolerance {:.3e}",
+        r.node,
+        r.animation,
+        r.degree,
+        r.controls,
+        r.duration,
+        r.start,
+        r.max_error,
+        r.certified_error,
+        r.tolerance
+    )
+}

@@ -1,0 +1,403 @@
+//! `fit`: an animated node's translation and rotation, as a glTF player plays them, as an
+//! exact rational B-spline motion. The node's played poses, as unit dual quaternions with
+//! continuous signs, are fitted in the least-squares sense by a B-spline of dual quaternions
+//! (uniform clamped knots, the normal equations banded); each control dual quaternion is a
+//! control pose with a dual weight (`w + eps w0`, MATH.md), so the fit is a motion spec. The
+//! number of controls grows until the certified bound ([`crate::bound`]) between the fitted
+//! motion and the animation, at the corners of what the node moves, is within the tolerance.
+
+use glam::{DQuat, DVec3};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use crate::bound::channels::{channel_path, LinearRotation, Track};
+use crate::bound::{certify, ExactPath, RigidPath};
+use crate::io::{ChannelError, ChannelValues, GltfView};
+use crate::math::banded::BandMatrix;
+use crate::math::bspline::{basis_funs, find_span};
+use crate::math::dual_quat::DualQuat;
+use crate::motion::{BSplineMotion, Side};
+use crate::reduce::geometry::{self, Animated};
+use crate::scene::{Aabb, SceneGraph};
+
+/// What to fit.
+#[derive(Clone, Debug)]
+pub struct FitOptions {
+    /// The node, by name.
+    pub node: String,
+    /// The animation, by name; `None`: the first that animates the node.
+    pub animation: Option<String>,
+    /// Tolerance in scene units; `None`: 1e-4 of the scene's diagonal.
+    pub tolerance: Option<f64>,
+    /// The B-spline degree (in dual-quaternion space).
+    pub degree: usize,
+}
+
+/// Why a fit failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// No node of that name.
+    #[error("no node is named `{name}`; the nodes are: {available}")]
+    NoNode {
+        /// The name.
+        name: String,
+        /// The names there are.
+        available: String,
+    },
+    /// No animation of that name.
+    #[error("no animation is named `{0}`")]
+    NoAnimation(String),
+    /// The node is not animated there.
+    #[error("{0}")]
+    NotAnimated(String),
+    /// Scale is animated: a rigid motion cannot follow it.
+    #[error(
+        "animation `{animation}` animates the scale of node `{node}`: a rigid motion has no \
+         scale, so it cannot be fitted"
+    )]
+    Scale {
+        /// The animation.
+        animation: String,
+        /// The node.
+        node: String,
+    },
+    /// A degree out of range.
+    #[error("the degree must be 1 to 7, found {0}")]
+    Degree(usize),
+    /// A channel whose data cannot be read.
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
+    /// No fit within the tolerance.
+    #[error(
+        "no B-spline of up to {controls} controls stays within the tolerance {tolerance:.3e} \
+         (the best found is {best:.3e} off); a larger tolerance is needed"
+    )]
+    NoFit {
+        /// Controls tried at most.
+        controls: usize,
+        /// The tolerance.
+        tolerance: f64,
+        /// The best certified bound found.
+        best: f64,
+    },
+}
+
+/// What a fit found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FitReport {
+    /// The node.
+    pub node: String,
+    /// The animation.
+    pub animation: String,
+    /// The tolerance, in scene units.
+    pub tolerance: f64,
+    /// Control poses of the spec.
+    pub controls: usize,
+    /// The degree.
+    pub degree: usize,
+    /// The certified bound between the fitted motion and the animation, in scene units.
+    pub certified_error: f64,
+    /// The largest deviation sampled.
+    pub max_error: f64,
+    /// The animation's first key time (the spec's time 0).
+    pub start: f64,
+    /// Its duration.
+    pub duration: f64,
+}
+
+/// The most controls tried.
+const MAX_CONTROLS: usize = 4096;
+
+/// Fits the node's animation; returns the spec (JSON) and the report.
+pub fn fit(
+    view: &GltfView,
+    bin: &[u8],
+    graph: &SceneGraph,
+    opts: &FitOptions,
+) -> Result<(Value, FitReport), FitError> {
+    if !(1..=7).contains(&opts.degree) {
+        return Err(FitError::Degree(opts.degree));
+    }
+    let node = graph
+        .nodes
+        .iter()
+        .position(|n| n.name.as_deref() == Some(opts.node.as_str()))
+        .ok_or_else(|| FitError::NoNode {
+            name: opts.node.clone(),
+            available: graph
+                .nodes
+                .iter()
+                .filter_map(|n| n.name.as_deref().map(|s| format!("`{s}`")))
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+    let name_of = |i: usize| {
+        view.animations[i]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animations[{i}]"))
+    };
+    let animates = |i: usize| view.animations[i].channels.iter().any(|c| c.node == node);
+    let a = match &opts.animation {
+        Some(want) => (0..view.animations.len())
+            .find(|&i| &name_of(i) == want)
+            .ok_or_else(|| FitError::NoAnimation(want.clone()))?,
+        None => (0..view.animations.len())
+            .find(|&i| animates(i))
+            .ok_or_else(|| {
+                FitError::NotAnimated(format!("no animation moves node `{}`", opts.node))
+            })?,
+    };
+    let anim_name = name_of(a);
+    let mut tr: Option<(crate::bound::channels::Sampling, Vec<f64>, Vec<DVec3>)> = None;
+    let mut rot: Option<(crate::bound::channels::Sampling, Vec<f64>, Vec<DQuat>)> = None;
+    let mut animated = vec![Animated::default(); graph.nodes.len()];
+    for (c, info) in view.animations[a].channels.iter().enumerate() {
+        let data = view.channel_data(bin, a, c)?;
+        let s = crate::verify::sampling_of(info.interpolation);
+        let Some(slot) = animated.get_mut(info.node) else {
+            continue;
+        };
+        match data.values {
+            ChannelValues::Translation(v) => {
+                slot.translation = Aabb::around(v.iter().copied());
+                if info.node == node {
+                    tr = Some((s, data.times, v));
+                }
+            }
+            ChannelValues::Rotation(v) => {
+                slot.rotation = true;
+                if info.node == node {
+                    rot = Some((s, data.times, v));
+                }
+            }
+            ChannelValues::Scale(v) => {
+                slot.scale = Aabb::around(v.iter().copied());
+                if info.node == node {
+                    return Err(FitError::Scale {
+                        animation: anim_name,
+                        node: opts.node.clone(),
+                    });
+                }
+            }
+            ChannelValues::Weights(_) => {}
+        }
+    }
+    if tr.is_none() && rot.is_none() {
+        return Err(FitError::NotAnimated(format!(
+            "animation `{anim_name}` does not move node `{}`",
+            opts.node
+        )));
+    }
+    let tt = tr.as_ref().map(|(s, t, v)| Track {
+        sampling: *s,
+        times: t,
+        values: v,
+    });
+    let rt = rot.as_ref().map(|(s, t, v)| Track {
+        sampling: *s,
+        times: t,
+        values: v,
+    });
+    let times: Vec<&[f64]> = [tt.map(|x| x.times), rt.map(|x| x.times)]
+        .into_iter()
+        .flatten()
+        .collect();
+    let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
+    let end = times
+        .iter()
+        .map(|t| t[t.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let reference = channel_path(
+        tt.as_ref(),
+        rt.as_ref(),
+        crate::verify::rest_of(graph, node),
+        LinearRotation::Slerp,
+        (start, end),
+    );
+    let tolerance = opts
+        .tolerance
+        .or_else(|| crate::reduce::scene_tolerance(graph))
+        .unwrap_or(1e-4);
+    let corners = geometry::corners(graph, node, &animated).unwrap_or_else(|| {
+        Aabb {
+            min: DVec3::splat(-1.0),
+            max: DVec3::splat(1.0),
+        }
+        .corners()
+        .to_vec()
+    });
+    let stretch = geometry::stretch(graph, node, &animated);
+    let local_tol = tolerance / stretch.max(1e-300);
+    let key_times: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();
+    let samples = samples(&reference, start, end, &key_times);
+    let mut controls = opts.degree + 1;
+    let mut best = f64::INFINITY;
+    loop {
+        if let Some(m) = least_squares(&samples, start, end - start, opts.degree, controls) {
+            // The fitted motion runs from 0; the reference from `start`.
+            let shifted = Shifted {
+                path: &reference,
+                start,
+            };
+            let exact = ExactPath::new(&m);
+            let c = certify(
+                &exact,
+                &shifted,
+                0.0,
+                end - start,
+                &corners,
+                0.25 * local_tol,
+            );
+            best = best.min(c.bound * stretch);
+            if c.bound <= local_tol {
+                let spec = spec_json(&m, &opts.node, end - start);
+                return Ok((
+                    spec,
+                    FitReport {
+                        node: opts.node.clone(),
+                        animation: anim_name,
+                        tolerance,
+                        controls,
+                        degree: opts.degree,
+                        certified_error: c.bound * stretch,
+                        max_error: c.sampled * stretch,
+                        start,
+                        duration: end - start,
+                    },
+                ));
+            }
+        }
+        if controls >= MAX_CONTROLS {
+            return Err(FitError::NoFit {
+                controls,
+                tolerance,
+                best,
+            });
+        }
+        controls = (controls * 3 / 2 + 1).min(MAX_CONTROLS);
+    }
+}
+
+/// A path delayed to start at 0.
+struct Shifted<'a> {
+    path: &'a dyn RigidPath,
+    start: f64,
+}
+
+impl RigidPath for Shifted<'_> {
+    fn state(&self, t: f64, side: Side) -> crate::bound::RigidState {
+        self.path.state(t + self.start, side)
+    }
+    fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
+        self.path
+            .breaks(a + self.start, b + self.start)
+            .into_iter()
+            .map(|t| t - self.start)
+            .collect()
+    }
+    fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
+        self.path.accel_bound(a + self.start, b + self.start, y)
+    }
+}
+
+/// The reference's unit dual quaternions at dense times (and its keys), signs continuous.
+fn samples(path: &dyn RigidPath, start: f64, end: f64, keys: &[f64]) -> Vec<(f64, DualQuat)> {
+    let n = 2000;
+    let mut times: Vec<f64> = (0..=n)
+        .map(|i| start + (end - start) * i as f64 / n as f64)
+        .chain(keys.iter().copied())
+        .filter(|t| (start..=end).contains(t))
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let mut out: Vec<(f64, DualQuat)> = Vec::with_capacity(times.len());
+    for t in times {
+        let s = path.state(t, Side::After);
+        let pose = crate::math::pose::Pose::new(s.rotation, s.translation);
+        let mut q = DualQuat::from_pose(&pose);
+        if let Some((_, p)) = out.last() {
+            if p.real.dot(q.real) < 0.0 {
+                q = q * -1.0;
+            }
+        }
+        out.push((t, q));
+    }
+    out
+}
+
+/// The least-squares B-spline of `controls` dual quaternions through the samples (times
+/// shifted by `start`, knots uniform on `[0, duration]`); `None` when it is not a motion.
+fn least_squares(
+    samples: &[(f64, DualQuat)],
+    start: f64,
+    duration: f64,
+    degree: usize,
+    controls: usize,
+) -> Option<BSplineMotion> {
+    let knots: Vec<f64> = crate::math::bspline::uniform_knots(degree, controls)
+        .into_iter()
+        .map(|k| k * duration)
+        .collect();
+    let w = 2 * degree + 1;
+    let mut ata = vec![vec![0.0f64; w]; controls];
+    let mut atb = vec![DualQuat::ZERO; controls];
+    for &(t, q) in samples {
+        let u = (t - start).clamp(0.0, duration);
+        let span = find_span(&knots, degree, controls, u);
+        let basis = basis_funs(&knots, degree, span, u);
+        let first = span - degree;
+        for (i, &bi) in basis.iter().enumerate() {
+            let r = first + i;
+            atb[r] += q * bi;
+            for (j, &bj) in basis.iter().enumerate() {
+                let c = first + j;
+                ata[r][c + degree - r] += bi * bj;
+            }
+        }
+    }
+    let mut m = BandMatrix::new(controls, degree, degree);
+    for (r, row) in ata.iter().enumerate() {
+        for (k, &v) in row.iter().enumerate() {
+            let Some(c) = (r + k).checked_sub(degree) else {
+                continue;
+            };
+            if c < controls && v != 0.0 {
+                m.set(r, c, v);
+            }
+        }
+    }
+    m.solve(&mut atb).ok()?;
+    BSplineMotion::from_controls(degree, knots, atb).ok()
+}
+
+/// The fitted motion as a `bspline` spec: each control dual quaternion `(r, d)` as the pose
+/// `(r / |r|, translation)` with the dual weight `|r| + eps (d . r / |r|)`.
+fn spec_json(m: &BSplineMotion, node: &str, duration: f64) -> Value {
+    let poses: Vec<Value> = m
+        .controls()
+        .iter()
+        .map(|c| {
+            let w = c.real.length();
+            let q = c.real / w;
+            let w0 = c.dual.dot(q);
+            let d = (c.dual - q * w0) * (2.0 / w);
+            let t = DQuat::from_vec4(d) * DQuat::from_vec4(q).conjugate();
+            json!({
+                "translation": [t.x, t.y, t.z],
+                "rotation": {"quaternion": [q.x, q.y, q.z, q.w]},
+                "weight": [w, w0],
+            })
+        })
+        .collect();
+    json!({
+        "name": node,
+        "target": node,
+        "kind": "bspline",
+        "degree": m.degree(),
+        "duration": duration,
+        "knots": m.knots(),
+        "keep_signs": true,
+        "poses": poses,
+    })
+}
