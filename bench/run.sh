@@ -38,6 +38,13 @@ else
   (cd "$root" && cargo bench --locked --bench keys >"$work/keys.txt")
 fi
 
+echo "== bench: re-keying existing animations against gltfpack and gltf-transform (bench/reduce.py)"
+if [ $smoke = 1 ]; then
+  python3 "$here/reduce.py" "$bin" --smoke >"$work/reduce.txt"
+else
+  python3 "$here/reduce.py" "$bin" >"$work/reduce.txt"
+fi
+
 echo "== bench: gltf-transform resample on the dense 240 fps bakes"
 python3 - "$work/keys.json" <<'PY' >"$work/resample_jobs.txt"
 import json, sys

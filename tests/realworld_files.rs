@@ -846,3 +846,17 @@ fn verify_takes_f32_bounds_written_with_f64_digits_and_empty_samplers() {
         );
     }
 }
+
+#[test]
+fn infinite_inverse_bind_matrices_fall_back_to_the_conservative_skin_bound() {
+    // Found by the fuzzer: Blender's skinned export with its inverse bind matrices mutated to
+    // infinities. The bake must bound the skin conservatively (rest pose as bind pose) and
+    // verify must pass it, not compare infinities.
+    let dir = temp_dir("inf-ibm");
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/gltf/fuzz_infinite_ibm.glb");
+    let (report, _, _) = bake_ok(&dir, &input, &spec(&dir, "whole", None), &[]);
+    assert!(
+        bound_names(&report).contains(&"skinned (conservative)".to_string()),
+        "{report}"
+    );
+}

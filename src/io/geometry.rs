@@ -92,14 +92,17 @@ impl GltfView {
                 }
             };
         }
-        match c {
+        let values: Option<Vec<f64>> = match c {
             ComponentType::I8 => read!(i8),
             ComponentType::U8 => read!(u8),
             ComponentType::I16 => read!(i16),
             ComponentType::U16 => read!(u16),
             ComponentType::U32 => read!(u32),
             ComponentType::F32 => read!(f32),
-        }
+        };
+        // Infinite or NaN data (invalid glTF) is taken as unreadable: the bound falls back to
+        // declared or conservative boxes rather than carry it.
+        values.filter(|v| v.iter().all(|x| x.is_finite()))
     }
 
     /// The declared `min`/`max` of a VEC3 accessor, dequantized.
@@ -117,6 +120,7 @@ impl GltfView {
             min: d(&info.min)?,
             max: d(&info.max)?,
         })
+        .filter(|b| b.min.is_finite() && b.max.is_finite())
     }
 
     /// The points of a VEC3 accessor, when they can be read.

@@ -1,0 +1,191 @@
+#!/usr/bin/env python3
+"""Issue #13's benchmark: re-keying existing animations, ratmotion `reduce` against gltfpack
+(`-af` at rates up to the lowest that meets the tolerance, and its default 30 Hz) and
+`gltf-transform resample`, side by side in one run. Inputs: ratmotion's dense 240 fps bakes of
+the paper's figures (made by the key benchmark) and a long animation made here (60 s, 50
+animated nodes, keys at 30 fps). Every output is measured by `ratmotion verify OUT --against IN`
+(sampled maximum and certified bound) against the tolerance (1e-4 of the scene's diagonal).
+Writes bench/REDUCE.md.
+
+    python3 bench/reduce.py RATMOTION [--smoke]
+"""
+import json
+import math
+import statistics
+import struct
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+here = Path(__file__).resolve().parent
+bin_ = sys.argv[1]
+smoke = "--smoke" in sys.argv
+work = here / "work" / "reduce"
+work.mkdir(parents=True, exist_ok=True)
+npx = here / "node_modules" / ".bin"
+
+
+def long_input(path, nodes=50, seconds=60.0, fps=30):
+    """A scene of `nodes` boxes under one root, each with its own smooth translation and
+    rotation keyed at `fps` (LINEAR) for `seconds`."""
+    n = int(seconds * fps) + 1
+    times = [i / fps for i in range(n)]
+    bin_data = bytearray()
+    views, accessors = [], []
+
+    def push(values, kind, minmax=False):
+        off = len(bin_data)
+        bin_data.extend(struct.pack(f"<{len(values)}f", *values))
+        views.append({"buffer": 0, "byteOffset": off, "byteLength": len(values) * 4})
+        width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[kind]
+        a = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(values) // width,
+             "type": kind}
+        if minmax:
+            a["min"] = [min(values[k::width]) for k in range(width)]
+            a["max"] = [max(values[k::width]) for k in range(width)]
+        accessors.append(a)
+        return len(accessors) - 1
+
+    box = [-0.5, -0.5, -0.5, 0.5, -0.5, -0.5, 0.5, 0.5, 0.5]
+    pos = push(box, "VEC3", True)
+    t_acc = push(times, "SCALAR", True)
+    samplers, channels, node_list = [], [], [{"name": "root", "children": list(range(1, nodes + 1))}]
+    for k in range(nodes):
+        f = 0.05 + 0.01 * k
+        tr, rot = [], []
+        for t in times:
+            tr += [3 * math.cos(2 * math.pi * f * t) + k % 10, 2 * math.sin(2 * math.pi * 1.3 * f * t),
+                   k // 10 + 0.5 * math.sin(2 * math.pi * 0.7 * f * t)]
+            ang = 2 * math.pi * f * t * (1 + 0.3 * math.sin(0.5 * t))
+            ax = (math.sin(0.1 * k), math.cos(0.1 * k), 0.5)
+            ln = math.sqrt(sum(c * c for c in ax))
+            s = math.sin(ang / 2) / ln
+            rot += [ax[0] * s, ax[1] * s, ax[2] * s, math.cos(ang / 2)]
+        # Continuous signs, as exporters write them.
+        for i in range(4, len(rot), 4):
+            if sum(rot[i + j] * rot[i - 4 + j] for j in range(4)) < 0:
+                for j in range(4):
+                    rot[i + j] = -rot[i + j]
+        a_t, a_r = push(tr, "VEC3"), push(rot, "VEC4")
+        samplers += [{"input": t_acc, "output": a_t}, {"input": t_acc, "output": a_r}]
+        channels += [{"sampler": 2 * k, "target": {"node": k + 1, "path": "translation"}},
+                     {"sampler": 2 * k + 1, "target": {"node": k + 1, "path": "rotation"}}]
+        node_list.append({"name": f"part{k}", "mesh": 0})
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": node_list,
+           "meshes": [{"primitives": [{"attributes": {"POSITION": pos}}]}],
+           "accessors": accessors, "bufferViews": views, "buffers": [{"byteLength": len(bin_data)}],
+           "animations": [{"name": "long", "samplers": samplers, "channels": channels}]}
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    bin_data += b"\0" * (-len(bin_data) % 4)
+    total = 12 + 8 + len(text) + 8 + len(bin_data)
+    path.write_bytes(b"glTF" + struct.pack("<II", 2, total) + struct.pack("<I", len(text)) + b"JSON"
+                     + text + struct.pack("<I", len(bin_data)) + b"BIN\0" + bytes(bin_data))
+
+
+def timed(cmd):
+    t = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    return r, time.perf_counter() - t
+
+
+def animation_stats(path):
+    """Keys over all channels and bytes of sampler data, from `ratmotion info --json` and the
+    file's accessors."""
+    data = path.read_bytes()
+    n = struct.unpack("<I", data[12:16])[0]
+    j = json.loads(data[20:20 + n])
+    acc = j.get("accessors", [])
+    size = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+    comp = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+    keys = bytes_ = 0
+    for a in j.get("animations", []):
+        seen = set()
+        for s in a["samplers"]:
+            for k in ("input", "output"):
+                if s[k] not in seen:
+                    seen.add(s[k])
+                    x = acc[s[k]]
+                    bytes_ += x["count"] * size.get(x["type"], 16) * comp[x["componentType"]]
+        for c in a["channels"]:
+            keys += acc[a["samplers"][c["sampler"]]["input"]]["count"]
+    return keys, bytes_
+
+
+def against(out, inp):
+    r = subprocess.run([bin_, "verify", str(out), "--against", str(inp), "--json"],
+                       capture_output=True, text=True)
+    try:
+        v = json.loads(r.stdout)
+        return v["max_error"], v["certified_error"], v["tolerance"], v["outcome"]
+    except Exception:
+        return math.inf, math.inf, math.nan, f"verify exit {r.returncode}: {r.stderr.strip()[:80]}"
+
+
+inputs = []
+figs = ["fig1a", "fig5"] if smoke else ["fig1a", "fig1b", "fig2a", "fig2b", "fig3a", "fig3b", "fig4", "fig5", "fig6"]
+for f in figs:
+    p = here / "work" / f"{f}_dense240.glb"
+    if p.exists():
+        inputs.append((f"{f} (240 fps)", p))
+long_path = work / "long.glb"
+if smoke:
+    long_input(long_path, nodes=5, seconds=6.0)
+else:
+    long_input(long_path)
+inputs.append(("long (60 s, 50 nodes)" if not smoke else "long (smoke: 6 s, 5 nodes)", long_path))
+
+rates = [15, 30, 60] if smoke else [10, 15, 24, 30, 60, 120, 240]
+rows = []
+for name, inp in inputs:
+    k0, b0 = animation_stats(inp)
+    results = []
+
+    def record(tool, out, dt, ok_run):
+        if not ok_run:
+            results.append((tool, None, None, math.inf, math.inf, math.nan, "failed", dt))
+            return
+        k, b = animation_stats(out)
+        e, c, tol, outcome = against(out, inp)
+        results.append((tool, k, b, e, c, tol, outcome, dt))
+
+    for interp in ["linear", "cubic"]:
+        out = work / f"{inp.stem}_reduce_{interp}.glb"
+        r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet"])
+        record(f"ratmotion reduce {interp}", out, dt, r.returncode == 0)
+    passing = None
+    for hz in rates:
+        out = work / f"{inp.stem}_gltfpack_{hz}.glb"
+        r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", str(hz)])
+        record(f"gltfpack -af {hz}", out, dt, r.returncode == 0)
+        if results[-1][6] == "within" or (results[-1][3] <= results[-1][5]):
+            passing = hz
+            break
+    out = work / f"{inp.stem}_gltfpack_default.glb"
+    r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km"])
+    record("gltfpack (default 30 Hz)", out, dt, r.returncode == 0)
+    out = work / f"{inp.stem}_resample.glb"
+    r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)])
+    record("gltf-transform resample", out, dt, r.returncode == 0)
+    rows.append((name, k0, b0, results, passing))
+    print(name, k0, b0, passing, flush=True)
+    for x in results:
+        print("   ", x, flush=True)
+
+lines = ["# Re-keying existing animations (issue #13)", "",
+         "Side by side in one run. Errors by `ratmotion verify OUT --against IN`: the sampled maximum "
+         "and the certified bound, in scene units, against the tolerance (1e-4 of the scene's diagonal). "
+         "gltfpack runs with `-noq -kn -km` (no quantization, nodes and materials kept) so that only the "
+         "animation changes; `-af` rates are tried upward until one meets the tolerance.", ""]
+for name, k0, b0, results, passing in rows:
+    lines += [f"## {name}: {k0} keys, {b0} bytes of animation data", "",
+              "| tool | keys | bytes | sampled error | certified | tolerance | verify | time (s) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for tool, k, b, e, c, tol, outcome, dt in results:
+        lines.append(f"| {tool} | {k} | {b} | {e:.3e} | {c:.3e} | {tol:.3e} | {outcome} | {dt:.2f} |")
+    lines.append("")
+    lines.append(f"Lowest passing gltfpack rate: {passing if passing else 'none tried'}.")
+    lines.append("")
+(work.parent / "REDUCE.smoke.md" if smoke else here / "REDUCE.md").write_text("\n".join(lines))
+print("\n".join(lines))
