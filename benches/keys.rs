@@ -25,6 +25,7 @@ fn root() -> PathBuf {
 
 fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
     BakeOptions {
+        rotations: ratmotion::bake::Rotations::Float,
         interpolation,
         player: Player::Gltf,
         tolerance: None,

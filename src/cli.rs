@@ -105,6 +105,10 @@ pub struct BakeArgs {
     /// Whose playback the tolerance holds for: the glTF spec (slerp) or Blender (nlerp).
     #[arg(long, value_enum, default_value = "gltf")]
     pub player: PlayerArg,
+    /// How rotation keys are stored: floats, or normalized 16-bit integers (LINEAR only; the
+    /// rounding is part of the bound).
+    #[arg(long, value_enum, default_value = "float")]
+    pub rotations: RotationsArg,
     /// One LINEAR key per frame at the `frames` times (needs --fps), no reduction.
     #[arg(long, requires = "fps")]
     pub dense: bool,
@@ -174,6 +178,10 @@ pub struct ReduceArgs {
     /// Whose playback of the new keys the tolerance holds for.
     #[arg(long, value_enum, default_value = "gltf")]
     pub player: PlayerArg,
+    /// How rotation keys are stored: floats, or normalized 16-bit integers (LINEAR only; the
+    /// rounding is part of the bound).
+    #[arg(long, value_enum, default_value = "float")]
+    pub rotations: RotationsArg,
     /// Re-key only this animation (by name); may be given several times [default: all].
     #[arg(long = "animation")]
     pub animations: Vec<String>,
@@ -298,6 +306,15 @@ pub enum PlayerArg {
     Gltf,
     /// Blender (nlerp).
     Blender,
+}
+
+/// `--rotations`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum RotationsArg {
+    /// 32-bit floats.
+    Float,
+    /// Normalized signed 16-bit integers.
+    Short,
 }
 
 /// `--format`.

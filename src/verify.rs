@@ -53,6 +53,14 @@ pub enum VerifyError {
     /// No animation of that name.
     #[error("the file has no animation named `{0}`")]
     NoAnimation(String),
+    /// The file compared with has no animation of that name.
+    #[error("the file it is compared with has no animation named `{name}`; its animations are: {available}")]
+    AgainstNoAnimation {
+        /// The name.
+        name: String,
+        /// The names there are.
+        available: String,
+    },
     /// The animation has no channels to compare.
     #[error("animation `{0}` has no channels")]
     NoChannels(String),
@@ -381,8 +389,8 @@ fn sample_times(played: &[Channel]) -> Vec<f64> {
 
 /// Validator rules on a sampler's input: strictly increasing, `>= 0`, exact f32 `min`/`max`.
 fn check_input(input: &AccessorInfo, times: &[f64], problems: &mut Vec<String>) {
-    if times.len() < 2 {
-        problems.push("a sampler has fewer than 2 keys".into());
+    if times.is_empty() {
+        problems.push("a sampler has no keys".into());
     }
     if times.first().is_some_and(|&t| t < 0.0) {
         problems.push("a sampler input is negative".into());

@@ -31,6 +31,7 @@ enum Mode {
 impl Mode {
     fn options(self) -> BakeOptions {
         BakeOptions {
+            rotations: ratmotion::bake::Rotations::Float,
             interpolation: match self {
                 Mode::Cubic => Interpolation::Cubic,
                 _ => Interpolation::Linear,

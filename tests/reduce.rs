@@ -416,12 +416,13 @@ fn quat_z(deg: f64) -> [f32; 4] {
 fn a_turn_of_more_than_180_degrees_between_two_keys_and_step_channels() {
     let d = dir("turn");
     let input = d.join("turn.glb");
-    // Rotation keys 0, 100, 290 degrees about z: the glTF player turns the short way between
-    // the last two (170 degrees back), a turn the re-keyed file must follow.
-    let rot: Vec<f32> = [0.0, 100.0, 290.0]
-        .iter()
-        .flat_map(|&a| quat_z(a))
-        .collect();
+    // Rotation keys every 5 degrees from 0 to 100 over the first second, then 290 degrees at
+    // 2 s: the glTF player turns the short way between the last two (170 degrees back), a
+    // turn the re-keyed file must follow.
+    let mut angles: Vec<f64> = (0..=20).map(|i| 5.0 * f64::from(i)).collect();
+    angles.push(290.0);
+    let times: Vec<f32> = (0..=20).map(|i| i as f32 / 20.0).chain([2.0]).collect();
+    let rot: Vec<f32> = angles.iter().flat_map(|&a| quat_z(a)).collect();
     hand_made(
         &input,
         json!([
@@ -433,7 +434,7 @@ fn a_turn_of_more_than_180_degrees_between_two_keys_and_step_channels() {
             {"input": 3, "output": 4, "interpolation": "STEP"}
         ]),
         &[
-            (vec![0.0, 1.0, 2.0], "SCALAR", true),
+            (times, "SCALAR", true),
             (rot, "VEC4", false),
             (vec![0.0, 1.5], "SCALAR", true),
             (vec![0.0, 1.0, 0.0, 2.0, 1.0, 0.0], "VEC3", false),
@@ -579,4 +580,95 @@ fn fit_refuses_what_it_cannot_fit() {
         assert!(e.contains(says), "{e}");
         assert!(!out.exists());
     }
+}
+
+#[test]
+fn rotations_as_shorts_in_bake_and_reduce() {
+    let d = dir("short");
+    let teapot = fixture("teapot.obj");
+    let spec = fixture("paper/fig5.json");
+    let short = d.join("short.glb");
+    bake(&teapot, &spec, &short, &["--rotations", "short"]);
+    let j = {
+        let bytes = std::fs::read(&short).unwrap();
+        let n = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        serde_json::from_slice::<Value>(&bytes[20..20 + n]).unwrap()
+    };
+    let anim = &j["animations"][0];
+    let rot = anim["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["target"]["path"] == "rotation")
+        .unwrap();
+    let out = &j["accessors"][anim["samplers"][rot["sampler"].as_u64().unwrap() as usize]["output"]
+        .as_u64()
+        .unwrap() as usize];
+    assert_eq!(out["componentType"], 5122);
+    assert_eq!(out["normalized"], true);
+    let o = bin()
+        .arg("verify")
+        .arg(&short)
+        .arg("--motion")
+        .arg(&spec)
+        .arg("--input")
+        .arg(&teapot)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(ok(&o)["outcome"], "within");
+    // Re-keyed with short rotations, checked by the playback written here.
+    let dense = d.join("dense.glb");
+    bake(&teapot, &spec, &dense, &["--dense", "--fps", "120"]);
+    let r = check_round_trip(
+        &dense,
+        &d.join("reduced.glb"),
+        &["--rotations", "short"],
+        3.0,
+    );
+    assert!(
+        r["animations"][0]["bytes_after"].as_u64() < r["animations"][0]["bytes_before"].as_u64()
+    );
+    // CUBICSPLINE tangents do not fit shorts.
+    for cmd in [vec!["bake"], vec!["reduce"]] {
+        let mut c = bin();
+        c.args(&cmd);
+        if cmd[0] == "bake" {
+            c.arg(&teapot).arg("--motion").arg(&spec);
+        } else {
+            c.arg(&dense);
+        }
+        let o = c
+            .arg("-o")
+            .arg(d.join("cubic.glb"))
+            .args(["--rotations", "short", "--interpolation", "cubic"])
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains("--rotations short"), "{e}");
+    }
+}
+
+#[test]
+fn a_second_pass_changes_nothing() {
+    let d = dir("twice");
+    let dense = d.join("dense.glb");
+    bake(
+        &fixture("teapot.obj"),
+        &fixture("paper/fig5.json"),
+        &dense,
+        &["--dense", "--fps", "240"],
+    );
+    let once = d.join("once.glb");
+    let r1 = reduce(&dense, &once, &[]);
+    let twice = d.join("twice.glb");
+    let r2 = reduce(&once, &twice, &[]);
+    // The re-keyed keys cannot be made smaller: they are kept as they are, so errors do not
+    // add up over passes.
+    assert_eq!(r2["animations"][0]["keys_after"], r1["animations"][0]["keys_after"]);
+    assert_eq!(r2["animations"][0]["certified_error"], 0.0, "{r2}");
+    let v = against(&twice, &dense);
+    assert_eq!(v["outcome"], "within", "{v}");
+    assert!(played_distance(&dense, &twice, 3.0) <= r1["tolerance"].as_f64().unwrap());
 }

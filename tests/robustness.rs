@@ -20,6 +20,7 @@ fn fixture(name: &str) -> PathBuf {
 
 fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
     BakeOptions {
+        rotations: ratmotion::bake::Rotations::Float,
         interpolation,
         player: Player::Gltf,
         tolerance: None,

@@ -27,6 +27,7 @@ fuzz_target!(|data: &[u8]| {
     )))
     .expect("teapot");
     let opts = BakeOptions {
+        rotations: ratmotion::bake::Rotations::Float,
         interpolation: if data[0] & 1 == 0 {
             Interpolation::Linear
         } else {

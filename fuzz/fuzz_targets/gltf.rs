@@ -37,6 +37,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let opts = BakeOptions {
+        rotations: ratmotion::bake::Rotations::Float,
         interpolation: Interpolation::Linear,
         player: Player::Gltf,
         tolerance: None,

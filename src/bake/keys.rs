@@ -11,7 +11,7 @@
 
 use glam::{DQuat, DVec3, DVec4};
 
-use super::player::{play_segment, played_path, Interpolation, Player, StoredKey};
+use super::player::{play_segment, played_path, Interpolation, Player, Rotations, StoredKey};
 use crate::bound::{certify, Certified, RigidPath};
 use crate::math::dual_quat::quat_to_vec4;
 use crate::motion::Side;
@@ -86,6 +86,8 @@ pub struct KeyJob<'a> {
     pub interpolation: Interpolation,
     /// Whose playback.
     pub player: Player,
+    /// How rotations are stored.
+    pub rotations: Rotations,
 }
 
 /// Placed keys and their error.
@@ -107,7 +109,8 @@ pub struct Keys {
 /// further (their bound holds; it need not be tight).
 const CERTIFY_FLOOR: f64 = 0.25;
 
-/// The certified bound on one segment, against the keys as stored.
+/// The certified bound on one segment, against the keys as stored (their departure from unit
+/// norm included, [`crate::bound::RigidPath::norm_excess`]).
 fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> Certified {
     let played = played_path(k0, k1, job.interpolation, job.player);
     certify(
@@ -118,6 +121,30 @@ fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey
         job.corners,
         CERTIFY_FLOOR * job.tolerance,
     )
+}
+
+/// The normalized 16-bit rounding of a unit quaternion whose norm is closest to 1: of the 16
+/// ways to round its components down or up.
+fn short_rotation(q: DVec4) -> DVec4 {
+    let s = 32767.0;
+    let v = q.to_array().map(|x| x * s);
+    let mut best = (f64::INFINITY, q);
+    for m in 0..16u32 {
+        let c: [f64; 4] = std::array::from_fn(|i| {
+            let x = if m & (1 << i) == 0 {
+                v[i].floor()
+            } else {
+                v[i].ceil()
+            };
+            x.clamp(-s, s)
+        });
+        let r = DVec4::from_array(c) / s;
+        let off = (r.length_squared() - 1.0).abs() + 1e-3 * (r - q).length();
+        if off < best.0 {
+            best = (off, r);
+        }
+    }
+    best.1
 }
 
 /// The spacing of f32 numbers near `x`.
@@ -166,7 +193,7 @@ fn rotation_rate(state: &crate::bound::RigidState) -> DVec4 {
 
 /// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
 /// `prev` (and tangents of the same sign).
-pub fn make_key(r: &Reference, t: f64, prev: Option<DVec4>) -> StoredKey {
+pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> StoredKey {
     // The value is the reference at the time as stored.
     let (a, b) = r.domain;
     let t = f32_of(t).clamp(a, b);
@@ -209,7 +236,10 @@ pub fn make_key(r: &Reference, t: f64, prev: Option<DVec4>) -> StoredKey {
     StoredKey {
         time: f32_of(t),
         translation: f32_vec3(before.translation),
-        rotation: f32_vec4(q),
+        rotation: match job.rotations {
+            Rotations::Float => f32_vec4(q),
+            Rotations::Short => short_rotation(q),
+        },
         in_tangent: (f32_vec3(tin.0), f32_vec4(tin.1)),
         out_tangent: (f32_vec3(tout.0), f32_vec4(tout.1)),
     }
@@ -247,7 +277,7 @@ fn feasible(
     samples: usize,
     limit: f64,
 ) -> Option<StoredKey> {
-    let k1 = make_key(r, t, Some(k0.rotation));
+    let k1 = make_key(r, job, t, Some(k0.rotation));
     if k1.time <= k0.time || k0.rotation.dot(k1.rotation) < MIN_DOT {
         return None;
     }
@@ -266,7 +296,7 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
         .filter(|&b| b > start && b < end)
         .collect();
     stops.push(end);
-    let mut keys = vec![make_key(r, start, None)];
+    let mut keys = vec![make_key(r, job, start, None)];
     let mut step = (end - start) / 8.0;
     for &stop in &stops {
         loop {
@@ -332,7 +362,7 @@ pub fn keys_at(r: &Reference, job: &KeyJob, times: &[f64]) -> Keys {
     let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
     for &t in times {
         let prev = keys.last().map(|k| k.rotation);
-        let k = make_key(r, t, prev);
+        let k = make_key(r, job, t, prev);
         if keys.last().is_some_and(|p| p.time >= k.time) {
             continue; // Two frame times round to one f32 time: keep the first.
         }
@@ -383,7 +413,7 @@ fn finish(r: &Reference, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys,
         } else {
             0.5 * (keys[i].time + keys[i + 1].time)
         };
-        let k = make_key(r, split, Some(keys[i].rotation));
+        let k = make_key(r, job, split, Some(keys[i].rotation));
         if k.time <= keys[i].time || k.time >= keys[i + 1].time {
             return Err(resolution_error(r, split, job.tolerance));
         }

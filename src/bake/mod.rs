@@ -19,7 +19,7 @@ pub use keys::{KeyError, MAX_KEYS};
 use placement::{default_tolerance, resolve, Driven, Target};
 pub use placement::{Place, Placement, TargetError, ToleranceBasis};
 use player::StoredKey;
-pub use player::{Interpolation, Player};
+pub use player::{Interpolation, Player, Rotations};
 
 /// A tolerance: a positive finite length in scene units.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
@@ -53,6 +53,8 @@ pub struct BakeOptions {
     pub interpolation: Interpolation,
     /// Whose playback the tolerance holds for.
     pub player: Player,
+    /// How rotation keys are stored.
+    pub rotations: Rotations,
     /// Absolute tolerance in scene units; `None`: the default.
     pub tolerance: Option<Tolerance>,
     /// `Some(fps)`: one LINEAR key per frame at the `frames` times, no reduction.
@@ -72,6 +74,11 @@ pub enum OptionsError {
     /// Dense keys with CUBICSPLINE.
     #[error("dense keys are one LINEAR key per frame; they do not go with CUBICSPLINE keys")]
     DenseCubic,
+    /// 16-bit rotations with CUBICSPLINE.
+    #[error(
+        "16-bit rotations hold values in [-1, 1]; CUBICSPLINE tangents (per second) do not fit them: store LINEAR keys as shorts, or CUBICSPLINE keys as floats"
+    )]
+    ShortCubic,
 }
 
 impl BakeOptions {
@@ -83,6 +90,9 @@ impl BakeOptions {
             }
             if self.dense_fps.is_some() {
                 return Err(OptionsError::DenseCubic);
+            }
+            if self.rotations == Rotations::Short {
+                return Err(OptionsError::ShortCubic);
             }
         }
         Ok(())
@@ -258,6 +268,7 @@ fn keys_for(
         tolerance: tolerance / (t.stretch.max(1e-300) * t.depth as f64),
         interpolation: opts.interpolation,
         player: opts.player,
+        rotations: opts.rotations,
     };
     match opts.dense_fps {
         Some(fps) => {
@@ -313,7 +324,7 @@ fn write_animation(
     for (t, keys) in targets.iter().zip(placed) {
         let name = placements[t.motion].name;
         let node = apply_node(doc, graph, t, name, &keys.keys[0])?;
-        let (input, t_out, r_out) = write_keys(doc, &keys.keys, opts.interpolation);
+        let (input, t_out, r_out) = write_keys(doc, &keys.keys, opts.interpolation, opts.rotations);
         let interp = interpolation_name(opts.interpolation);
         for (path, output) in [("translation", t_out), ("rotation", r_out)] {
             anim_samplers.push(json!({"input": input, "output": output, "interpolation": interp}));
@@ -362,11 +373,12 @@ fn write_keys(
     doc: &mut Document,
     keys: &[StoredKey],
     interp: Interpolation,
+    rotations: Rotations,
 ) -> (usize, usize, usize) {
     (
         write_times(doc, keys),
         write_translations(doc, keys, interp),
-        write_rotations(doc, keys, interp),
+        write_rotations(doc, keys, interp, rotations),
     )
 }
 
@@ -422,7 +434,12 @@ pub(crate) fn write_rotations(
     doc: &mut Document,
     keys: &[StoredKey],
     interp: Interpolation,
+    rotations: Rotations,
 ) -> usize {
+    if rotations == Rotations::Short {
+        let v: Vec<f64> = keys.iter().flat_map(|k| k.rotation.to_array()).collect();
+        return doc.push_i16_normalized_accessor(&v, "VEC4");
+    }
     let v = outputs(keys, interp, |k| {
         (
             k.rotation.to_array(),

@@ -16,6 +16,17 @@ pub enum Player {
     Blender,
 }
 
+/// How rotation key values are stored.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Rotations {
+    /// 32-bit floats.
+    #[default]
+    Float,
+    /// Normalized signed 16-bit integers (core glTF), rounded so that each key's norm is as
+    /// close to 1 as the integers allow; the rounding is part of the bound.
+    Short,
+}
+
 /// The sampler interpolation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interpolation {

@@ -67,6 +67,12 @@ pub trait RigidPath {
     /// An upper bound on `|d^2/dt^2 (R(t) y + d(t))|` over `[a, b]`, an interval without
     /// breaks; `+inf` when none can be given.
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64;
+    /// How much farther than its unit-quaternion rotation a player may put the point `y` on
+    /// `[a, b]`, as a fraction of `|y|`: a player that slerps keys without normalizing them
+    /// turns by a quaternion of norm `n`, which scales by `n^2` (`max |n^2 - 1|` of the keys).
+    fn norm_excess(&self, _a: f64, _b: f64) -> f64 {
+        0.0
+    }
 }
 
 /// What [`certify`] found.
@@ -195,9 +201,15 @@ fn refine(
         .iter()
         .map(|&y| nan_to_inf(a.accel_bound(s, e, y) + b.accel_bound(s, e, y)))
         .collect();
-    let c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
+    let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
     if c.bound <= floor.max(TIGHT * *seen) || halvings == 0 {
+        // Keys off unit norm: the same on any sub-interval, so added once refined.
+        let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
+        if excess > 0.0 {
+            let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
+            c.bound += excess * far;
+        }
         return c;
     }
     let m = 0.5 * (s + e);

@@ -267,6 +267,16 @@ impl PlayedPath {
 }
 
 impl RigidPath for PlayedPath {
+    fn norm_excess(&self, a: f64, b: f64) -> f64 {
+        let (_, _, rot) = self.piece(0.5 * (a + b), Side::After);
+        match rot {
+            RotationSegment::Slerp { q0, q1, .. } => (q0.length_squared() - 1.0)
+                .abs()
+                .max((q1.length_squared() - 1.0).abs()),
+            _ => 0.0,
+        }
+    }
+
     fn state(&self, t: f64, side: Side) -> RigidState {
         let (_, tr, rot) = self.piece(t, side);
         let (p, v) = tr.at(t);

@@ -102,6 +102,30 @@ impl Document {
         self.push("accessors", acc)
     }
 
+    /// Appends normalized signed 16-bit components (each `round(x * 32767)`) as an accessor.
+    pub fn push_i16_normalized_accessor(&mut self, data: &[f64], kind: &str) -> usize {
+        let width = match kind {
+            "SCALAR" => 1,
+            "VEC2" => 2,
+            "VEC3" => 3,
+            _ => 4,
+        };
+        #[allow(clippy::cast_possible_truncation)]
+        let ints: Vec<i16> = data
+            .iter()
+            .map(|&x| (x * 32767.0).round().clamp(-32767.0, 32767.0) as i16)
+            .collect();
+        let view = self.push_view(bytemuck::cast_slice(&ints), None);
+        let acc = json!({
+            "bufferView": view,
+            "componentType": 5122,
+            "normalized": true,
+            "count": data.len() / width,
+            "type": kind,
+        });
+        self.push("accessors", acc)
+    }
+
     /// Sets `buffers` to the one buffer, with `uri` when given.
     pub fn finish_buffers(&mut self, uri: Option<String>) {
         while self.bin.len() % 4 != 0 {

@@ -38,6 +38,15 @@ impl From<InterpolationArg> for Interpolation {
     }
 }
 
+impl From<crate::cli::RotationsArg> for crate::bake::Rotations {
+    fn from(r: crate::cli::RotationsArg) -> crate::bake::Rotations {
+        match r {
+            crate::cli::RotationsArg::Float => crate::bake::Rotations::Float,
+            crate::cli::RotationsArg::Short => crate::bake::Rotations::Short,
+        }
+    }
+}
+
 impl From<PlayerArg> for Player {
     fn from(p: PlayerArg) -> Player {
         match p {
@@ -71,6 +80,7 @@ impl TryFrom<BakeArgs> for BakeJob {
         let options = BakeOptions {
             interpolation: a.interpolation.into(),
             player: a.player.into(),
+            rotations: a.rotations.into(),
             tolerance: tolerance(a.tolerance)?,
             dense_fps: if a.dense {
                 a.fps.map(FrameRate::new).transpose()?
@@ -82,6 +92,7 @@ impl TryFrom<BakeArgs> for BakeJob {
             flags: match source {
                 crate::bake::OptionsError::BlenderCubic => "--player blender --interpolation cubic",
                 crate::bake::OptionsError::DenseCubic => "--dense --interpolation cubic",
+                crate::bake::OptionsError::ShortCubic => "--rotations short --interpolation cubic",
             },
             source,
         })?;

@@ -88,6 +88,9 @@ pub enum UsageError {
     /// `--lambda`.
     #[error("--lambda: {0}")]
     Lambda(MotionError),
+    /// `--degree` out of range.
+    #[error("--degree: must be 1 to 7, found {0}")]
+    Degree(usize),
     /// `verify` with neither a spec and its input nor `--against`.
     #[error("verify needs --motion SPEC --input FILE, or --against FILE")]
     VerifyReference,
@@ -209,7 +212,7 @@ pub enum JobError {
         source: ReparamError,
     },
     /// An input that must be glTF.
-    #[error("{}: re-keying needs a glTF or GLB file with animations", file.display())]
+    #[error("{}: this needs a glTF or GLB file with animations", file.display())]
     NotGltf {
         /// The input.
         file: PathBuf,

@@ -47,6 +47,13 @@ impl TryFrom<ReduceArgs> for ReduceJob {
                 source: OptionsError::BlenderCubic,
             });
         }
+        let rotations: crate::bake::Rotations = a.rotations.into();
+        if interpolation == Interpolation::Cubic && rotations == crate::bake::Rotations::Short {
+            return Err(UsageError::Options {
+                flags: "--rotations short --interpolation cubic",
+                source: OptionsError::ShortCubic,
+            });
+        }
         Ok(ReduceJob {
             input: a.input,
             output: a.output,
@@ -55,6 +62,7 @@ impl TryFrom<ReduceArgs> for ReduceJob {
                 tolerance: super::bake::tolerance(a.tolerance)?.map(crate::bake::Tolerance::get),
                 interpolation,
                 player,
+                rotations,
                 animations: a.animations,
             },
         })
@@ -153,6 +161,9 @@ impl TryFrom<crate::cli::FitArgs> for FitJob {
     type Error = UsageError;
 
     fn try_from(a: crate::cli::FitArgs) -> Result<FitJob, UsageError> {
+        if !(1..=7).contains(&a.degree) {
+            return Err(UsageError::Degree(a.degree));
+        }
         Ok(FitJob {
             input: a.input,
             output: a.output,

@@ -103,6 +103,11 @@ pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
 pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobError> {
     let original = io::load(&job.against)?;
     let baked = io::load(&job.output)?;
+    for (file, l) in [(&job.against, &original), (&job.output, &baked)] {
+        if l.source != io::Source::Gltf {
+            return Err(JobError::NotGltf { file: file.clone() });
+        }
+    }
     verify_against(
         Baked {
             view: &baked.view,
@@ -117,7 +122,10 @@ pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobErr
         job.player,
     )
     .map_err(|source| JobError::Verify {
-        file: job.output.clone(),
+        file: match source {
+            crate::verify::VerifyError::AgainstNoAnimation { .. } => job.against.clone(),
+            _ => job.output.clone(),
+        },
         source,
     })
 }

@@ -19,6 +19,7 @@ use serde_json::{json, Value};
 use crate::bake::keys::{place_keys, KeyError, KeyJob, Keys, Reference, Tangents};
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, OptionsError, Player,
+    Rotations,
 };
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::io::{ChannelError, ChannelValues, Document, GltfView};
@@ -34,6 +35,8 @@ pub struct ReduceOptions {
     pub interpolation: Interpolation,
     /// Whose playback the new keys are placed for.
     pub player: Player,
+    /// How rotation keys are stored.
+    pub rotations: Rotations,
     /// The animations to re-key (by name); empty: all.
     pub animations: Vec<String>,
 }
@@ -58,6 +61,17 @@ pub enum ReduceError {
     /// A channel whose data cannot be read.
     #[error(transparent)]
     Channel(#[from] ChannelError),
+    /// Key times that do not increase.
+    #[error(
+        "animations[{animation}].channels[{channel}]: the key times do not increase strictly \
+         (glTF requires it), so the animation has no one playback to keep"
+    )]
+    Times {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
     /// Keys could not meet the tolerance.
     #[error("animations[{animation}] `{name}`, node `{node}`: {source}")]
     Keys {
@@ -196,6 +210,9 @@ pub fn reduce(
     if opts.player == Player::Blender && opts.interpolation == Interpolation::Cubic {
         return Err(OptionsError::BlenderCubic.into());
     }
+    if opts.rotations == Rotations::Short && opts.interpolation == Interpolation::Cubic {
+        return Err(OptionsError::ShortCubic.into());
+    }
     if view.animations.is_empty() {
         return Err(ReduceError::NoAnimations);
     }
@@ -275,6 +292,12 @@ fn node_channels(
     };
     for (c, info) in view.animations[a].channels.iter().enumerate() {
         let data = view.channel_data(bin, a, c)?;
+        if data.times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(ReduceError::Times {
+                animation: a,
+                channel: c,
+            });
+        }
         let s = sampling(info.interpolation);
         let node = info.node;
         if node >= n || data.times.len() < 2 {
@@ -345,11 +368,16 @@ fn nodes_to_rekey(
 fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
     let anim_json = &doc.array("animations")[a];
     let mut seen = std::collections::BTreeSet::new();
+    let mut accessors = std::collections::BTreeSet::new();
     let (mut keys, mut bytes) = (0, 0);
     for (c, info) in view.animations[a].channels.iter().enumerate() {
         let sampler = idx(&anim_json["channels"][c]["sampler"]).unwrap_or(0);
         if seen.insert(sampler) {
-            bytes += bytes_of(view, info.input) + bytes_of(view, info.output);
+            for acc in [info.input, info.output] {
+                if accessors.insert(acc) {
+                    bytes += bytes_of(view, acc);
+                }
+            }
         }
         keys += view.accessors.get(info.input).map_or(0, |x| x.count);
     }
@@ -358,6 +386,7 @@ fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
 
 /// What re-keying one node needs to know of its animation.
 struct NodeJob<'a> {
+    view: &'a GltfView,
     graph: &'a SceneGraph,
     animated: &'a [Animated],
     tolerance: f64,
@@ -367,14 +396,51 @@ struct NodeJob<'a> {
     name: &'a str,
 }
 
+/// Bytes of the new keys of a node's channels.
+fn new_bytes(ch: &NodeChannels, n: usize, opts: &ReduceOptions) -> usize {
+    let per = |values: usize| match opts.interpolation {
+        Interpolation::Linear => values,
+        Interpolation::Cubic => 3 * values,
+    };
+    let rot = match opts.rotations {
+        Rotations::Float => 16,
+        Rotations::Short => 8,
+    };
+    4 * n
+        + ch.translation.as_ref().map_or(0, |_| per(12) * n)
+        + ch.rotation.as_ref().map_or(0, |_| per(rot) * n)
+}
+
+/// Bytes of a node's channels as the input has them (shared accessors once).
+fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels) -> usize {
+    let mut seen = std::collections::BTreeSet::new();
+    [
+        ch.translation.as_ref().map(|x| x.0),
+        ch.rotation.as_ref().map(|x| x.0),
+    ]
+    .into_iter()
+    .flatten()
+    .flat_map(|c| {
+        let info = &view.animations[a].channels[c];
+        [info.input, info.output]
+    })
+    .filter(|&acc| seen.insert(acc))
+    .map(|acc| bytes_of(view, acc))
+    .sum()
+}
+
+/// A re-keyed node's report and its channels' new samplers (channel index, sampler).
+type Rekeyed = (NodeReport, Vec<(usize, Value)>);
+
 /// Re-keys one node: writes its new accessors, returns its report and the new samplers of
-/// its channels (channel index, sampler).
+/// its channels (channel index, sampler); `None` when the new keys would not be smaller than
+/// the input's (the input's own keys are then kept: they play exactly as they do).
 fn rekey_node(
     doc: &mut Document,
     job: &NodeJob,
     node: usize,
     ch: &NodeChannels,
-) -> Result<(NodeReport, Vec<(usize, Value)>), ReduceError> {
+) -> Result<Option<Rekeyed>, ReduceError> {
     let graph = job.graph;
     // A node that draws nothing (a camera, a light, an empty): the corners of a unit box
     // around its origin, so that its turn is bounded as well as its path.
@@ -435,6 +501,7 @@ fn rekey_node(
         tolerance: job.tolerance / (stretch.max(1e-300) * job.depth as f64),
         interpolation: job.opts.interpolation,
         player: job.opts.player,
+        rotations: job.opts.rotations,
     };
     let keys: Keys = place_keys(&r, &key_job, &[]).map_err(|source| ReduceError::Keys {
         animation: job.animation,
@@ -442,9 +509,12 @@ fn rekey_node(
         node: label(graph, node),
         source,
     })?;
-    let samplers = write_samplers(doc, ch, &keys, job.opts.interpolation);
     let before = times.iter().map(|t| t.len()).max().unwrap_or(0);
-    Ok((
+    if new_bytes(ch, keys.keys.len(), job.opts) >= old_bytes(job.view, job.animation, ch) {
+        return Ok(None);
+    }
+    let samplers = write_samplers(doc, ch, &keys, job.opts.interpolation, job.opts.rotations);
+    Ok(Some((
         NodeReport {
             node,
             name: graph.nodes[node].name.clone(),
@@ -454,7 +524,7 @@ fn rekey_node(
             certified_error: keys.certified_error * stretch,
         },
         samplers,
-    ))
+    )))
 }
 
 /// Writes a node's new keys; returns the sampler of each of its channels (channel index,
@@ -464,6 +534,7 @@ fn write_samplers(
     ch: &NodeChannels,
     keys: &Keys,
     interpolation: Interpolation,
+    rotations: Rotations,
 ) -> Vec<(usize, Value)> {
     let interp = match interpolation {
         Interpolation::Linear => "LINEAR",
@@ -479,7 +550,7 @@ fn write_samplers(
         ));
     }
     if let Some((c, ..)) = &ch.rotation {
-        let out = write_rotations(doc, &keys.keys, interpolation);
+        let out = write_rotations(doc, &keys.keys, interpolation, rotations);
         samplers.push((
             *c,
             json!({"input": input, "output": out, "interpolation": interp}),
@@ -550,6 +621,7 @@ fn reduce_animation(
     let depth = rekey.iter().map(|&n| above(n) + 1).max().unwrap_or(1);
     let (keys_before, bytes_before) = totals_before(view, doc, a);
     let job = NodeJob {
+        view,
         graph,
         animated: &animated,
         tolerance,
@@ -562,9 +634,16 @@ fn reduce_animation(
     let mut new_samplers = Vec::new();
     for &node in &rekey {
         let ch = per[node].as_ref().expect("re-keyed nodes have channels");
-        let (report, samplers) = rekey_node(doc, &job, node, ch)?;
-        nodes.push(report);
-        new_samplers.extend(samplers);
+        match rekey_node(doc, &job, node, ch)? {
+            Some((report, samplers)) => {
+                nodes.push(report);
+                new_samplers.extend(samplers);
+            }
+            None => kept.push(format!(
+                "{} (new keys would not be smaller: its own are kept, exactly)",
+                label(graph, node)
+            )),
+        }
     }
     let dropped = point_channels(doc, a, new_samplers);
     let (keys_after, bytes_after) = sampler_totals(doc, a, &dropped);
@@ -618,11 +697,16 @@ fn sampler_totals(doc: &Document, a: usize, dropped: &[usize]) -> (usize, usize)
         }
     }
     let mut bytes = 0;
+    let mut seen = std::collections::BTreeSet::new();
     for (i, s) in samplers.iter().enumerate() {
         if dropped.contains(&i) {
             continue;
         }
-        bytes += size(&s["input"]).1 + size(&s["output"]).1;
+        for k in ["input", "output"] {
+            if seen.insert(idx(&s[k])) {
+                bytes += size(&s[k]).1;
+            }
+        }
     }
     (keys, bytes)
 }

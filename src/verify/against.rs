@@ -204,7 +204,13 @@ pub fn verify_against(
     };
     for want in animations {
         if !(0..input.view.animations.len()).any(|i| &name_of(input.view, i) == want) {
-            return Err(VerifyError::NoAnimation(want.clone()));
+            return Err(VerifyError::AgainstNoAnimation {
+                name: want.clone(),
+                available: (0..input.view.animations.len())
+                    .map(|i| format!("`{}`", name_of(input.view, i)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
         }
     }
     let mut problems = Vec::new();
