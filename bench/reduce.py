@@ -150,10 +150,11 @@ for name, inp in inputs:
         e, c, tol, outcome = against(out, inp)
         results.append((tool, k, b, e, c, tol, outcome, dt))
 
-    for interp in ["linear", "cubic"]:
-        out = work / f"{inp.stem}_reduce_{interp}.glb"
-        r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet"])
-        record(f"ratmotion reduce {interp}", out, dt, r.returncode == 0)
+    for interp, extra in [("linear", []), ("linear", ["--rotations", "short"]), ("cubic", [])]:
+        tag = interp + ("_short" if extra else "")
+        out = work / f"{inp.stem}_reduce_{tag}.glb"
+        r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet", *extra])
+        record(f"ratmotion reduce {interp}{' --rotations short' if extra else ''}", out, dt, r.returncode == 0)
     passing = None
     for hz in rates:
         out = work / f"{inp.stem}_gltfpack_{hz}.glb"
