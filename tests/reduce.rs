@@ -666,7 +666,10 @@ fn a_second_pass_changes_nothing() {
     let r2 = reduce(&once, &twice, &[]);
     // The re-keyed keys cannot be made smaller: they are kept as they are, so errors do not
     // add up over passes.
-    assert_eq!(r2["animations"][0]["keys_after"], r1["animations"][0]["keys_after"]);
+    assert_eq!(
+        r2["animations"][0]["keys_after"],
+        r1["animations"][0]["keys_after"]
+    );
     assert_eq!(r2["animations"][0]["certified_error"], 0.0, "{r2}");
     let v = against(&twice, &dense);
     assert_eq!(v["outcome"], "within", "{v}");

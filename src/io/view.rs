@@ -465,11 +465,24 @@ impl GltfView {
             .ok_or(ChannelError::Output { animation, channel })?
         {
             ReadOutputs::Translations(it) => ChannelValues::Translation(it.map(widen3).collect()),
-            ReadOutputs::Rotations(r) => ChannelValues::Rotation(
-                r.into_f32()
-                    .map(|v| DQuat::from_array(v.map(f64::from)))
-                    .collect(),
-            ),
+            ReadOutputs::Rotations(r) => {
+                use gltf::animation::util::Rotations;
+                // Normalized integers dequantized in f64, as the specification writes them.
+                let q = |v: [f64; 4]| DQuat::from_array(v);
+                ChannelValues::Rotation(match r {
+                    Rotations::F32(it) => it.map(|v| q(v.map(f64::from))).collect(),
+                    Rotations::I8(it) => it
+                        .map(|v| q(v.map(|c| (f64::from(c) / 127.0).max(-1.0))))
+                        .collect(),
+                    Rotations::U8(it) => it.map(|v| q(v.map(|c| f64::from(c) / 255.0))).collect(),
+                    Rotations::I16(it) => it
+                        .map(|v| q(v.map(|c| (f64::from(c) / 32767.0).max(-1.0))))
+                        .collect(),
+                    Rotations::U16(it) => {
+                        it.map(|v| q(v.map(|c| f64::from(c) / 65535.0))).collect()
+                    }
+                })
+            }
             ReadOutputs::Scales(it) => ChannelValues::Scale(it.map(widen3).collect()),
             ReadOutputs::MorphTargetWeights(w) => {
                 ChannelValues::Weights(w.into_f32().map(f64::from).collect())
