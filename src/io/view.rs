@@ -249,6 +249,18 @@ pub enum ChannelError {
         /// Channel index.
         channel: usize,
     },
+    /// Animation data compressed with an extension ratmotion does not decode.
+    #[error(
+        "animations[{animation}].channels[{channel}]: EXT_meshopt_compression: the keys are \
+         compressed, and ratmotion does not decode compressed animation data (geometry only \
+         needs the declared bounds); use the file before compression"
+    )]
+    Compressed {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
 }
 
 /// The typed view of a validated document.
@@ -257,6 +269,8 @@ pub struct GltfView {
     pub(super) gltf: gltf::Document,
     /// Per node, the `EXT_mesh_gpu_instancing` TRANSLATION, ROTATION and SCALE accessors.
     pub(super) instancing: Vec<Option<[Option<usize>; 3]>>,
+    /// Per buffer view, whether `EXT_meshopt_compression` compresses it.
+    pub(super) compressed_views: Vec<bool>,
     /// The accessors.
     pub accessors: Vec<AccessorInfo>,
     /// The animations.
@@ -307,9 +321,15 @@ impl GltfView {
                 Some([index("TRANSLATION"), index("ROTATION"), index("SCALE")])
             })
             .collect();
+        let compressed_views = doc
+            .array("bufferViews")
+            .iter()
+            .map(|v| v.pointer("/extensions/EXT_meshopt_compression").is_some())
+            .collect();
         Ok(GltfView {
             gltf,
             instancing,
+            compressed_views,
             accessors,
             animations,
         })
@@ -452,6 +472,21 @@ impl GltfView {
         }
         if !self.readable(info) {
             return Err(ChannelError::Kind { animation, channel });
+        }
+        let compressed = |i: usize| {
+            self.gltf
+                .accessors()
+                .nth(i)
+                .and_then(|a| a.view())
+                .is_some_and(|v| {
+                    self.compressed_views
+                        .get(v.index())
+                        .copied()
+                        .unwrap_or(false)
+                })
+        };
+        if compressed(info.input) || compressed(info.output) {
+            return Err(ChannelError::Compressed { animation, channel });
         }
         let reader = ch.reader(|b| (b.index() == 0).then_some(bin));
         let times: Vec<f64> = reader
