@@ -129,6 +129,16 @@ for f in figs:
     p = here / "work" / f"{f}_dense240.glb"
     if p.exists():
         inputs.append((f"{f} (240 fps)", p))
+# Blender's sampled exports of an armature animation, at 24 and 60 fps (full runs only).
+import shutil
+if not smoke and shutil.which("blender"):
+    for fps in (24, 60):
+        p = work / f"blender_{fps}.glb"
+        r = subprocess.run(["blender", "--background", "--factory-startup", "--python",
+                            str(here / "blender_anim.py"), "--", str(p), str(fps)],
+                           capture_output=True, text=True)
+        if r.returncode == 0 and p.exists():
+            inputs.append((f"Blender armature, sampled at {fps} fps", p))
 long_path = work / "long.glb"
 if smoke:
     long_input(long_path, nodes=5, seconds=6.0)

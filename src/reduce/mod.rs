@@ -411,22 +411,32 @@ fn new_bytes(ch: &NodeChannels, n: usize, opts: &ReduceOptions) -> usize {
         + ch.rotation.as_ref().map_or(0, |_| per(rot) * n)
 }
 
-/// Bytes of a node's channels as the input has them (shared accessors once).
+/// Bytes that re-keying a node's channels frees: those of their accessors that no other
+/// channel (of any animation) also reads, each once.
 fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels) -> usize {
-    let mut seen = std::collections::BTreeSet::new();
-    [
+    let mine: Vec<usize> = [
         ch.translation.as_ref().map(|x| x.0),
         ch.rotation.as_ref().map(|x| x.0),
     ]
     .into_iter()
     .flatten()
-    .flat_map(|c| {
-        let info = &view.animations[a].channels[c];
-        [info.input, info.output]
-    })
-    .filter(|&acc| seen.insert(acc))
-    .map(|acc| bytes_of(view, acc))
-    .sum()
+    .collect();
+    let shared = |acc: usize| {
+        view.animations.iter().enumerate().any(|(ai, anim)| {
+            anim.channels.iter().enumerate().any(|(ci, c)| {
+                !(ai == a && mine.contains(&ci)) && (c.input == acc || c.output == acc)
+            })
+        })
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    mine.iter()
+        .flat_map(|&c| {
+            let info = &view.animations[a].channels[c];
+            [info.input, info.output]
+        })
+        .filter(|&acc| seen.insert(acc) && !shared(acc))
+        .map(|acc| bytes_of(view, acc))
+        .sum()
 }
 
 /// A re-keyed node's report and its channels' new samplers (channel index, sampler).
