@@ -11,6 +11,7 @@ Writes bench/REDUCE.md.
 """
 import json
 import math
+import os
 import statistics
 import struct
 import subprocess
@@ -134,9 +135,14 @@ import shutil
 if not smoke and shutil.which("blender"):
     for fps in (24, 60):
         p = work / f"blender_{fps}.glb"
+        # Blender's Python must not see this interpreter's environment: it finds its home
+        # from the first python3 on PATH, and its glTF exporter needs that home's numpy.
+        env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+        env["PATH"] = os.pathsep.join(d for d in env.get("PATH", "").split(os.pathsep)
+                                      if "pyenv" not in d and "virtualenv" not in d)
         r = subprocess.run(["blender", "--background", "--factory-startup", "--python",
                             str(here / "blender_anim.py"), "--", str(p), str(fps)],
-                           capture_output=True, text=True)
+                           capture_output=True, text=True, env=env)
         if r.returncode == 0 and p.exists():
             inputs.append((f"Blender armature, sampled at {fps} fps", p))
 long_path = work / "long.glb"

@@ -70,6 +70,20 @@ pub enum KeyError {
     /// More keys than the limit.
     #[error("more than {0} keys would be needed for one channel (a larger tolerance is needed)")]
     TooMany(usize),
+    /// 16-bit rotations round too coarsely for the tolerance.
+    #[error(
+        "16-bit rotations turn points up to {reach:.3e} from the origin by up to {rounding:.1e} \
+         through their rounding alone, too much for the tolerance {tolerance:.3e} here; use \
+         float rotations or a larger tolerance"
+    )]
+    ShortRotations {
+        /// The tolerance (in the frame of the driven node).
+        tolerance: f64,
+        /// The farthest corner's distance from the origin.
+        reach: f64,
+        /// What the rounding of one key can move it.
+        rounding: f64,
+    },
 }
 
 /// The largest number of keys per channel.
@@ -154,7 +168,17 @@ fn f32_spacing(x: f64) -> f64 {
     f64::from(f32::from_bits(v.to_bits() + 1) - v)
 }
 
-fn resolution_error(r: &Reference, time: f64, tolerance: f64) -> KeyError {
+fn resolution_error(r: &Reference, job: &KeyJob, time: f64) -> KeyError {
+    let tolerance = job.tolerance;
+    if job.rotations == Rotations::Short {
+        let reach = job.corners.iter().map(|y| y.length()).fold(0.0, f64::max);
+        return KeyError::ShortRotations {
+            tolerance,
+            reach,
+            // Each component rounds by 1/65534 at most: the rotation by twice the norm of that.
+            rounding: 2.0 * reach * (4.0f64).sqrt() / 65534.0,
+        };
+    }
     let (a, b) = r.domain;
     let magnitude = r
         .path
@@ -344,7 +368,7 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
                 }
             }
             let Some((t, k)) = good else {
-                return Err(resolution_error(r, cur, job.tolerance));
+                return Err(resolution_error(r, job, cur));
             };
             step = t - cur;
             keys.push(k);
@@ -415,7 +439,7 @@ fn finish(r: &Reference, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys,
         };
         let k = make_key(r, job, split, Some(keys[i].rotation));
         if k.time <= keys[i].time || k.time >= keys[i + 1].time {
-            return Err(resolution_error(r, split, job.tolerance));
+            return Err(resolution_error(r, job, split));
         }
         keys.insert(i + 1, k);
         // Signs after the split continue from it.

@@ -247,7 +247,24 @@ pub fn reduce(
         if !opts.animations.is_empty() && !opts.animations.contains(name) {
             continue;
         }
-        let (report, dropped) = reduce_animation(&mut doc, view, graph, a, name, tolerance, opts)?;
+        let snapshot = doc.clone();
+        let (mut report, mut dropped) =
+            reduce_animation(&mut doc, view, graph, a, name, tolerance, opts)?;
+        if !report.nodes.is_empty() && report.bytes_after >= report.bytes_before {
+            // Not smaller as a whole (keys shared with channels that stay): kept as it was.
+            doc = snapshot;
+            dropped.clear();
+            for n in report.nodes.drain(..) {
+                report.kept.push(format!(
+                    "{} (the animation would not be smaller: kept as it is)",
+                    n.name.unwrap_or_else(|| format!("nodes[{}]", n.node))
+                ));
+            }
+            report.keys_after = report.keys_before;
+            report.bytes_after = report.bytes_before;
+            report.max_error = 0.0;
+            report.certified_error = 0.0;
+        }
         removed_samplers.push((a, dropped));
         reports.push(report);
     }
@@ -520,7 +537,12 @@ fn rekey_node(
         source,
     })?;
     let before = times.iter().map(|t| t.len()).max().unwrap_or(0);
-    if new_bytes(ch, keys.keys.len(), job.opts) >= old_bytes(job.view, job.animation, ch) {
+    // Re-keyed only for a real gain: at least a tenth fewer keys and fewer bytes freed than
+    // written. Keys that are already as good stay exactly as they are, so passes over a
+    // re-keyed file do not add errors up.
+    if 10 * keys.keys.len() > 9 * before
+        || new_bytes(ch, keys.keys.len(), job.opts) >= old_bytes(job.view, job.animation, ch)
+    {
         return Ok(None);
     }
     let samplers = write_samplers(doc, ch, &keys, job.opts.interpolation, job.opts.rotations);
