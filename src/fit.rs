@@ -10,15 +10,14 @@ use glam::{DQuat, DVec3};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::bound::channels::{channel_path, LinearRotation, Track};
 use crate::bound::{certify, ExactPath, RigidPath};
-use crate::io::{ChannelError, ChannelValues, GltfView};
+use crate::io::GltfView;
 use crate::math::banded::BandMatrix;
 use crate::math::bspline::{basis_funs, find_span};
 use crate::math::dual_quat::DualQuat;
 use crate::motion::{BSplineMotion, Side};
-use crate::reduce::geometry::{self, Animated};
-use crate::scene::{Aabb, SceneGraph};
+use crate::reduce::geometry;
+use crate::scene::SceneGraph;
 
 /// What to fit.
 #[derive(Clone, Debug)]
@@ -64,9 +63,9 @@ pub enum FitError {
     /// A degree out of range.
     #[error("the degree must be 1 to 7, found {0}")]
     Degree(usize),
-    /// A channel whose data cannot be read.
+    /// The animation cannot be read (its channels' data, key times).
     #[error(transparent)]
-    Channel(#[from] ChannelError),
+    Read(#[from] crate::reduce::ReduceError),
     /// No fit within the tolerance.
     #[error(
         "no B-spline of up to {controls} controls stays within the tolerance {tolerance:.3e} \
@@ -149,84 +148,30 @@ pub fn fit(
             })?,
     };
     let anim_name = name_of(a);
-    let mut tr: Option<(crate::bound::channels::Sampling, Vec<f64>, Vec<DVec3>)> = None;
-    let mut rot: Option<(crate::bound::channels::Sampling, Vec<f64>, Vec<DQuat>)> = None;
-    let mut animated = vec![Animated::default(); graph.nodes.len()];
-    for (c, info) in view.animations[a].channels.iter().enumerate() {
-        let data = view.channel_data(bin, a, c)?;
-        let s = crate::verify::sampling_of(info.interpolation);
-        let Some(slot) = animated.get_mut(info.node) else {
-            continue;
-        };
-        match data.values {
-            ChannelValues::Translation(v) => {
-                slot.translation = Aabb::around(v.iter().copied());
-                if info.node == node {
-                    tr = Some((s, data.times, v));
-                }
-            }
-            ChannelValues::Rotation(v) => {
-                slot.rotation = true;
-                if info.node == node {
-                    rot = Some((s, data.times, v));
-                }
-            }
-            ChannelValues::Scale(v) => {
-                slot.scale = Aabb::around(v.iter().copied());
-                if info.node == node {
-                    return Err(FitError::Scale {
-                        animation: anim_name,
-                        node: opts.node.clone(),
-                    });
-                }
-            }
-            ChannelValues::Weights(_) => {}
-        }
+    let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
+    if animated[node].scale.is_some() {
+        return Err(FitError::Scale {
+            animation: anim_name,
+            node: opts.node.clone(),
+        });
     }
-    if tr.is_none() && rot.is_none() {
+    let Some(ch) = per[node]
+        .take()
+        .filter(|c| c.translation.is_some() || c.rotation.is_some())
+    else {
         return Err(FitError::NotAnimated(format!(
             "animation `{anim_name}` does not move node `{}`",
             opts.node
         )));
-    }
-    let tt = tr.as_ref().map(|(s, t, v)| Track {
-        sampling: *s,
-        times: t,
-        values: v,
-    });
-    let rt = rot.as_ref().map(|(s, t, v)| Track {
-        sampling: *s,
-        times: t,
-        values: v,
-    });
-    let times: Vec<&[f64]> = [tt.map(|x| x.times), rt.map(|x| x.times)]
-        .into_iter()
-        .flatten()
-        .collect();
-    let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
-    let end = times
-        .iter()
-        .map(|t| t[t.len() - 1])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let reference = channel_path(
-        tt.as_ref(),
-        rt.as_ref(),
-        crate::verify::rest_of(graph, node),
-        LinearRotation::Slerp,
-        (start, end),
-    );
+    };
+    let times = ch.times();
+    let (start, end) = ch.domain();
+    let reference = ch.reference(graph, node);
     let tolerance = opts
         .tolerance
         .or_else(|| crate::reduce::scene_tolerance(graph))
         .unwrap_or(1e-4);
-    let corners = geometry::corners(graph, node, &animated).unwrap_or_else(|| {
-        Aabb {
-            min: DVec3::splat(-1.0),
-            max: DVec3::splat(1.0),
-        }
-        .corners()
-        .to_vec()
-    });
+    let corners = geometry::measured_corners(graph, node, &animated);
     let stretch = geometry::stretch(graph, node, &animated);
     let local_tol = tolerance / stretch.max(1e-300);
     let key_times: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();

@@ -121,6 +121,20 @@ pub enum Outcome {
     Unproven,
 }
 
+impl Outcome {
+    /// Beyond with a problem or a sampled deviation over the tolerance; else within when the
+    /// certified bound is, else unproven.
+    fn of(problems: &[String], sampled: f64, certified: f64, tolerance: f64) -> Outcome {
+        if !problems.is_empty() || sampled.is_nan() || sampled > tolerance {
+            Outcome::Beyond
+        } else if certified <= tolerance {
+            Outcome::Within
+        } else {
+            Outcome::Unproven
+        }
+    }
+}
+
 impl VerifyReport {
     /// Certified within the tolerance and without problems.
     pub fn passed(&self) -> bool {
@@ -212,13 +226,7 @@ pub fn verify(
         player,
         1e-3 * tolerance,
     );
-    let outcome = if !problems.is_empty() || worst.0.is_nan() || worst.0 > tolerance {
-        Outcome::Beyond
-    } else if certified_error <= tolerance {
-        Outcome::Within
-    } else {
-        Outcome::Unproven
-    };
+    let outcome = Outcome::of(&problems, worst.0, certified_error, tolerance);
     Ok(VerifyReport {
         animation: animation_name.to_string(),
         tolerance,

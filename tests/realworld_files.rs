@@ -7,6 +7,8 @@
 
 #![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -129,22 +131,7 @@ impl Doc {
                 self.json.as_object_mut().unwrap().remove(key);
             }
         }
-        let mut text = serde_json::to_vec(&self.json).unwrap();
-        while text.len() % 4 != 0 {
-            text.push(b' ');
-        }
-        let total = 12 + 8 + text.len() + 8 + self.bin.len();
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&text);
-        out.extend_from_slice(&(self.bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&self.bin);
-        std::fs::write(path, out).unwrap();
+        std::fs::write(path, common::glb(&self.json, &self.bin)).unwrap();
     }
 }
 
@@ -306,9 +293,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 }
 
 fn read_glb_json(path: &Path) -> Value {
-    let bytes = std::fs::read(path).unwrap();
-    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+    common::glb_parts(path).0
 }
 
 #[test]
@@ -734,23 +719,9 @@ fn verify_refuses_files_that_are_not_this_input_plus_the_bake() {
 
 /// Rewrites the JSON chunk of a GLB.
 fn rewrite_glb_json(path: &Path, edit: impl FnOnce(&mut Value)) {
-    let bytes = std::fs::read(path).unwrap();
-    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let mut j: Value = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    let (mut j, bin) = common::glb_parts(path);
     edit(&mut j);
-    let rest = &bytes[20 + len..];
-    let mut text = serde_json::to_vec(&j).unwrap();
-    while text.len() % 4 != 0 {
-        text.push(b' ');
-    }
-    let mut out = Vec::new();
-    out.extend_from_slice(&bytes[..8]);
-    out.extend_from_slice(&((20 + text.len() + rest.len()) as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(rest);
-    std::fs::write(path, out).unwrap();
+    std::fs::write(path, common::glb(&j, &bin)).unwrap();
 }
 
 #[test]

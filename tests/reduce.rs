@@ -5,6 +5,8 @@
 //! the Hermite basis play them) at dense times, at the corners of the mesh boxes.
 #![allow(clippy::cast_possible_truncation)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -389,22 +391,7 @@ fn hand_made(path: &Path, channels: Value, samplers: Value, data: &[(Vec<f32>, &
     {
         j.as_object_mut().unwrap().remove("animations");
     }
-    let mut text = serde_json::to_vec(&j).unwrap();
-    while text.len() % 4 != 0 {
-        text.push(b' ');
-    }
-    let total = 12 + 8 + text.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    std::fs::write(path, out).unwrap();
+    std::fs::write(path, common::glb(&j, &bin)).unwrap();
 }
 
 fn quat_z(deg: f64) -> [f32; 4] {
@@ -589,11 +576,7 @@ fn rotations_as_shorts_in_bake_and_reduce() {
     let spec = fixture("paper/fig5.json");
     let short = d.join("short.glb");
     bake(&teapot, &spec, &short, &["--rotations", "short"]);
-    let j = {
-        let bytes = std::fs::read(&short).unwrap();
-        let n = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-        serde_json::from_slice::<Value>(&bytes[20..20 + n]).unwrap()
-    };
+    let j = common::glb_parts(&short).0;
     let anim = &j["animations"][0];
     let rot = anim["channels"]
         .as_array()

@@ -75,6 +75,11 @@ pub trait RigidPath {
     }
 }
 
+/// The piece starts strictly inside `(a, b)`: where a piecewise path is not smooth.
+pub(crate) fn starts_inside(starts: impl Iterator<Item = f64>, a: f64, b: f64) -> Vec<f64> {
+    starts.filter(|&s| s > a && s < b).collect()
+}
+
 /// What [`certify`] found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Certified {

@@ -291,11 +291,7 @@ impl RigidPath for PlayedPath {
     }
 
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
-        self.pieces
-            .iter()
-            .map(|p| p.0)
-            .filter(|&s| s > a && s < b)
-            .collect()
+        super::starts_inside(self.pieces.iter().map(|p| p.0), a, b)
     }
 
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {

@@ -95,6 +95,35 @@ pub fn corners(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option
     Some(scaled(&b, &s_range).corners().to_vec())
 }
 
+/// The corners at which `node`'s motion is measured: those of [`corners`], or for a node that
+/// draws nothing (a camera, a light, an empty) the corners of a unit box around its origin, so
+/// that its turn is bounded as well as its path.
+pub fn measured_corners(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Vec<DVec3> {
+    corners(graph, node, animated).unwrap_or_else(|| {
+        Aabb {
+            min: DVec3::splat(-1.0),
+            max: DVec3::splat(1.0),
+        }
+        .corners()
+        .to_vec()
+    })
+}
+
+/// The largest sum of per-node errors `(node, error)` along a chain: a vertex below several
+/// animated nodes carries all their errors.
+pub fn chain_total(graph: &SceneGraph, errors: &[(usize, f64)]) -> f64 {
+    errors
+        .iter()
+        .map(|&(n, _)| {
+            errors
+                .iter()
+                .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
+                .map(|&(_, v)| v)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// An upper bound on how much the transforms above `node` stretch a length at any time: the
 /// product of each ancestor's own stretch (rest scale, or the largest animated scale).
 pub fn stretch(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {

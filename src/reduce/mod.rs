@@ -22,6 +22,7 @@ use crate::bake::{
     Rotations,
 };
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::bound::PlayedPath;
 use crate::io::{ChannelError, ChannelValues, Document, GltfView};
 use crate::scene::{Aabb, SceneGraph};
 use geometry::Animated;
@@ -145,9 +146,64 @@ pub struct ReduceReport {
     pub within_tolerance: bool,
 }
 
-struct NodeChannels {
-    translation: Option<(usize, Sampling, Vec<f64>, Vec<DVec3>)>,
-    rotation: Option<(usize, Sampling, Vec<f64>, Vec<DQuat>)>,
+/// A node's translation and rotation channels in one animation: (channel index, sampling,
+/// times, values).
+pub(crate) struct NodeChannels {
+    pub(crate) translation: Option<(usize, Sampling, Vec<f64>, Vec<DVec3>)>,
+    pub(crate) rotation: Option<(usize, Sampling, Vec<f64>, Vec<DQuat>)>,
+}
+
+impl NodeChannels {
+    /// The channels as tracks.
+    pub(crate) fn tracks(&self) -> (Option<Track<'_, DVec3>>, Option<Track<'_, DQuat>>) {
+        (
+            self.translation.as_ref().map(|(_, s, t, v)| Track {
+                sampling: *s,
+                times: t,
+                values: v,
+            }),
+            self.rotation.as_ref().map(|(_, s, t, v)| Track {
+                sampling: *s,
+                times: t,
+                values: v,
+            }),
+        )
+    }
+
+    /// The key times of each channel.
+    pub(crate) fn times(&self) -> Vec<&[f64]> {
+        [
+            self.translation.as_ref().map(|x| x.2.as_slice()),
+            self.rotation.as_ref().map(|x| x.2.as_slice()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
+
+    /// From the first key to the last of either channel.
+    pub(crate) fn domain(&self) -> (f64, f64) {
+        let times = self.times();
+        let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
+        let end = times
+            .iter()
+            .map(|t| t[t.len() - 1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        (start, end)
+    }
+
+    /// The node's translation and rotation as the input plays them by the glTF rules, over
+    /// [`NodeChannels::domain`].
+    pub(crate) fn reference(&self, graph: &SceneGraph, node: usize) -> PlayedPath {
+        let (tr, rot) = self.tracks();
+        channel_path(
+            tr.as_ref(),
+            rot.as_ref(),
+            crate::verify::rest_of(graph, node),
+            LinearRotation::Slerp,
+            self.domain(),
+        )
+    }
 }
 
 fn sampling(i: crate::io::SamplerInterpolation) -> Sampling {
@@ -156,7 +212,7 @@ fn sampling(i: crate::io::SamplerInterpolation) -> Sampling {
 
 /// The hull of a channel's reachable values (values, and for CUBICSPLINE the Bézier control
 /// points of each segment).
-fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
+pub(crate) fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
     match sampling {
         Sampling::Step | Sampling::Linear => Aabb::around(v.iter().copied()),
         Sampling::Cubic => {
@@ -290,8 +346,9 @@ pub fn reduce(
     ))
 }
 
-/// Reads an animation's channels per node.
-fn node_channels(
+/// Reads an animation's channels per node (those with at least two keys), with the ranges of
+/// every node's animated values; what is kept as it is goes into `kept`.
+pub(crate) fn node_channels(
     view: &GltfView,
     bin: &[u8],
     a: usize,
@@ -469,43 +526,12 @@ fn rekey_node(
     ch: &NodeChannels,
 ) -> Result<Option<Rekeyed>, ReduceError> {
     let graph = job.graph;
-    // A node that draws nothing (a camera, a light, an empty): the corners of a unit box
-    // around its origin, so that its turn is bounded as well as its path.
-    let corners = geometry::corners(graph, node, job.animated).unwrap_or_else(|| {
-        Aabb {
-            min: DVec3::splat(-1.0),
-            max: DVec3::splat(1.0),
-        }
-        .corners()
-        .to_vec()
-    });
+    let corners = geometry::measured_corners(graph, node, job.animated);
     let stretch = geometry::stretch(graph, node, job.animated);
-    let tr = ch.translation.as_ref().map(|(_, s, t, v)| Track {
-        sampling: *s,
-        times: t,
-        values: v,
-    });
-    let rot = ch.rotation.as_ref().map(|(_, s, t, v)| Track {
-        sampling: *s,
-        times: t,
-        values: v,
-    });
-    let times: Vec<&[f64]> = [tr.map(|x| x.times), rot.map(|x| x.times)]
-        .into_iter()
-        .flatten()
-        .collect();
-    let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
-    let end = times
-        .iter()
-        .map(|t| t[t.len() - 1])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let reference = channel_path(
-        tr.as_ref(),
-        rot.as_ref(),
-        crate::verify::rest_of(graph, node),
-        LinearRotation::Slerp,
-        (start, end),
-    );
+    let (tr, rot) = ch.tracks();
+    let times = ch.times();
+    let (start, end) = ch.domain();
+    let reference = ch.reference(graph, node);
     // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over half
     // the input's typical key spacing), not taken as derivatives.
     let linear_input =
@@ -614,21 +640,6 @@ fn point_channels(doc: &mut Document, a: usize, new_samplers: Vec<(usize, Value)
     dropped
 }
 
-/// The largest sum of the nodes' certified errors along a chain: a vertex below several
-/// re-keyed nodes carries all their errors.
-fn chain_total(graph: &SceneGraph, nodes: &[NodeReport]) -> f64 {
-    nodes
-        .iter()
-        .map(|n| {
-            nodes
-                .iter()
-                .filter(|o| graph.is_ancestor_or_self(o.node, n.node))
-                .map(|o| o.certified_error)
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max)
-}
-
 /// Re-keys one animation in `doc`; returns its report and the samplers it no longer uses.
 fn reduce_animation(
     doc: &mut Document,
@@ -688,7 +699,13 @@ fn reduce_animation(
             bytes_before,
             bytes_after,
             max_error: nodes.iter().map(|n| n.max_error).fold(0.0, f64::max),
-            certified_error: chain_total(graph, &nodes),
+            certified_error: geometry::chain_total(
+                graph,
+                &nodes
+                    .iter()
+                    .map(|n| (n.node, n.certified_error))
+                    .collect::<Vec<_>>(),
+            ),
             nodes,
             kept,
         },

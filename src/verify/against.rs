@@ -7,16 +7,17 @@ use std::collections::BTreeSet;
 
 use glam::DVec3;
 
-use super::certified::{linear_rotation, rest, sampling};
+use super::certified::{linear_rotation, rest, sampling, tracks};
 use super::{
     check_input, check_same_nodes, checked_channel, mesh_nodes, played_worlds, sample_times, Baked,
     Channel, Outcome, VerifyError, VerifyReport, Worst,
 };
 use crate::bake::Player;
 use crate::bound::certify;
-use crate::bound::channels::{channel_path, LinearRotation, Track};
+use crate::bound::channels::{channel_path, LinearRotation};
 use crate::io::ChannelValues;
 use crate::reduce::geometry::{self, Animated};
+use crate::reduce::hull;
 use crate::scene::{Aabb, SceneGraph};
 
 /// The channels of one animation of a file, as verify plays them.
@@ -38,8 +39,9 @@ fn channels(
 
 fn ranges(graph: &SceneGraph, sets: &[&[Channel]]) -> Vec<Animated> {
     let mut a = vec![Animated::default(); graph.nodes.len()];
-    let grow = |r: &mut Option<Aabb>, v: &[DVec3]| {
-        if let Some(b) = Aabb::around(v.iter().copied()) {
+    // The hull of every value a channel plays (CUBICSPLINE: the Bézier controls too).
+    let grow = |r: &mut Option<Aabb>, c: &Channel, v: &[DVec3]| {
+        if let Some(b) = hull(sampling(c.interpolation), &c.times, v) {
             *r = Some(r.map_or(b, |x| x.union(&b)));
         }
     };
@@ -47,60 +49,14 @@ fn ranges(graph: &SceneGraph, sets: &[&[Channel]]) -> Vec<Animated> {
         for c in *set {
             let Some(n) = a.get_mut(c.node) else { continue };
             match &c.values {
-                ChannelValues::Translation(v) => grow(&mut n.translation, &hull_points(c, v)),
+                ChannelValues::Translation(v) => grow(&mut n.translation, c, v),
                 ChannelValues::Rotation(_) => n.rotation = true,
-                ChannelValues::Scale(v) => grow(&mut n.scale, &hull_points(c, v)),
+                ChannelValues::Scale(v) => grow(&mut n.scale, c, v),
                 ChannelValues::Weights(_) => {}
             }
         }
     }
     a
-}
-
-/// The points whose hull holds every value a channel plays (CUBICSPLINE: Bézier controls).
-fn hull_points(c: &Channel, v: &[DVec3]) -> Vec<DVec3> {
-    if c.interpolation != crate::io::SamplerInterpolation::CubicSpline {
-        return v.to_vec();
-    }
-    let n = c.times.len();
-    let mut pts = Vec::new();
-    for k in 0..n {
-        pts.push(v[3 * k + 1]);
-        if k + 1 < n {
-            let td = c.times[k + 1] - c.times[k];
-            pts.push(v[3 * k + 1] + v[3 * k + 2] * (td / 3.0));
-            pts.push(v[3 * k + 4] - v[3 * k + 3] * (td / 3.0));
-        }
-    }
-    pts
-}
-
-fn tracks(
-    set: &[Channel],
-    node: usize,
-) -> (Option<Track<'_, DVec3>>, Option<Track<'_, glam::DQuat>>) {
-    let mut t = None;
-    let mut r = None;
-    for c in set.iter().filter(|c| c.node == node) {
-        match &c.values {
-            ChannelValues::Translation(v) => {
-                t = Some(Track {
-                    sampling: sampling(c.interpolation),
-                    times: &c.times,
-                    values: v,
-                });
-            }
-            ChannelValues::Rotation(v) => {
-                r = Some(Track {
-                    sampling: sampling(c.interpolation),
-                    times: &c.times,
-                    values: v,
-                });
-            }
-            _ => {}
-        }
-    }
-    (t, r)
 }
 
 /// The certified bound between two plays of one animation, in scene units.
@@ -137,14 +93,7 @@ fn certified(
     let mut values = Vec::new();
     let mut worst = (0.0f64, start);
     for &n in &nodes {
-        let corners = geometry::corners(graph, n, &animated).unwrap_or_else(|| {
-            Aabb {
-                min: DVec3::splat(-1.0),
-                max: DVec3::splat(1.0),
-            }
-            .corners()
-            .to_vec()
-        });
+        let corners = geometry::measured_corners(graph, n, &animated);
         let rest = rest(graph, n);
         let (ta, ra) = tracks(a, n);
         let (tb, rb) = tracks(b, n);
@@ -170,16 +119,7 @@ fn certified(
         }
         values.push((n, v));
     }
-    let total = values
-        .iter()
-        .map(|&(n, _)| {
-            values
-                .iter()
-                .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
-                .map(|&(_, v)| v)
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max);
+    let total = geometry::chain_total(graph, &values);
     (total, worst.1)
 }
 
@@ -251,13 +191,7 @@ pub fn verify_against(
             cert = c;
         }
     }
-    let outcome = if !problems.is_empty() || worst.0.is_nan() || worst.0 > tolerance {
-        Outcome::Beyond
-    } else if cert.0 <= tolerance {
-        Outcome::Within
-    } else {
-        Outcome::Unproven
-    };
+    let outcome = Outcome::of(&problems, worst.0, cert.0, tolerance);
     let bound = in_graph
         .nodes
         .iter()

@@ -51,6 +51,35 @@ pub(super) fn certified_error(
     (chain_sum(input, targets, &values), worst_time)
 }
 
+/// A node's translation and rotation channels as tracks.
+pub(super) fn tracks(
+    set: &[Channel],
+    node: usize,
+) -> (Option<Track<'_, DVec3>>, Option<Track<'_, glam::DQuat>>) {
+    let mut t = None;
+    let mut r = None;
+    for c in set.iter().filter(|c| c.node == node) {
+        match &c.values {
+            ChannelValues::Translation(v) => {
+                t = Some(Track {
+                    sampling: sampling(c.interpolation),
+                    times: &c.times,
+                    values: v,
+                });
+            }
+            ChannelValues::Rotation(v) => {
+                r = Some(Track {
+                    sampling: sampling(c.interpolation),
+                    times: &c.times,
+                    values: v,
+                });
+            }
+            _ => {}
+        }
+    }
+    (t, r)
+}
+
 /// The node's rest translation and rotation in a graph.
 pub(crate) fn rest(graph: &SceneGraph, node: usize) -> (DVec3, DQuat) {
     match graph.nodes.get(node).map(|n| n.local) {
@@ -88,35 +117,16 @@ fn played_path(
     player: Player,
     domain: (f64, f64),
 ) -> Option<PlayedPath> {
-    let on: Vec<&Channel> = played.iter().filter(|c| c.node == node).collect();
-    let mut tr = None;
-    let mut rot = None;
-    for c in &on {
-        match &c.values {
-            ChannelValues::Translation(v) => {
-                tr = Some(Track {
-                    sampling: sampling(c.interpolation),
-                    times: &c.times,
-                    values: v,
-                });
+    for c in played.iter().filter(|c| c.node == node) {
+        if let ChannelValues::Scale(v) = &c.values {
+            let same =
+                |x: DVec3| (x - scale).abs().max_element() <= 1e-6 * scale.abs().max_element();
+            if !v.iter().all(|&x| same(x)) {
+                return None;
             }
-            ChannelValues::Rotation(v) => {
-                rot = Some(Track {
-                    sampling: sampling(c.interpolation),
-                    times: &c.times,
-                    values: v,
-                });
-            }
-            ChannelValues::Scale(v) => {
-                let same =
-                    |x: DVec3| (x - scale).abs().max_element() <= 1e-6 * scale.abs().max_element();
-                if !v.iter().all(|&x| same(x)) {
-                    return None;
-                }
-            }
-            ChannelValues::Weights(_) => {}
         }
     }
+    let (tr, rot) = tracks(played, node);
     Some(channel_path(
         tr.as_ref(),
         rot.as_ref(),

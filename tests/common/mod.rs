@@ -166,3 +166,36 @@ pub fn interpolating() -> impl Strategy<Value = InterpolatingMotion> {
             InterpolatingMotion::try_new(keys, p).ok()
         })
 }
+
+/// A GLB file of `json` and the buffer `bin` (both padded as the container requires).
+pub fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut text = serde_json::to_vec(json).unwrap();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let chunk = |n: usize| u32::try_from(n).unwrap().to_le_bytes();
+    let mut out = Vec::with_capacity(28 + text.len() + bin.len());
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&chunk(28 + text.len() + bin.len()));
+    out.extend_from_slice(&chunk(text.len()));
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&chunk(bin.len()));
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+/// A GLB file's JSON chunk and its binary chunk.
+pub fn glb_parts(path: &std::path::Path) -> (serde_json::Value, Vec<u8>) {
+    let bytes = std::fs::read(path).unwrap();
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    let bin = bytes.get(20 + len + 8..).unwrap_or(&[]).to_vec();
+    (json, bin)
+}
