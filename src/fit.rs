@@ -117,37 +117,11 @@ pub fn fit(
     if !(1..=7).contains(&opts.degree) {
         return Err(FitError::Degree(opts.degree));
     }
-    let node = graph
-        .nodes
-        .iter()
-        .position(|n| n.name.as_deref() == Some(opts.node.as_str()))
-        .ok_or_else(|| FitError::NoNode {
-            name: opts.node.clone(),
-            available: graph
-                .nodes
-                .iter()
-                .filter_map(|n| n.name.as_deref().map(|s| format!("`{s}`")))
-                .collect::<Vec<_>>()
-                .join(", "),
-        })?;
-    let name_of = |i: usize| {
-        view.animations[i]
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("animations[{i}]"))
-    };
-    let animates = |i: usize| view.animations[i].channels.iter().any(|c| c.node == node);
-    let a = match &opts.animation {
-        Some(want) => (0..view.animations.len())
-            .find(|&i| &name_of(i) == want)
-            .ok_or_else(|| FitError::NoAnimation(want.clone()))?,
-        None => (0..view.animations.len())
-            .find(|&i| animates(i))
-            .ok_or_else(|| {
-                FitError::NotAnimated(format!("no animation moves node `{}`", opts.node))
-            })?,
-    };
-    let anim_name = name_of(a);
+    let (node, a) = node_and_animation(view, graph, opts)?;
+    let anim_name = view.animations[a]
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("animations[{a}]"));
     let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
     if animated[node].scale.is_some() {
         return Err(FitError::Scale {
@@ -222,6 +196,46 @@ pub fn fit(
         }
         controls = (controls * 3 / 2 + 1).min(MAX_CONTROLS);
     }
+}
+
+/// The node named by the options and the animation to fit: the one named, else the first
+/// that moves the node.
+fn node_and_animation(
+    view: &GltfView,
+    graph: &SceneGraph,
+    opts: &FitOptions,
+) -> Result<(usize, usize), FitError> {
+    let node = graph
+        .nodes
+        .iter()
+        .position(|n| n.name.as_deref() == Some(opts.node.as_str()))
+        .ok_or_else(|| FitError::NoNode {
+            name: opts.node.clone(),
+            available: graph
+                .nodes
+                .iter()
+                .filter_map(|n| n.name.as_deref().map(|s| format!("`{s}`")))
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+    let name_of = |i: usize| {
+        view.animations[i]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animations[{i}]"))
+    };
+    let animates = |i: usize| view.animations[i].channels.iter().any(|c| c.node == node);
+    let a = match &opts.animation {
+        Some(want) => (0..view.animations.len())
+            .find(|&i| &name_of(i) == want)
+            .ok_or_else(|| FitError::NoAnimation(want.clone()))?,
+        None => (0..view.animations.len())
+            .find(|&i| animates(i))
+            .ok_or_else(|| {
+                FitError::NotAnimated(format!("no animation moves node `{}`", opts.node))
+            })?,
+    };
+    Ok((node, a))
 }
 
 /// A path delayed to start at 0.
