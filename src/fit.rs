@@ -52,7 +52,7 @@ pub enum FitError {
     /// Scale is animated: a rigid motion cannot follow it.
     #[error(
         "animation `{animation}` animates the scale of node `{node}`: a rigid motion has no \
-         scale, so it cannot be fitted"
+         scale, so it cannot be fitted (a scale held at the rest value can)"
     )]
     Scale {
         /// The animation.
@@ -107,6 +107,30 @@ pub struct FitReport {
 /// The most controls tried.
 const MAX_CONTROLS: usize = 4096;
 
+/// What a node's scale channel, if any, moves a point below it away from the rest scale, in
+/// scene units: `None` when that is more than a hundredth of the tolerance (a motion whose
+/// scale moves cannot be fitted as a rigid one). Exporters that sample every channel write
+/// scales held at the rest value: those are fitted, their deviation counted in the bound.
+fn held_scale(
+    graph: &SceneGraph,
+    node: usize,
+    ch: Option<&crate::reduce::NodeChannels>,
+    animated: &[geometry::Animated],
+    tolerance: f64,
+) -> Option<f64> {
+    let Some((_, s, times, values)) = ch.and_then(|c| c.scale.as_ref()) else {
+        return Some(0.0);
+    };
+    let rest = crate::verify::rest_scale_of(graph, node);
+    let (first, e) = crate::reduce::still::scale(*s, times, values);
+    let reach = geometry::content(graph, node, animated).map_or(3.0f64.sqrt(), |b| {
+        b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
+    });
+    let e =
+        (e + (first - rest).abs().max_element()) * reach * geometry::stretch(graph, node, animated);
+    (e <= 0.01 * tolerance).then_some(e)
+}
+
 /// Fits the node's animation; returns the spec (JSON) and the report.
 pub fn fit(
     view: &GltfView,
@@ -123,12 +147,18 @@ pub fn fit(
         .clone()
         .unwrap_or_else(|| format!("animations[{a}]"));
     let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
-    if animated[node].scale.is_some() {
+    let tolerance = opts
+        .tolerance
+        .or_else(|| crate::reduce::scene_tolerance(graph))
+        .unwrap_or(1e-4);
+    let stretch = geometry::stretch(graph, node, &animated);
+    let Some(scale_error) = held_scale(graph, node, per[node].as_ref(), &animated, tolerance)
+    else {
         return Err(FitError::Scale {
             animation: anim_name,
             node: opts.node.clone(),
         });
-    }
+    };
     let Some(ch) = per[node]
         .take()
         .filter(|c| c.translation.is_some() || c.rotation.is_some())
@@ -141,13 +171,8 @@ pub fn fit(
     let times = ch.times();
     let (start, end) = ch.domain();
     let reference = ch.reference(graph, node);
-    let tolerance = opts
-        .tolerance
-        .or_else(|| crate::reduce::scene_tolerance(graph))
-        .unwrap_or(1e-4);
     let corners = geometry::measured_corners(graph, node, &animated);
-    let stretch = geometry::stretch(graph, node, &animated);
-    let local_tol = tolerance / stretch.max(1e-300);
+    let local_tol = (tolerance - scale_error) / stretch.max(1e-300);
     let key_times: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();
     let samples = samples(&reference, start, end, &key_times);
     let mut controls = opts.degree + 1;
@@ -168,7 +193,7 @@ pub fn fit(
                 &corners,
                 0.25 * local_tol,
             );
-            best = best.min(c.bound * stretch);
+            best = best.min(c.bound * stretch + scale_error);
             if c.bound <= local_tol {
                 let spec = spec_json(&m, &opts.node, end - start);
                 return Ok((
@@ -179,8 +204,8 @@ pub fn fit(
                         tolerance,
                         controls,
                         degree: opts.degree,
-                        certified_error: c.bound * stretch,
-                        max_error: c.sampled * stretch,
+                        certified_error: c.bound * stretch + scale_error,
+                        max_error: c.sampled * stretch + scale_error,
                         start,
                         duration: end - start,
                     },

@@ -14,7 +14,7 @@ mod against;
 mod certified;
 
 pub use against::verify_against;
-pub(crate) use certified::{rest as rest_of, sampling as sampling_of};
+pub(crate) use certified::{rest as rest_of, rest_scale as rest_scale_of, sampling as sampling_of};
 
 use std::collections::BTreeSet;
 

@@ -658,3 +658,162 @@ fn a_second_pass_changes_nothing() {
     assert_eq!(v["outcome"], "within", "{v}");
     assert!(played_distance(&dense, &twice, 3.0) <= r1["tolerance"].as_f64().unwrap());
 }
+
+/// A Blender-style sampled export of `hand_made`'s scene: every channel keyed at 60 fps for
+/// 2 s, the base's translation and scale and the spin's translation held still, the spin
+/// turning and pulsing (its scale `1 + amp sin t`).
+fn sampled_pulse(path: &Path, amp: f64) {
+    let times: Vec<f32> = (0..=120).map(|i| i as f32 / 60.0).collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(40.0 * f64::from(t) + 2.0 * f64::from(t).sin()))
+        .collect();
+    let pulse: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| {
+            let s = 1.0 + amp * f64::from(t).sin();
+            [s as f32, 1.0, (1.0 / s) as f32]
+        })
+        .collect();
+    let held = |v: [f32; 3]| -> Vec<f32> { times.iter().flat_map(|_| v).collect() };
+    hand_made(
+        path,
+        json!([
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 1, "path": "scale"}},
+            {"sampler": 2, "target": {"node": 1, "path": "translation"}},
+            {"sampler": 3, "target": {"node": 0, "path": "translation"}},
+            {"sampler": 4, "target": {"node": 0, "path": "scale"}}
+        ]),
+        json!([
+            {"input": 1, "output": 2, "interpolation": "LINEAR"},
+            {"input": 1, "output": 3, "interpolation": "LINEAR"},
+            {"input": 1, "output": 4, "interpolation": "LINEAR"},
+            {"input": 1, "output": 5, "interpolation": "LINEAR"},
+            {"input": 1, "output": 6, "interpolation": "LINEAR"}
+        ]),
+        &[
+            (times.clone(), "SCALAR", true),
+            (rot, "VEC4", false),
+            (pulse, "VEC3", false),
+            (held([3.0, 0.0, 0.0]), "VEC3", false),
+            (held([0.0, 1.0, 0.0]), "VEC3", false),
+            (held([1.0, 1.0, 1.0]), "VEC3", false),
+        ],
+    );
+}
+
+#[test]
+fn still_channels_become_two_keys_and_moving_scales_are_thinned() {
+    let d = dir("pulse");
+    let input = d.join("pulse.glb");
+    sampled_pulse(&input, 0.05);
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &[], 2.0);
+    let a = &r["animations"][0];
+    assert_eq!(a["keys_before"], 5 * 121, "{a}");
+    let s = read(&out);
+    let keys = |node: usize, path: &str| {
+        s.channels
+            .iter()
+            .find(|c| c.node == node && c.path == path)
+            .map(|c| c.times.len())
+            .unwrap_or_else(|| panic!("{node}.{path} is gone: {a}"))
+    };
+    // Held still: two keys each, of the value they held.
+    assert_eq!(keys(0, "Translation"), 2);
+    assert_eq!(keys(0, "Scale"), 2);
+    assert_eq!(keys(1, "Translation"), 2);
+    // Moving: fewer keys, not two.
+    let (rot, scale) = (keys(1, "Rotation"), keys(1, "Scale"));
+    assert!(rot > 2 && rot < 100, "rotation keys {rot}: {a}");
+    assert!(scale > 2 && scale < 100, "scale keys {scale}: {a}");
+    assert!(
+        a["bytes_after"].as_u64() < a["bytes_before"].as_u64(),
+        "{a}"
+    );
+    // A second pass adds no error.
+    let twice = d.join("twice.glb");
+    let r2 = reduce(&out, &twice, &[]);
+    assert_eq!(r2["animations"][0]["certified_error"], 0.0, "{r2}");
+}
+
+#[test]
+fn verify_against_bounds_a_changed_scale() {
+    // The same animation, once with the spin's scale pulsing by 0.3 and once by 0.3 + 1e-3:
+    // near sin = 1 the x scale differs by 1e-3, moving the box's far corner (x = 2 in the
+    // spin's frame) by about 2e-3.
+    let d = dir("scale-gap");
+    let (a, b) = (d.join("a.glb"), d.join("b.glb"));
+    sampled_pulse(&a, 0.3);
+    sampled_pulse(&b, 0.301);
+    let o = bin()
+        .arg("verify")
+        .arg(&b)
+        .arg("--against")
+        .arg(&a)
+        .args(["--json", "--tolerance", "1e-4"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outcome"], "beyond", "{v}");
+    let sampled = v["max_error"].as_f64().unwrap();
+    let certified = v["certified_error"].as_f64().unwrap();
+    // The played gap, by this test's own playback, is what verify samples.
+    let played = played_distance(&a, &b, 2.0);
+    assert!(
+        (sampled - played).abs() <= 1e-6 * played.max(1e-9) + 1e-7,
+        "{sampled} vs {played}"
+    );
+    assert!(played > 1.5e-3, "{played}");
+    assert!(certified >= played * (1.0 - 1e-6), "{certified} < {played}");
+    // The bound is the scale gap (1e-3, and 1/s moves too) at the box's reach: not far off.
+    assert!(certified < 10.0 * played, "{certified} vs {played}");
+}
+
+#[test]
+fn fit_takes_a_scale_held_at_rest_and_refuses_a_moving_one() {
+    let d = dir("fit-held");
+    let (held, pulsing) = (d.join("held.glb"), d.join("pulsing.glb"));
+    sampled_pulse(&held, 0.0);
+    sampled_pulse(&pulsing, 0.05);
+    let spec = d.join("spin.json");
+    let fit = |input: &Path| {
+        bin()
+            .arg("fit")
+            .arg(input)
+            .args(["--node", "spin", "--json", "-o"])
+            .arg(&spec)
+            .output()
+            .unwrap()
+    };
+    let o = fit(&pulsing);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("scale"));
+    assert!(!spec.exists());
+    let r = ok(&fit(&held));
+    let tol = r["tolerance"].as_f64().unwrap();
+    assert!(r["certified_error"].as_f64().unwrap() <= tol, "{r}");
+    // Baked back onto the input: the original animation within 2T, by this test's playback
+    // of both files (the input's held scale channel and the bake's rest scale).
+    let back = d.join("back.glb");
+    bake(&held, &spec, &back, &["--tolerance", &format!("{tol}")]);
+    let (x, y) = (
+        read_only(&held, Some("Spin")),
+        read_only(&back, Some("spin")),
+    );
+    let mut worst = 0.0f64;
+    for j in 0..=4000 {
+        let t = 2.0 * f64::from(j) / 4000.0;
+        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
+            worst = worst.max(p.distance(q));
+        }
+    }
+    assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
+}

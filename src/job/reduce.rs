@@ -129,7 +129,7 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
         for n in &a.nodes {
             writeln!(
                 out,
-                "    node `{}`: {} -> {} keys per channel, certified bound {:.3e}",
+                "    node `{}`: {} -> {} keys over its channels, certified bound {:.3e}",
                 n.name.as_deref().unwrap_or("-"),
                 n.keys_before,
                 n.keys_after,

@@ -3,24 +3,26 @@
 //! placement that `bake` uses, with the certified bound; the new keys replace the old ones.
 //!
 //! What moves: per node, the box of everything below it in its own frame (animated nodes
-//! below swept conservatively, [`geometry`]), under its scale (a kept scale channel's range).
+//! below swept conservatively, [`geometry`]), under its scale (its scale channel's range).
 //! Errors add up along a chain of re-keyed nodes: each of a chain of `k` gets `T / k`,
 //! divided by the largest stretch of the nodes above it, so the sum stays within `T` in scene
 //! units. A node that draws nothing (a camera, a light, an empty) is measured at the corners of
-//! a unit box around its origin. Scale channels, STEP channels, morph weights, and nodes whose
-//! translation or rotation is STEP are kept as they are.
+//! a unit box around its origin. Within a node, channels that hold still become two keys, a
+//! moving LINEAR scale keeps a subset of its keys, and a moving translation and rotation get
+//! new keys ([`node`]). STEP channels, moving CUBICSPLINE scales and morph weights are kept as
+//! they are.
 
 pub mod geometry;
+mod node;
+pub mod scale;
+pub mod still;
 
 use glam::{DQuat, DVec3};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::bake::keys::{place_keys, KeyError, KeyJob, Keys, Reference, Tangents};
-use crate::bake::{
-    write_rotations, write_times, write_translations, Interpolation, OptionsError, Player,
-    Rotations,
-};
+use crate::bake::keys::KeyError;
+use crate::bake::{Interpolation, OptionsError, Player, Rotations};
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::bound::PlayedPath;
 use crate::io::{ChannelError, ChannelValues, Document, GltfView};
@@ -94,11 +96,12 @@ pub struct NodeReport {
     pub node: usize,
     /// Its name.
     pub name: Option<String>,
-    /// Keys of its translation and rotation channels before (the larger).
+    /// Keys over the channels re-keyed, before.
     pub keys_before: usize,
-    /// Keys per channel after.
+    /// Keys over those channels, after.
     pub keys_after: usize,
-    /// The largest deviation sampled, in scene units.
+    /// The largest deviation of the placed keys sampled, plus the exact deviations of the
+    /// channels held still or thinned, in scene units.
     pub max_error: f64,
     /// The certified bound, in scene units.
     pub certified_error: f64,
@@ -146,11 +149,12 @@ pub struct ReduceReport {
     pub within_tolerance: bool,
 }
 
-/// A node's translation and rotation channels in one animation: (channel index, sampling,
-/// times, values).
+/// A node's translation, rotation and scale channels in one animation: (channel index,
+/// sampling, times, values).
 pub(crate) struct NodeChannels {
     pub(crate) translation: Option<(usize, Sampling, Vec<f64>, Vec<DVec3>)>,
     pub(crate) rotation: Option<(usize, Sampling, Vec<f64>, Vec<DQuat>)>,
+    pub(crate) scale: Option<(usize, Sampling, Vec<f64>, Vec<DVec3>)>,
 }
 
 impl NodeChannels {
@@ -380,6 +384,7 @@ pub(crate) fn node_channels(
         let entry = per[node].get_or_insert(NodeChannels {
             translation: None,
             rotation: None,
+            scale: None,
         });
         match data.values {
             ChannelValues::Translation(v) => {
@@ -392,7 +397,7 @@ pub(crate) fn node_channels(
             }
             ChannelValues::Scale(v) => {
                 animated[node].scale = hull(s, &data.times, &v);
-                kept.push(format!("{}.scale (scale channels are kept)", label(node)));
+                entry.scale = Some((c, s, data.times, v));
             }
             ChannelValues::Weights(_) => {
                 kept.push(format!("{}.weights (morph weights are kept)", label(node)));
@@ -409,7 +414,8 @@ fn label(graph: &SceneGraph, node: usize) -> String {
         .unwrap_or_else(|| format!("nodes[{node}]"))
 }
 
-/// The nodes to re-key: translation or rotation animated, neither STEP.
+/// The nodes to re-key: those with a channel that is not STEP (STEP channels go into
+/// `kept`).
 fn nodes_to_rekey(
     per: &[Option<NodeChannels>],
     graph: &SceneGraph,
@@ -418,22 +424,25 @@ fn nodes_to_rekey(
     let mut rekey = Vec::new();
     for (node, ch) in per.iter().enumerate() {
         let Some(ch) = ch else { continue };
-        if ch.translation.is_none() && ch.rotation.is_none() {
-            continue;
+        let paths = [
+            ("translation", ch.translation.as_ref().map(|t| t.1)),
+            ("rotation", ch.rotation.as_ref().map(|r| r.1)),
+            ("scale", ch.scale.as_ref().map(|r| r.1)),
+        ];
+        let mut moving = false;
+        for (path, s) in paths {
+            match s {
+                Some(Sampling::Step) => kept.push(format!(
+                    "{}.{path} (a STEP channel: kept as it is)",
+                    label(graph, node)
+                )),
+                Some(_) => moving = true,
+                None => {}
+            }
         }
-        let step = [
-            ch.translation.as_ref().map(|t| t.1),
-            ch.rotation.as_ref().map(|r| r.1),
-        ]
-        .contains(&Some(Sampling::Step));
-        if step {
-            kept.push(format!(
-                "{} (a STEP channel: kept as it is)",
-                label(graph, node)
-            ));
-            continue;
+        if moving {
+            rekey.push(node);
         }
-        rekey.push(node);
     }
     rekey
 }
@@ -456,165 +465,6 @@ fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
         keys += view.accessors.get(info.input).map_or(0, |x| x.count);
     }
     (keys, bytes)
-}
-
-/// What re-keying one node needs to know of its animation.
-struct NodeJob<'a> {
-    view: &'a GltfView,
-    graph: &'a SceneGraph,
-    animated: &'a [Animated],
-    tolerance: f64,
-    depth: usize,
-    opts: &'a ReduceOptions,
-    animation: usize,
-    name: &'a str,
-}
-
-/// Bytes of the new keys of a node's channels.
-fn new_bytes(ch: &NodeChannels, n: usize, opts: &ReduceOptions) -> usize {
-    let per = |values: usize| match opts.interpolation {
-        Interpolation::Linear => values,
-        Interpolation::Cubic => 3 * values,
-    };
-    let rot = match opts.rotations {
-        Rotations::Float => 16,
-        Rotations::Short => 8,
-    };
-    4 * n
-        + ch.translation.as_ref().map_or(0, |_| per(12) * n)
-        + ch.rotation.as_ref().map_or(0, |_| per(rot) * n)
-}
-
-/// Bytes that re-keying a node's channels frees: those of their accessors that no other
-/// channel (of any animation) also reads, each once.
-fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels) -> usize {
-    let mine: Vec<usize> = [
-        ch.translation.as_ref().map(|x| x.0),
-        ch.rotation.as_ref().map(|x| x.0),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    let shared = |acc: usize| {
-        view.animations.iter().enumerate().any(|(ai, anim)| {
-            anim.channels.iter().enumerate().any(|(ci, c)| {
-                !(ai == a && mine.contains(&ci)) && (c.input == acc || c.output == acc)
-            })
-        })
-    };
-    let mut seen = std::collections::BTreeSet::new();
-    mine.iter()
-        .flat_map(|&c| {
-            let info = &view.animations[a].channels[c];
-            [info.input, info.output]
-        })
-        .filter(|&acc| seen.insert(acc) && !shared(acc))
-        .map(|acc| bytes_of(view, acc))
-        .sum()
-}
-
-/// A re-keyed node's report and its channels' new samplers (channel index, sampler).
-type Rekeyed = (NodeReport, Vec<(usize, Value)>);
-
-/// Re-keys one node: writes its new accessors, returns its report and the new samplers of
-/// its channels (channel index, sampler); `None` when the new keys would not be smaller than
-/// the input's (the input's own keys are then kept: they play exactly as they do).
-fn rekey_node(
-    doc: &mut Document,
-    job: &NodeJob,
-    node: usize,
-    ch: &NodeChannels,
-) -> Result<Option<Rekeyed>, ReduceError> {
-    let graph = job.graph;
-    let corners = geometry::measured_corners(graph, node, job.animated);
-    let stretch = geometry::stretch(graph, node, job.animated);
-    let (tr, rot) = ch.tracks();
-    let times = ch.times();
-    let (start, end) = ch.domain();
-    let reference = ch.reference(graph, node);
-    // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over half
-    // the input's typical key spacing), not taken as derivatives.
-    let linear_input =
-        [tr.map(|x| x.sampling), rot.map(|x| x.sampling)].contains(&Some(Sampling::Linear));
-    let spacing = times
-        .iter()
-        .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
-        .fold(f64::INFINITY, f64::min);
-    let r = Reference {
-        path: &reference,
-        domain: (start, end),
-        tangents: if linear_input {
-            Tangents::Secant(0.5 * spacing)
-        } else {
-            Tangents::Derivative
-        },
-    };
-    let key_job = KeyJob {
-        corners: &corners,
-        tolerance: job.tolerance / (stretch.max(1e-300) * job.depth as f64),
-        interpolation: job.opts.interpolation,
-        player: job.opts.player,
-        rotations: job.opts.rotations,
-    };
-    let keys: Keys = place_keys(&r, &key_job, &[]).map_err(|source| ReduceError::Keys {
-        animation: job.animation,
-        name: job.name.to_string(),
-        node: label(graph, node),
-        source,
-    })?;
-    let before = times.iter().map(|t| t.len()).max().unwrap_or(0);
-    // Re-keyed only for a real gain: at least a tenth fewer keys and fewer bytes freed than
-    // written. Keys that are already as good stay exactly as they are, so passes over a
-    // re-keyed file do not add errors up.
-    if 10 * keys.keys.len() > 9 * before
-        || new_bytes(ch, keys.keys.len(), job.opts) >= old_bytes(job.view, job.animation, ch)
-    {
-        return Ok(None);
-    }
-    let samplers = write_samplers(doc, ch, &keys, job.opts.interpolation, job.opts.rotations);
-    Ok(Some((
-        NodeReport {
-            node,
-            name: graph.nodes[node].name.clone(),
-            keys_before: before,
-            keys_after: keys.keys.len(),
-            max_error: keys.max_error * stretch,
-            certified_error: keys.certified_error * stretch,
-        },
-        samplers,
-    )))
-}
-
-/// Writes a node's new keys; returns the sampler of each of its channels (channel index,
-/// sampler), the translation and rotation sharing one input.
-fn write_samplers(
-    doc: &mut Document,
-    ch: &NodeChannels,
-    keys: &Keys,
-    interpolation: Interpolation,
-    rotations: Rotations,
-) -> Vec<(usize, Value)> {
-    let interp = match interpolation {
-        Interpolation::Linear => "LINEAR",
-        Interpolation::Cubic => "CUBICSPLINE",
-    };
-    let input = write_times(doc, &keys.keys);
-    let mut samplers = Vec::new();
-    if let Some((c, ..)) = &ch.translation {
-        let out = write_translations(doc, &keys.keys, interpolation);
-        samplers.push((
-            *c,
-            json!({"input": input, "output": out, "interpolation": interp}),
-        ));
-    }
-    if let Some((c, ..)) = &ch.rotation {
-        let out = write_rotations(doc, &keys.keys, interpolation, rotations);
-        samplers.push((
-            *c,
-            json!({"input": input, "output": out, "interpolation": interp}),
-        ));
-    }
-    samplers
 }
 
 /// Points the re-keyed channels of animation `a` at their new samplers; returns the old
@@ -663,7 +513,7 @@ fn reduce_animation(
     };
     let depth = rekey.iter().map(|&n| above(n) + 1).max().unwrap_or(1);
     let (keys_before, bytes_before) = totals_before(view, doc, a);
-    let job = NodeJob {
+    let job = node::NodeJob {
         view,
         graph,
         animated: &animated,
@@ -672,20 +522,15 @@ fn reduce_animation(
         opts,
         animation: a,
         name,
+        label: String::new(),
     };
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
     for &node in &rekey {
         let ch = per[node].as_ref().expect("re-keyed nodes have channels");
-        match rekey_node(doc, &job, node, ch)? {
-            Some((report, samplers)) => {
-                nodes.push(report);
-                new_samplers.extend(samplers);
-            }
-            None => kept.push(format!(
-                "{} (new keys would not be smaller: its own are kept, exactly)",
-                label(graph, node)
-            )),
+        if let Some((report, samplers)) = node::rekey_node(doc, &job, node, ch, &mut kept)? {
+            nodes.push(report);
+            new_samplers.extend(samplers);
         }
     }
     let dropped = point_channels(doc, a, new_samplers);

@@ -14,7 +14,7 @@ use super::{
 };
 use crate::bake::Player;
 use crate::bound::certify;
-use crate::bound::channels::{channel_path, LinearRotation};
+use crate::bound::channels::{channel_path, LinearRotation, Track};
 use crate::io::ChannelValues;
 use crate::reduce::geometry::{self, Animated};
 use crate::reduce::hull;
@@ -59,6 +59,20 @@ fn ranges(graph: &SceneGraph, sets: &[&[Channel]]) -> Vec<Animated> {
     a
 }
 
+/// A node's scale channel as a track.
+fn scale_track(set: &[Channel], node: usize) -> Option<Track<'_, DVec3>> {
+    set.iter()
+        .filter(|c| c.node == node)
+        .find_map(|c| match &c.values {
+            ChannelValues::Scale(v) => Some(Track {
+                sampling: sampling(c.interpolation),
+                times: &c.times,
+                values: v,
+            }),
+            _ => None,
+        })
+}
+
 /// The certified bound between two plays of one animation, in scene units.
 fn certified(
     graph: &SceneGraph,
@@ -74,7 +88,9 @@ fn certified(
         .filter(|c| {
             matches!(
                 c.values,
-                ChannelValues::Translation(_) | ChannelValues::Rotation(_)
+                ChannelValues::Translation(_)
+                    | ChannelValues::Rotation(_)
+                    | ChannelValues::Scale(_)
             )
         })
         .map(|c| c.node)
@@ -113,7 +129,16 @@ fn certified(
             (start, end),
         );
         let c = certify(&pa, &pb, start, end, &corners, floor);
-        let v = c.bound * geometry::stretch(graph, n, &animated);
+        // A point p below the node moves by its scale's change times |p| as well.
+        let gap = crate::reduce::scale::gap(
+            scale_track(a, n).as_ref(),
+            scale_track(b, n).as_ref(),
+            super::certified::rest_scale(graph, n),
+        );
+        let reach = geometry::content(graph, n, &animated).map_or(3.0f64.sqrt(), |b| {
+            b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
+        });
+        let v = (c.bound + gap * reach) * geometry::stretch(graph, n, &animated);
         if v > worst.0 {
             worst = (v, c.bound_time);
         }

@@ -92,6 +92,15 @@ pub(crate) fn rest(graph: &SceneGraph, node: usize) -> (DVec3, DQuat) {
     }
 }
 
+/// A node's scale at rest.
+pub(crate) fn rest_scale(graph: &SceneGraph, node: usize) -> DVec3 {
+    match graph.nodes.get(node).map(|n| n.local) {
+        Some(Local::Trs { s, .. }) => s,
+        Some(Local::Matrix(m)) => m.to_scale_rotation_translation().0,
+        None => DVec3::ONE,
+    }
+}
+
 pub(crate) fn sampling(i: SamplerInterpolation) -> Sampling {
     match i {
         SamplerInterpolation::Step => Sampling::Step,

@@ -1,0 +1,429 @@
+//! Re-keying one node: each of its channels is kept (STEP, or a CUBICSPLINE scale), held
+//! still (every value it plays within a hundredth of the node's tolerance of its first one:
+//! two keys), thinned (a moving LINEAR scale: a subset of its own keys, with its exact error),
+//! or placed anew (a moving translation and rotation, together on one set of key times, by
+//! the key placement of `bake` with the certified bound). A point below the node moves by the
+//! sum of what each channel's change moves it, so the node's tolerance is shared: the still
+//! channels' errors first, a quarter of the rest at most for a thinned scale, the remainder
+//! for the placed keys. Each group of channels is re-keyed only for a real gain.
+
+use glam::DVec3;
+use serde_json::{json, Value};
+
+use super::geometry::{self, Animated};
+use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
+use crate::bake::keys::{place_keys, KeyJob, Keys, Reference, Tangents};
+use crate::bake::{write_rotations, write_times, write_translations, Interpolation, Rotations};
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::io::{Document, GltfView};
+use crate::scene::SceneGraph;
+
+/// A channel held still within this fraction of the node's tolerance becomes two keys.
+const STILL: f64 = 0.01;
+/// A thinned scale takes at most this fraction of what the still channels leave.
+const SCALE_SHARE: f64 = 0.25;
+
+/// What re-keying one node needs to know of its animation.
+pub(super) struct NodeJob<'a> {
+    pub(super) view: &'a GltfView,
+    pub(super) graph: &'a SceneGraph,
+    pub(super) animated: &'a [Animated],
+    pub(super) tolerance: f64,
+    pub(super) depth: usize,
+    pub(super) opts: &'a ReduceOptions,
+    pub(super) animation: usize,
+    pub(super) name: &'a str,
+    /// The node's name, for messages.
+    pub(super) label: String,
+}
+
+/// One of a node's channels, by path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Path {
+    Translation,
+    Rotation,
+    Scale,
+}
+
+impl Path {
+    fn name(self) -> &'static str {
+        match self {
+            Path::Translation => "translation",
+            Path::Rotation => "rotation",
+            Path::Scale => "scale",
+        }
+    }
+}
+
+/// Channels re-keyed together: their new samplers, keys and bytes, and the error they add
+/// (in the frame the node's transform maps into).
+struct Group {
+    paths: Vec<Path>,
+    samplers: Vec<(usize, Value)>,
+    keys_after: usize,
+    bytes_after: usize,
+    sampled: f64,
+    certified: f64,
+}
+
+impl NodeChannels {
+    fn channel(&self, p: Path) -> Option<(usize, Sampling, &[f64])> {
+        match p {
+            Path::Translation => self.translation.as_ref().map(|x| (x.0, x.1, &x.2[..])),
+            Path::Rotation => self.rotation.as_ref().map(|x| (x.0, x.1, &x.2[..])),
+            Path::Scale => self.scale.as_ref().map(|x| (x.0, x.1, &x.2[..])),
+        }
+    }
+}
+
+/// The farthest of `points` from the origin.
+fn reach(points: &[DVec3]) -> f64 {
+    points.iter().map(|c| c.length()).fold(0.0, f64::max)
+}
+
+fn f32s(v: &[f64]) -> Vec<f32> {
+    #[allow(clippy::cast_possible_truncation)]
+    v.iter().map(|&x| x as f32).collect()
+}
+
+/// Writes a LINEAR sampler of `values` (components `kind` wide) at `times`.
+fn write_linear(doc: &mut Document, times: &[f64], values: &[f64], kind: &str) -> Value {
+    let t = f32s(times);
+    let range = (vec![t[0]], vec![t[t.len() - 1]]);
+    let input = doc.push_f32_accessor(&t, "SCALAR", Some(range), None);
+    let output = doc.push_f32_accessor(&f32s(values), kind, None, None);
+    json!({"input": input, "output": output, "interpolation": "LINEAR"})
+}
+
+/// The channels held still: each its error, and as two keys of its first value at its own
+/// first and last time.
+fn still_groups(
+    doc: &mut Document,
+    ch: &NodeChannels,
+    limit: f64,
+    reach_moved: f64,
+    reach_unscaled: f64,
+) -> Vec<Group> {
+    let mut out = Vec::new();
+    let ends = |t: &[f64]| [t[0], t[t.len() - 1]];
+    if let Some((c, s, times, v)) = &ch.translation {
+        let (value, e) = still::translation(*s, times, v);
+        if *s != Sampling::Step && e <= limit {
+            let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
+            out.push((
+                Path::Translation,
+                *c,
+                e,
+                write_linear(doc, &ends(times), &vals, "VEC3"),
+            ));
+        }
+    }
+    if let Some((c, s, times, v)) = &ch.rotation {
+        if let Some((value, angle)) = still::rotation(*s, v).filter(|_| *s != Sampling::Step) {
+            let e = still::turn_distance(angle, reach_moved);
+            if e <= limit {
+                let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
+                out.push((
+                    Path::Rotation,
+                    *c,
+                    e,
+                    write_linear(doc, &ends(times), &vals, "VEC4"),
+                ));
+            }
+        }
+    }
+    if let Some((c, s, times, v)) = &ch.scale {
+        let (value, e) = still::scale(*s, times, v);
+        let e = e * reach_unscaled;
+        if *s != Sampling::Step && e <= limit {
+            let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
+            out.push((
+                Path::Scale,
+                *c,
+                e,
+                write_linear(doc, &ends(times), &vals, "VEC3"),
+            ));
+        }
+    }
+    out.into_iter()
+        .map(|(path, c, e, sampler)| Group {
+            paths: vec![path],
+            samplers: vec![(c, sampler)],
+            keys_after: 2,
+            bytes_after: 8 + 2 * if path == Path::Rotation { 16 } else { 12 },
+            sampled: e,
+            certified: e,
+        })
+        .collect()
+}
+
+/// A moving LINEAR scale as a subset of its keys within `limit` (in the parent's frame).
+fn thinned_scale(
+    doc: &mut Document,
+    ch: &NodeChannels,
+    limit: f64,
+    reach_unscaled: f64,
+) -> Option<Group> {
+    let (c, s, times, v) = ch.scale.as_ref()?;
+    if *s != Sampling::Linear {
+        return None;
+    }
+    let (kept, err) = scale::simplify_linear(times, v, limit / reach_unscaled.max(1e-300));
+    let t: Vec<f64> = kept.iter().map(|&k| times[k]).collect();
+    let vals: Vec<f64> = kept.iter().flat_map(|&k| v[k].to_array()).collect();
+    let sampler = write_linear(doc, &t, &vals, "VEC3");
+    let e = err * reach_unscaled;
+    Some(Group {
+        paths: vec![Path::Scale],
+        samplers: vec![(*c, sampler)],
+        keys_after: kept.len(),
+        bytes_after: 16 * kept.len(),
+        sampled: e,
+        certified: e,
+    })
+}
+
+/// Keys placed anew for the moving translation and rotation (`paths`) within `tolerance`.
+fn placed(
+    doc: &mut Document,
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    paths: &[Path],
+    tolerance: f64,
+    corners: &[DVec3],
+) -> Result<Option<Group>, ReduceError> {
+    if paths.is_empty() {
+        return Ok(None);
+    }
+    let (tr, rot) = ch.tracks();
+    let tr = tr.filter(|_| paths.contains(&Path::Translation));
+    let rot = rot.filter(|_| paths.contains(&Path::Rotation));
+    let times: Vec<&[f64]> = [tr.map(|x| x.times), rot.map(|x| x.times)]
+        .into_iter()
+        .flatten()
+        .collect();
+    let start = times.iter().map(|t| t[0]).fold(f64::INFINITY, f64::min);
+    let end = times
+        .iter()
+        .map(|t| t[t.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let reference = channel_path(
+        tr.as_ref(),
+        rot.as_ref(),
+        crate::verify::rest_of(job.graph, node),
+        LinearRotation::Slerp,
+        (start, end),
+    );
+    // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over half
+    // the input's typical key spacing), not taken as derivatives.
+    let linear_input = [tr.map(|x| x.sampling), rot.map(|x: Track<_>| x.sampling)]
+        .contains(&Some(Sampling::Linear));
+    let spacing = times
+        .iter()
+        .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
+        .fold(f64::INFINITY, f64::min);
+    let r = Reference {
+        path: &reference,
+        domain: (start, end),
+        tangents: if linear_input {
+            Tangents::Secant(0.5 * spacing)
+        } else {
+            Tangents::Derivative
+        },
+    };
+    let key_job = KeyJob {
+        corners,
+        tolerance,
+        interpolation: job.opts.interpolation,
+        player: job.opts.player,
+        rotations: job.opts.rotations,
+    };
+    let keys: Keys = place_keys(&r, &key_job, &[]).map_err(|source| ReduceError::Keys {
+        animation: job.animation,
+        name: job.name.to_string(),
+        node: label(job.graph, node),
+        source,
+    })?;
+    let n = keys.keys.len();
+    let mut bytes = 4 * n;
+    let interp = match job.opts.interpolation {
+        Interpolation::Linear => "LINEAR",
+        Interpolation::Cubic => "CUBICSPLINE",
+    };
+    let per = if job.opts.interpolation == Interpolation::Cubic {
+        3
+    } else {
+        1
+    };
+    let input = write_times(doc, &keys.keys);
+    let mut samplers = Vec::new();
+    if let (Some((c, ..)), Some(_)) = (&ch.translation, tr) {
+        let out = write_translations(doc, &keys.keys, job.opts.interpolation);
+        samplers.push((
+            *c,
+            json!({"input": input, "output": out, "interpolation": interp}),
+        ));
+        bytes += per * 12 * n;
+    }
+    if let (Some((c, ..)), Some(_)) = (&ch.rotation, rot) {
+        let out = write_rotations(doc, &keys.keys, job.opts.interpolation, job.opts.rotations);
+        samplers.push((
+            *c,
+            json!({"input": input, "output": out, "interpolation": interp}),
+        ));
+        bytes += per
+            * n
+            * if job.opts.rotations == Rotations::Short {
+                8
+            } else {
+                16
+            };
+    }
+    Ok(Some(Group {
+        paths: paths.to_vec(),
+        samplers,
+        keys_after: n * paths.len(),
+        bytes_after: bytes,
+        sampled: keys.max_error,
+        certified: keys.certified_error,
+    }))
+}
+
+/// Bytes that re-keying a node's channels `paths` frees: those of their accessors that no
+/// other channel (of any animation) also reads, each once.
+fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels, paths: &[Path]) -> usize {
+    let mine: Vec<usize> = paths
+        .iter()
+        .filter_map(|&p| ch.channel(p).map(|x| x.0))
+        .collect();
+    let shared = |acc: usize| {
+        view.animations.iter().enumerate().any(|(ai, anim)| {
+            anim.channels.iter().enumerate().any(|(ci, c)| {
+                !(ai == a && mine.contains(&ci)) && (c.input == acc || c.output == acc)
+            })
+        })
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    mine.iter()
+        .flat_map(|&c| {
+            let info = &view.animations[a].channels[c];
+            [info.input, info.output]
+        })
+        .filter(|&acc| seen.insert(acc) && !shared(acc))
+        .map(|acc| bytes_of(view, acc))
+        .sum()
+}
+
+/// A re-keyed node's report and its channels' new samplers (channel index, sampler).
+pub(super) type Rekeyed = (NodeReport, Vec<(usize, Value)>);
+
+/// The groups taken so far for one node, and what they add up to.
+#[derive(Default)]
+struct Taken {
+    paths: Vec<Path>,
+    keys_before: usize,
+    keys_after: usize,
+    sampled: f64,
+    certified: f64,
+    samplers: Vec<(usize, Value)>,
+}
+
+impl Taken {
+    /// Takes `g` if it gains: at least a tenth fewer keys and fewer bytes written than freed
+    /// (counting the accessors it shares with the groups taken before it). Keys that are
+    /// already as good stay exactly as they are, so passes over a re-keyed file do not add
+    /// errors up.
+    fn offer(&mut self, g: Group, job: &NodeJob, ch: &NodeChannels, kept: &mut Vec<String>) {
+        let before: usize = g
+            .paths
+            .iter()
+            .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
+            .sum();
+        let with: Vec<Path> = self.paths.iter().chain(&g.paths).copied().collect();
+        let freed = old_bytes(job.view, job.animation, ch, &with)
+            - old_bytes(job.view, job.animation, ch, &self.paths);
+        if 10 * g.keys_after > 9 * before || g.bytes_after >= freed {
+            let what = g.paths.iter().map(|p| p.name()).collect::<Vec<_>>();
+            kept.push(format!(
+                "{}.{} (new keys would not be smaller: its own are kept, exactly)",
+                job.label,
+                what.join("+")
+            ));
+            return;
+        }
+        self.paths.extend(&g.paths);
+        self.keys_before += before;
+        self.keys_after += g.keys_after;
+        self.sampled += g.sampled;
+        self.certified += g.certified;
+        self.samplers.extend(g.samplers);
+    }
+}
+
+/// Re-keys one node: writes its new accessors, returns its report and the new samplers of
+/// its channels; `None` when no group of its channels would gain (the input's own keys are
+/// then kept: they play exactly as they do). What stays goes into `kept` with the reason.
+pub(super) fn rekey_node(
+    doc: &mut Document,
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    kept: &mut Vec<String>,
+) -> Result<Option<Rekeyed>, ReduceError> {
+    let graph = job.graph;
+    let job = &NodeJob {
+        label: label(graph, node),
+        ..*job
+    };
+    let corners = geometry::measured_corners(graph, node, job.animated);
+    let reach_unscaled =
+        geometry::content(graph, node, job.animated).map_or(3.0f64.sqrt(), |b| reach(&b.corners()));
+    let stretch = geometry::stretch(graph, node, job.animated);
+    let tolerance = job.tolerance / (stretch.max(1e-300) * job.depth as f64);
+    let mut taken = Taken::default();
+    for g in still_groups(doc, ch, STILL * tolerance, reach(&corners), reach_unscaled) {
+        taken.offer(g, job, ch, kept);
+    }
+    let is_taken = |p: Path, t: &Taken| t.paths.contains(&p);
+    if !is_taken(Path::Scale, &taken) {
+        match ch.scale.as_ref().map(|x| x.1) {
+            Some(Sampling::Cubic) => kept.push(format!(
+                "{}.scale (a moving CUBICSPLINE scale: kept as it is)",
+                job.label
+            )),
+            Some(Sampling::Linear) => {
+                let share = SCALE_SHARE * (tolerance - taken.certified);
+                if let Some(g) = thinned_scale(doc, ch, share, reach_unscaled) {
+                    taken.offer(g, job, ch, kept);
+                }
+            }
+            _ => {}
+        }
+    }
+    let moving: Vec<Path> = [Path::Translation, Path::Rotation]
+        .into_iter()
+        .filter(|&p| {
+            ch.channel(p)
+                .is_some_and(|(_, s, _)| s != Sampling::Step && !is_taken(p, &taken))
+        })
+        .collect();
+    let budget = tolerance - taken.certified;
+    if let Some(g) = placed(doc, job, node, ch, &moving, budget, &corners)? {
+        taken.offer(g, job, ch, kept);
+    }
+    if taken.samplers.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some((
+        NodeReport {
+            node,
+            name: graph.nodes[node].name.clone(),
+            keys_before: taken.keys_before,
+            keys_after: taken.keys_after,
+            max_error: taken.sampled * stretch,
+            certified_error: taken.certified * stretch,
+        },
+        taken.samplers,
+    )))
+}

@@ -1,0 +1,128 @@
+//! Channels that stay put: an animated translation, rotation or scale whose every reachable
+//! value lies within a small distance of its first one plays as that constant, with the
+//! distance as an exact bound (the played values stay in the convex hull of what they are
+//! interpolated from). Exporters that sample every frame ("Always Sample Animations") write
+//! such channels for every bone; each becomes two keys.
+
+use glam::{DQuat, DVec3};
+
+use crate::bound::channels::Sampling;
+
+/// The values a player can reach on a translation or scale channel: the keys, and for
+/// CUBICSPLINE the Bézier control points of each segment.
+fn reachable(sampling: Sampling, times: &[f64], values: &[DVec3]) -> Vec<DVec3> {
+    match sampling {
+        Sampling::Step | Sampling::Linear => values.to_vec(),
+        Sampling::Cubic => {
+            let n = times.len();
+            let mut pts = Vec::with_capacity(3 * n);
+            for k in 0..n {
+                pts.push(values[3 * k + 1]);
+                if k + 1 < n {
+                    let td = times[k + 1] - times[k];
+                    pts.push(values[3 * k + 1] + values[3 * k + 2] * (td / 3.0));
+                    pts.push(values[3 * k + 4] - values[3 * k + 3] * (td / 3.0));
+                }
+            }
+            pts
+        }
+    }
+}
+
+/// The first value of a channel (for CUBICSPLINE, of its first key).
+fn first<T: Copy>(sampling: Sampling, values: &[T]) -> T {
+    match sampling {
+        Sampling::Cubic => values[1],
+        Sampling::Step | Sampling::Linear => values[0],
+    }
+}
+
+/// A translation channel's first value and the largest distance of any value it plays from
+/// it.
+pub fn translation(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec3, f64) {
+    let c = first(sampling, values);
+    let e = reachable(sampling, times, values)
+        .iter()
+        .map(|v| (*v - c).length())
+        .fold(0.0, f64::max);
+    (c, e)
+}
+
+/// A scale channel's first value and the largest component-wise difference of any value it
+/// plays from it (a point `p` then moves by at most that times `|p|`).
+pub fn scale(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec3, f64) {
+    let c = first(sampling, values);
+    let e = reachable(sampling, times, values)
+        .iter()
+        .map(|v| (*v - c).abs().max_element())
+        .fold(0.0, f64::max);
+    (c, e)
+}
+
+/// A LINEAR or STEP rotation channel's first value and the largest angle (radians) between
+/// it and any value it plays; `None` for CUBICSPLINE (its normalized Hermite curve is not held
+/// by its keys' cap). Slerp and nlerp between two rotations within a cap of angle below 180
+/// degrees stay in it (the cap is geodesically convex in the quaternion sphere).
+pub fn rotation(sampling: Sampling, values: &[DQuat]) -> Option<(DQuat, f64)> {
+    if sampling == Sampling::Cubic {
+        return None;
+    }
+    let c = values[0];
+    let cn = c.normalize();
+    let mut angle = 0.0f64;
+    for q in values {
+        let d = q.normalize().dot(cn).abs().min(1.0);
+        angle = angle.max(2.0 * d.acos());
+    }
+    (angle.is_finite() && angle < std::f64::consts::FRAC_PI_2).then_some((c, angle))
+}
+
+/// How far a rotation by at most `angle` moves a point at distance `reach` from its axis'
+/// origin.
+pub fn turn_distance(angle: f64, reach: f64) -> f64 {
+    2.0 * reach * (0.5 * angle).sin()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rotation_within_its_cap_moves_points_by_at_most_the_chord() {
+        // Two keys 0.02 rad apart about z: the played slerp at its middle, applied to a point
+        // at distance 2, moves it from the first key's image by less than the bound.
+        let a = DQuat::from_rotation_z(0.3);
+        let b = DQuat::from_rotation_z(0.32);
+        let (c, angle) = rotation(Sampling::Linear, &[a, b]).expect("still");
+        assert!((angle - 0.02).abs() < 1e-9, "{angle}");
+        let p = DVec3::new(2.0, 0.0, 0.0);
+        let bound = turn_distance(angle, p.length());
+        for k in 0..=10 {
+            let q = a.slerp(b, f64::from(k) / 10.0);
+            let moved = (q * p - c * p).length();
+            assert!(moved <= bound + 1e-12, "{moved} > {bound}");
+        }
+        // Its bound is reached at the far key: the chord of 0.02 rad at radius 2.
+        assert!(((b * p - a * p).length() - bound).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cubic_translations_count_their_control_points() {
+        // Values 0 and 0 with tangents 3 and 0 over one second: the curve rises to 4/9 at
+        // t = 1/3, its control point at 1.
+        let z = DVec3::ZERO;
+        let x = DVec3::X;
+        let values = [z, z, x * 3.0, z, z, z];
+        let (c, e) = translation(Sampling::Cubic, &[0.0, 1.0], &values);
+        assert_eq!(c, z);
+        assert!((e - 1.0).abs() < 1e-12, "{e}");
+        let curve_max = 4.0 / 9.0;
+        assert!(e >= curve_max);
+    }
+
+    #[test]
+    fn cubic_rotations_are_never_still() {
+        let q = DQuat::IDENTITY;
+        assert!(rotation(Sampling::Cubic, &[q, q, q, q, q, q]).is_none());
+    }
+}
