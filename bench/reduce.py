@@ -29,7 +29,7 @@ npx = here / "node_modules" / ".bin"
 
 def long_input(path, nodes=50, seconds=60.0, fps=30):
     """A scene of `nodes` boxes under one root, each with its own smooth translation and
-    rotation keyed at `fps` (LINEAR) for `seconds`."""
+    rotation keyed at `fps` (LINEAR) for `seconds`, at rest in its first frame's pose."""
     n = int(seconds * fps) + 1
     times = [i / fps for i in range(n)]
     bin_data = bytearray()
@@ -72,7 +72,10 @@ def long_input(path, nodes=50, seconds=60.0, fps=30):
         samplers += [{"input": t_acc, "output": a_t}, {"input": t_acc, "output": a_r}]
         channels += [{"sampler": 2 * k, "target": {"node": k + 1, "path": "translation"}},
                      {"sampler": 2 * k + 1, "target": {"node": k + 1, "path": "rotation"}}]
-        node_list.append({"name": f"part{k}", "mesh": 0})
+        # At rest, the pose of the first frame (as exporters write the scene at its current
+        # frame), so the scene's diagonal, and the default tolerance, are those of the scene.
+        node_list.append({"name": f"part{k}", "mesh": 0, "translation": tr[0:3],
+                          "rotation": rot[0:4]})
     doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": node_list,
            "meshes": [{"primitives": [{"attributes": {"POSITION": pos}}]}],
            "accessors": accessors, "bufferViews": views, "buffers": [{"byteLength": len(bin_data)}],

@@ -26,6 +26,9 @@ pub struct Reference<'a> {
     pub domain: (f64, f64),
     /// How CUBICSPLINE tangents are taken.
     pub tangents: Tangents,
+    /// Where keys may go, increasing, from the domain's start to its end (a LINEAR
+    /// animation's own key times, where LINEAR keys meet it exactly); empty: anywhere.
+    pub candidates: &'a [f64],
 }
 
 /// How CUBICSPLINE tangents are taken from a reference.
@@ -40,6 +43,13 @@ pub enum Tangents {
 
 /// Samples per segment during placement.
 const SEARCH_SAMPLES: usize = 24;
+/// The same at candidates, where the samples include every input key (a LINEAR input's
+/// kinks, where the deviation is largest): the sampled error is close to the bound.
+const CANDIDATE_MARGIN: f64 = 0.97;
+/// Samples per piece between candidates (the deviation is smooth there).
+const PIECE_SAMPLES: usize = 6;
+/// Halvings of the gap between two candidates where a segment may end between them.
+const REFINE_HALVINGS: usize = 4;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
 const MARGIN: f64 = 0.9;
 /// Consecutive rotation keys keep a dot product of at least this (segments below 180 deg).
@@ -102,6 +112,9 @@ pub struct KeyJob<'a> {
     pub player: Player,
     /// How rotations are stored.
     pub rotations: Rotations,
+    /// The most keys worth placing (at most [`MAX_KEYS`]): beyond, placement stops with
+    /// [`KeyError::TooMany`] before the final check.
+    pub most: usize,
 }
 
 /// Placed keys and their error.
@@ -278,9 +291,22 @@ pub fn segment_error(
     k1: &StoredKey,
     samples: usize,
 ) -> (f64, f64) {
+    let times =
+        (0..=samples).map(|j| k0.time + (k1.time - k0.time) * (j as f64) / (samples as f64));
+    error_at(r, job, k0, k1, times)
+}
+
+/// The largest deviation over the corners between the exact motion and the played segment
+/// at `times`, with the time where it is largest.
+fn error_at(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    k1: &StoredKey,
+    times: impl Iterator<Item = f64>,
+) -> (f64, f64) {
     let mut worst = (0.0f64, k0.time);
-    for j in 0..=samples {
-        let t = k0.time + (k1.time - k0.time) * (j as f64) / (samples as f64);
+    for t in times {
         let exact = r.path.state(t, Side::After);
         let (tr, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
         for &c in job.corners {
@@ -308,10 +334,118 @@ fn feasible(
     (segment_error(r, job, k0, &k1, samples).0 <= limit).then_some(k1)
 }
 
+/// Whether a key at `candidates[j]` after `k0` (at `candidates[i]`) keeps the segment within
+/// `limit`, sampled at the candidates between them and at `SEARCH_SAMPLES` even times.
+fn feasible_at(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    (i, j): (usize, usize),
+    limit: f64,
+) -> Option<StoredKey> {
+    feasible_after(r, job, k0, (i, j), r.candidates[j], limit)
+}
+
+/// Whether a key at `t` after `k0` (at `candidates[i]`, with the candidates before `j`
+/// inside) keeps the segment within `limit`.
+fn feasible_after(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    (i, j): (usize, usize),
+    t: f64,
+    limit: f64,
+) -> Option<StoredKey> {
+    let c = r.candidates;
+    let k1 = make_key(r, job, t, Some(k0.rotation));
+    if k1.time <= k0.time || k0.rotation.dot(k1.rotation) < MIN_DOT {
+        return None;
+    }
+    let (t0, t1) = (k0.time, k1.time);
+    // Between candidates the deviation is smooth: a few samples for each piece spanned.
+    let samples = (PIECE_SAMPLES * (j - i)).clamp(PIECE_SAMPLES, SEARCH_SAMPLES);
+    let even = (0..=samples).map(|m| t0 + (t1 - t0) * (m as f64) / (samples as f64));
+    let times = c[i + 1..j].iter().copied().chain(even);
+    (error_at(r, job, k0, &k1, times).0 <= limit).then_some(k1)
+}
+
+/// Keys placed only at the reference's candidates: each segment as long as it can be, its
+/// number of candidates found by doubling and then halving; then [`finish`] as for
+/// [`place_keys`].
+fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+    let c = r.candidates;
+    let n = c.len();
+    let limit = job.tolerance * CANDIDATE_MARGIN;
+    let mut keys = vec![make_key(r, job, c[0], None)];
+    let (mut i, mut step) = (0, 1);
+    while i + 1 < n {
+        let k0 = *keys.last().expect("at least one key");
+        let mut good: Option<(usize, StoredKey)> = None;
+        let mut bad = None;
+        let mut j = (i + step).min(n - 1);
+        loop {
+            if let Some(k) = feasible_at(r, job, &k0, (i, j), limit) {
+                good = Some((j, k));
+                if j == n - 1 {
+                    break;
+                }
+                j = (i + 2 * (j - i)).min(n - 1);
+            } else {
+                bad = Some(j);
+                break;
+            }
+        }
+        if let Some(mut hi) = bad {
+            let mut lo = good.as_ref().map_or(i, |g| g.0);
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                match feasible_at(r, job, &k0, (i, mid), limit) {
+                    Some(k) => {
+                        good = Some((mid, k));
+                        lo = mid;
+                    }
+                    None => hi = mid,
+                }
+            }
+        }
+        // Not even the next candidate: its key all the same (the final check splits).
+        let (j, mut k) =
+            good.unwrap_or_else(|| (i + 1, make_key(r, job, c[i + 1], Some(k0.rotation))));
+        // Where the segment spans several candidates, it may end between two: a few halvings
+        // of the gap to the next one.
+        if j + 1 < n {
+            let (mut lo, mut hi) = (c[j], c[j + 1]);
+            for _ in 0..REFINE_HALVINGS {
+                let mid = 0.5 * (lo + hi);
+                match feasible_after(r, job, &k0, (i, j + 1), mid, limit) {
+                    Some(x) => {
+                        k = x;
+                        lo = mid;
+                    }
+                    None => hi = mid,
+                }
+            }
+        }
+        if k.time <= k0.time {
+            return Err(resolution_error(r, job, c[i + 1]));
+        }
+        step = j - i;
+        keys.push(k);
+        i = j;
+        if keys.len() > job.most.min(MAX_KEYS) {
+            return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
+        }
+    }
+    finish(r, job, keys)
+}
+
 /// Places keys on `[start, end]` with keys forced at `breaks` (times where the motion is
 /// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
 /// the tolerance at the corners.
 pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, KeyError> {
+    if r.candidates.len() >= 2 {
+        return place_at_candidates(r, job);
+    }
     let (start, end) = r.domain;
     let limit = job.tolerance * MARGIN;
     let mut stops: Vec<f64> = breaks
@@ -372,8 +506,8 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
             };
             step = t - cur;
             keys.push(k);
-            if keys.len() > MAX_KEYS {
-                return Err(KeyError::TooMany(MAX_KEYS));
+            if keys.len() > job.most.min(MAX_KEYS) {
+                return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
             }
         }
     }
@@ -453,8 +587,8 @@ fn finish(r: &Reference, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys,
                 break;
             }
         }
-        if keys.len() > MAX_KEYS {
-            return Err(KeyError::TooMany(MAX_KEYS));
+        if keys.len() > job.most.min(MAX_KEYS) {
+            return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
         }
     }
     Ok(keys_of(keys, worst))

@@ -18,7 +18,7 @@ use keys::{keys_at, place_keys, KeyJob, Keys, Reference, Tangents};
 pub use keys::{KeyError, MAX_KEYS};
 use placement::{default_tolerance, resolve, Driven, Target};
 pub use placement::{Place, Placement, TargetError, ToleranceBasis};
-use player::StoredKey;
+pub(crate) use player::StoredKey;
 pub use player::{Interpolation, Player, Rotations};
 
 /// A tolerance: a positive finite length in scene units.
@@ -269,6 +269,7 @@ fn keys_for(
         interpolation: opts.interpolation,
         player: opts.player,
         rotations: opts.rotations,
+        most: MAX_KEYS,
     };
     match opts.dense_fps {
         Some(fps) => {
@@ -286,6 +287,7 @@ fn keys_for(
                 path: &exact,
                 domain: (a, b),
                 tangents: Tangents::Derivative,
+                candidates: &[],
             };
             Ok(keys_at(&r, &job, &frame_times(a, b, fps.get())))
         }
@@ -299,6 +301,7 @@ fn keys_for(
                 path: &exact,
                 domain: m.domain(),
                 tangents: Tangents::Derivative,
+                candidates: &[],
             };
             place_keys(&r, &job, &m.breaks(order)).map_err(|source| BakeError::Keys {
                 motion: t.motion,

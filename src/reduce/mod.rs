@@ -18,6 +18,7 @@ pub mod scale;
 pub mod still;
 
 use glam::{DQuat, DVec3};
+use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{json, Value};
 
@@ -524,13 +525,24 @@ fn reduce_animation(
         name,
         label: String::new(),
     };
+    // Nodes are re-keyed on all cores, then written in order.
+    let done: Vec<(Option<node::Rekeyed>, Vec<String>)> = rekey
+        .par_iter()
+        .map(|&node| {
+            let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+            let mut why = Vec::new();
+            node::rekey_node(&job, node, ch, &mut why).map(|r| (r, why))
+        })
+        .collect::<Result<_, _>>()?;
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
-    for &node in &rekey {
-        let ch = per[node].as_ref().expect("re-keyed nodes have channels");
-        if let Some((report, samplers)) = node::rekey_node(doc, &job, node, ch, &mut kept)? {
+    for (rekeyed, why) in done {
+        kept.extend(why);
+        if let Some((report, data)) = rekeyed {
             nodes.push(report);
-            new_samplers.extend(samplers);
+            for d in data {
+                new_samplers.extend(d.write(doc, opts.interpolation, opts.rotations));
+            }
         }
     }
     let dropped = point_channels(doc, a, new_samplers);

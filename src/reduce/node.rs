@@ -12,8 +12,10 @@ use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
-use crate::bake::keys::{place_keys, KeyJob, Keys, Reference, Tangents};
-use crate::bake::{write_rotations, write_times, write_translations, Interpolation, Rotations};
+use crate::bake::keys::{place_keys, KeyError, KeyJob, Keys, Reference, Tangents};
+use crate::bake::{
+    write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
+};
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::io::{Document, GltfView};
 use crate::scene::SceneGraph;
@@ -55,11 +57,83 @@ impl Path {
     }
 }
 
-/// Channels re-keyed together: their new samplers, keys and bytes, and the error they add
-/// (in the frame the node's transform maps into).
+/// New keys to write.
+pub(super) enum Data {
+    /// A LINEAR sampler for channel `channel`: `values` (`kind` wide) at `times`.
+    Linear {
+        channel: usize,
+        times: Vec<f64>,
+        values: Vec<f64>,
+        kind: &'static str,
+    },
+    /// Placed keys for the translation and rotation channels given, on one times accessor.
+    Placed {
+        keys: Vec<StoredKey>,
+        translation: Option<usize>,
+        rotation: Option<usize>,
+    },
+}
+
+impl Data {
+    /// Writes the accessors; returns each channel's new sampler (channel index, sampler).
+    pub(super) fn write(
+        self,
+        doc: &mut Document,
+        interpolation: Interpolation,
+        rotations: Rotations,
+    ) -> Vec<(usize, Value)> {
+        match self {
+            Data::Linear {
+                channel,
+                times,
+                values,
+                kind,
+            } => {
+                let t = f32s(&times);
+                let range = (vec![t[0]], vec![t[t.len() - 1]]);
+                let input = doc.push_f32_accessor(&t, "SCALAR", Some(range), None);
+                let output = doc.push_f32_accessor(&f32s(&values), kind, None, None);
+                vec![(
+                    channel,
+                    json!({"input": input, "output": output, "interpolation": "LINEAR"}),
+                )]
+            }
+            Data::Placed {
+                keys,
+                translation,
+                rotation,
+            } => {
+                let interp = match interpolation {
+                    Interpolation::Linear => "LINEAR",
+                    Interpolation::Cubic => "CUBICSPLINE",
+                };
+                let input = write_times(doc, &keys);
+                let mut out = Vec::new();
+                if let Some(c) = translation {
+                    let o = write_translations(doc, &keys, interpolation);
+                    out.push((
+                        c,
+                        json!({"input": input, "output": o, "interpolation": interp}),
+                    ));
+                }
+                if let Some(c) = rotation {
+                    let o = write_rotations(doc, &keys, interpolation, rotations);
+                    out.push((
+                        c,
+                        json!({"input": input, "output": o, "interpolation": interp}),
+                    ));
+                }
+                out
+            }
+        }
+    }
+}
+
+/// Channels re-keyed together: their new keys, their number and bytes, and the error they
+/// add (in the frame the node's transform maps into).
 struct Group {
     paths: Vec<Path>,
-    samplers: Vec<(usize, Value)>,
+    samplers: Vec<Data>,
     keys_after: usize,
     bytes_after: usize,
     sampled: f64,
@@ -86,19 +160,9 @@ fn f32s(v: &[f64]) -> Vec<f32> {
     v.iter().map(|&x| x as f32).collect()
 }
 
-/// Writes a LINEAR sampler of `values` (components `kind` wide) at `times`.
-fn write_linear(doc: &mut Document, times: &[f64], values: &[f64], kind: &str) -> Value {
-    let t = f32s(times);
-    let range = (vec![t[0]], vec![t[t.len() - 1]]);
-    let input = doc.push_f32_accessor(&t, "SCALAR", Some(range), None);
-    let output = doc.push_f32_accessor(&f32s(values), kind, None, None);
-    json!({"input": input, "output": output, "interpolation": "LINEAR"})
-}
-
 /// The channels held still: each its error, and as two keys of its first value at its own
 /// first and last time.
 fn still_groups(
-    doc: &mut Document,
     ch: &NodeChannels,
     limit: f64,
     reach_moved: f64,
@@ -114,7 +178,7 @@ fn still_groups(
                 Path::Translation,
                 *c,
                 e,
-                write_linear(doc, &ends(times), &vals, "VEC3"),
+                (ends(times).to_vec(), vals, "VEC3"),
             ));
         }
     }
@@ -123,12 +187,7 @@ fn still_groups(
             let e = still::turn_distance(angle, reach_moved);
             if e <= limit {
                 let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
-                out.push((
-                    Path::Rotation,
-                    *c,
-                    e,
-                    write_linear(doc, &ends(times), &vals, "VEC4"),
-                ));
+                out.push((Path::Rotation, *c, e, (ends(times).to_vec(), vals, "VEC4")));
             }
         }
     }
@@ -137,18 +196,18 @@ fn still_groups(
         let e = e * reach_unscaled;
         if *s != Sampling::Step && e <= limit {
             let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
-            out.push((
-                Path::Scale,
-                *c,
-                e,
-                write_linear(doc, &ends(times), &vals, "VEC3"),
-            ));
+            out.push((Path::Scale, *c, e, (ends(times).to_vec(), vals, "VEC3")));
         }
     }
     out.into_iter()
-        .map(|(path, c, e, sampler)| Group {
+        .map(|(path, channel, e, (times, values, kind))| Group {
             paths: vec![path],
-            samplers: vec![(c, sampler)],
+            samplers: vec![Data::Linear {
+                channel,
+                times,
+                values,
+                kind,
+            }],
             keys_after: 2,
             bytes_after: 8 + 2 * if path == Path::Rotation { 16 } else { 12 },
             sampled: e,
@@ -158,12 +217,7 @@ fn still_groups(
 }
 
 /// A moving LINEAR scale as a subset of its keys within `limit` (in the parent's frame).
-fn thinned_scale(
-    doc: &mut Document,
-    ch: &NodeChannels,
-    limit: f64,
-    reach_unscaled: f64,
-) -> Option<Group> {
+fn thinned_scale(ch: &NodeChannels, limit: f64, reach_unscaled: f64) -> Option<Group> {
     let (c, s, times, v) = ch.scale.as_ref()?;
     if *s != Sampling::Linear {
         return None;
@@ -171,11 +225,15 @@ fn thinned_scale(
     let (kept, err) = scale::simplify_linear(times, v, limit / reach_unscaled.max(1e-300));
     let t: Vec<f64> = kept.iter().map(|&k| times[k]).collect();
     let vals: Vec<f64> = kept.iter().flat_map(|&k| v[k].to_array()).collect();
-    let sampler = write_linear(doc, &t, &vals, "VEC3");
     let e = err * reach_unscaled;
     Some(Group {
         paths: vec![Path::Scale],
-        samplers: vec![(*c, sampler)],
+        samplers: vec![Data::Linear {
+            channel: *c,
+            times: t,
+            values: vals,
+            kind: "VEC3",
+        }],
         keys_after: kept.len(),
         bytes_after: 16 * kept.len(),
         sampled: e,
@@ -185,13 +243,13 @@ fn thinned_scale(
 
 /// Keys placed anew for the moving translation and rotation (`paths`) within `tolerance`.
 fn placed(
-    doc: &mut Document,
     job: &NodeJob,
     node: usize,
     ch: &NodeChannels,
     paths: &[Path],
     tolerance: f64,
     corners: &[DVec3],
+    kept: &mut Vec<String>,
 ) -> Result<Option<Group>, ReduceError> {
     if paths.is_empty() {
         return Ok(None);
@@ -223,7 +281,20 @@ fn placed(
         .iter()
         .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
         .fold(f64::INFINITY, f64::min);
+    // LINEAR keys for LINEAR input go at the input's key times, where they meet it exactly.
+    let mut candidates = Vec::new();
+    if job.opts.interpolation == Interpolation::Linear
+        && [tr.map(|x| x.sampling), rot.map(|x| x.sampling)]
+            .into_iter()
+            .flatten()
+            .all(|s| s == Sampling::Linear)
+    {
+        candidates = times.concat();
+        candidates.sort_by(f64::total_cmp);
+        candidates.dedup();
+    }
     let r = Reference {
+        candidates: &candidates,
         path: &reference,
         domain: (start, end),
         tangents: if linear_input {
@@ -232,57 +303,64 @@ fn placed(
             Tangents::Derivative
         },
     };
+    // More keys than a tenth fewer than the input's cannot gain: placement stops there.
+    let before: usize = times.iter().map(|t| t.len()).sum();
+    let most = 9 * before / (10 * paths.len());
     let key_job = KeyJob {
         corners,
         tolerance,
         interpolation: job.opts.interpolation,
         player: job.opts.player,
         rotations: job.opts.rotations,
+        most,
     };
-    let keys: Keys = place_keys(&r, &key_job, &[]).map_err(|source| ReduceError::Keys {
-        animation: job.animation,
-        name: job.name.to_string(),
-        node: label(job.graph, node),
-        source,
-    })?;
+    let keys: Keys = match place_keys(&r, &key_job, &[]) {
+        Ok(k) => k,
+        Err(KeyError::TooMany(m)) if m == most => {
+            let what = paths.iter().map(|p| p.name()).collect::<Vec<_>>();
+            kept.push(format!(
+                "{}.{} (new keys would not be smaller: its own are kept, exactly)",
+                job.label,
+                what.join("+")
+            ));
+            return Ok(None);
+        }
+        Err(source) => {
+            return Err(ReduceError::Keys {
+                animation: job.animation,
+                name: job.name.to_string(),
+                node: label(job.graph, node),
+                source,
+            })
+        }
+    };
     let n = keys.keys.len();
-    let mut bytes = 4 * n;
-    let interp = match job.opts.interpolation {
-        Interpolation::Linear => "LINEAR",
-        Interpolation::Cubic => "CUBICSPLINE",
-    };
     let per = if job.opts.interpolation == Interpolation::Cubic {
         3
     } else {
         1
     };
-    let input = write_times(doc, &keys.keys);
-    let mut samplers = Vec::new();
-    if let (Some((c, ..)), Some(_)) = (&ch.translation, tr) {
-        let out = write_translations(doc, &keys.keys, job.opts.interpolation);
-        samplers.push((
-            *c,
-            json!({"input": input, "output": out, "interpolation": interp}),
-        ));
-        bytes += per * 12 * n;
-    }
-    if let (Some((c, ..)), Some(_)) = (&ch.rotation, rot) {
-        let out = write_rotations(doc, &keys.keys, job.opts.interpolation, job.opts.rotations);
-        samplers.push((
-            *c,
-            json!({"input": input, "output": out, "interpolation": interp}),
-        ));
-        bytes += per
-            * n
-            * if job.opts.rotations == Rotations::Short {
-                8
-            } else {
-                16
-            };
-    }
+    let rotation_bytes = if job.opts.rotations == Rotations::Short {
+        8
+    } else {
+        16
+    };
+    let translation = ch
+        .translation
+        .as_ref()
+        .filter(|_| tr.is_some())
+        .map(|x| x.0);
+    let rotation = ch.rotation.as_ref().filter(|_| rot.is_some()).map(|x| x.0);
+    let bytes = 4 * n
+        + translation.map_or(0, |_| per * 12 * n)
+        + rotation.map_or(0, |_| per * rotation_bytes * n);
     Ok(Some(Group {
         paths: paths.to_vec(),
-        samplers,
+        samplers: vec![Data::Placed {
+            keys: keys.keys,
+            translation,
+            rotation,
+        }],
         keys_after: n * paths.len(),
         bytes_after: bytes,
         sampled: keys.max_error,
@@ -315,8 +393,8 @@ fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels, paths: &[Path]) -> us
         .sum()
 }
 
-/// A re-keyed node's report and its channels' new samplers (channel index, sampler).
-pub(super) type Rekeyed = (NodeReport, Vec<(usize, Value)>);
+/// A re-keyed node's report and its channels' new keys.
+pub(super) type Rekeyed = (NodeReport, Vec<Data>);
 
 /// The groups taken so far for one node, and what they add up to.
 #[derive(Default)]
@@ -326,7 +404,7 @@ struct Taken {
     keys_after: usize,
     sampled: f64,
     certified: f64,
-    samplers: Vec<(usize, Value)>,
+    samplers: Vec<Data>,
 }
 
 impl Taken {
@@ -361,11 +439,10 @@ impl Taken {
     }
 }
 
-/// Re-keys one node: writes its new accessors, returns its report and the new samplers of
-/// its channels; `None` when no group of its channels would gain (the input's own keys are
-/// then kept: they play exactly as they do). What stays goes into `kept` with the reason.
+/// Re-keys one node: returns its report and the new keys of its channels; `None` when no
+/// group of its channels would gain (the input's own keys are then kept: they play exactly
+/// as they do). What stays goes into `kept` with the reason.
 pub(super) fn rekey_node(
-    doc: &mut Document,
     job: &NodeJob,
     node: usize,
     ch: &NodeChannels,
@@ -382,7 +459,7 @@ pub(super) fn rekey_node(
     let stretch = geometry::stretch(graph, node, job.animated);
     let tolerance = job.tolerance / (stretch.max(1e-300) * job.depth as f64);
     let mut taken = Taken::default();
-    for g in still_groups(doc, ch, STILL * tolerance, reach(&corners), reach_unscaled) {
+    for g in still_groups(ch, STILL * tolerance, reach(&corners), reach_unscaled) {
         taken.offer(g, job, ch, kept);
     }
     let is_taken = |p: Path, t: &Taken| t.paths.contains(&p);
@@ -394,7 +471,7 @@ pub(super) fn rekey_node(
             )),
             Some(Sampling::Linear) => {
                 let share = SCALE_SHARE * (tolerance - taken.certified);
-                if let Some(g) = thinned_scale(doc, ch, share, reach_unscaled) {
+                if let Some(g) = thinned_scale(ch, share, reach_unscaled) {
                     taken.offer(g, job, ch, kept);
                 }
             }
@@ -409,7 +486,7 @@ pub(super) fn rekey_node(
         })
         .collect();
     let budget = tolerance - taken.certified;
-    if let Some(g) = placed(doc, job, node, ch, &moving, budget, &corners)? {
+    if let Some(g) = placed(job, node, ch, &moving, budget, &corners, kept)? {
         taken.offer(g, job, ch, kept);
     }
     if taken.samplers.is_empty() {
