@@ -817,3 +817,43 @@ fn fit_takes_a_scale_held_at_rest_and_refuses_a_moving_one() {
     }
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
 }
+
+#[test]
+fn short_rotations_that_round_beyond_the_tolerance_stay_floats() {
+    // The box reaches 2 from the spin's origin: 16-bit rounding turns it by up to ~1e-4,
+    // beyond a tolerance of 2e-5, so that node's rotations stay floats, and it says so.
+    let d = dir("short-floats");
+    let input = d.join("in.glb");
+    sampled_pulse(&input, 0.0);
+    let out = d.join("out.glb");
+    let r = reduce(
+        &input,
+        &out,
+        &["--rotations", "short", "--tolerance", "2e-5"],
+    );
+    let a = &r["animations"][0];
+    assert!(
+        a["kept"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|k| k.as_str().unwrap().contains("spin.rotation as floats")),
+        "{a}"
+    );
+    let o = bin()
+        .arg("verify")
+        .arg(&out)
+        .arg("--against")
+        .arg(&input)
+        .args(["--json", "--tolerance", "2e-5"])
+        .output()
+        .unwrap();
+    assert_eq!(ok(&o)["outcome"], "within");
+    assert!(played_distance(&input, &out, 2.0) <= 2e-5);
+    let j = common::glb_parts(&out).0;
+    for acc in j["accessors"].as_array().unwrap() {
+        if acc["type"] == "VEC4" {
+            assert_eq!(acc["componentType"], 5126, "{acc}");
+        }
+    }
+}

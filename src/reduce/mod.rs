@@ -541,7 +541,7 @@ fn reduce_animation(
         if let Some((report, data)) = rekeyed {
             nodes.push(report);
             for d in data {
-                new_samplers.extend(d.write(doc, opts.interpolation, opts.rotations));
+                new_samplers.extend(d.write(doc, opts.interpolation));
             }
         }
     }

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
-use crate::bake::keys::{place_keys, KeyError, KeyJob, Keys, Reference, Tangents};
+use crate::bake::keys::{place_keys, KeyError, KeyJob, Reference, Tangents};
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
 };
@@ -66,11 +66,13 @@ pub(super) enum Data {
         values: Vec<f64>,
         kind: &'static str,
     },
-    /// Placed keys for the translation and rotation channels given, on one times accessor.
+    /// Placed keys for the translation and rotation channels given, on one times accessor,
+    /// the rotations stored as `rotations`.
     Placed {
         keys: Vec<StoredKey>,
         translation: Option<usize>,
         rotation: Option<usize>,
+        rotations: Rotations,
     },
 }
 
@@ -80,7 +82,6 @@ impl Data {
         self,
         doc: &mut Document,
         interpolation: Interpolation,
-        rotations: Rotations,
     ) -> Vec<(usize, Value)> {
         match self {
             Data::Linear {
@@ -102,6 +103,7 @@ impl Data {
                 keys,
                 translation,
                 rotation,
+                rotations,
             } => {
                 let interp = match interpolation {
                     Interpolation::Linear => "LINEAR",
@@ -247,7 +249,7 @@ fn placed(
     node: usize,
     ch: &NodeChannels,
     paths: &[Path],
-    tolerance: f64,
+    (tolerance, freed): (f64, usize),
     corners: &[DVec3],
     kept: &mut Vec<String>,
 ) -> Result<Option<Group>, ReduceError> {
@@ -303,48 +305,65 @@ fn placed(
             Tangents::Derivative
         },
     };
-    // More keys than a tenth fewer than the input's cannot gain: placement stops there.
-    let before: usize = times.iter().map(|t| t.len()).sum();
-    let most = 9 * before / (10 * paths.len());
-    let key_job = KeyJob {
-        corners,
-        tolerance,
-        interpolation: job.opts.interpolation,
-        player: job.opts.player,
-        rotations: job.opts.rotations,
-        most,
-    };
-    let keys: Keys = match place_keys(&r, &key_job, &[]) {
-        Ok(k) => k,
-        Err(KeyError::TooMany(m)) if m == most => {
-            let what = paths.iter().map(|p| p.name()).collect::<Vec<_>>();
-            kept.push(format!(
-                "{}.{} (new keys would not be smaller: its own are kept, exactly)",
-                job.label,
-                what.join("+")
-            ));
-            return Ok(None);
-        }
-        Err(source) => {
-            return Err(ReduceError::Keys {
-                animation: job.animation,
-                name: job.name.to_string(),
-                node: label(job.graph, node),
-                source,
-            })
-        }
-    };
-    let n = keys.keys.len();
     let per = if job.opts.interpolation == Interpolation::Cubic {
         3
     } else {
         1
     };
-    let rotation_bytes = if job.opts.rotations == Rotations::Short {
-        8
-    } else {
-        16
+    let has_t = paths.contains(&Path::Translation);
+    let mut rotations = job.opts.rotations;
+    // Each 16-bit component rounds by 1/65534 at most: the rotation by twice the norm of that.
+    let rounding = 2.0 * reach(corners) * 2.0 / 65534.0;
+    if rotations == Rotations::Short && rot.is_some() && rounding > 0.5 * tolerance {
+        kept.push(format!(
+            "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
+             up to {rounding:.1e} through their rounding alone, more than half the tolerance \
+             {tolerance:.3e} here)",
+            job.label,
+            reach(corners)
+        ));
+        rotations = Rotations::Float;
+    }
+    let keys = loop {
+        let rotation_bytes = if rotations == Rotations::Short { 8 } else { 16 };
+        let per_key =
+            4 + usize::from(has_t) * per * 12 + usize::from(rot.is_some()) * per * rotation_bytes;
+        // Keys that cannot free a tenth of the bytes cannot gain: placement stops there.
+        let most = 9 * freed / (10 * per_key);
+        let key_job = KeyJob {
+            corners,
+            tolerance,
+            interpolation: job.opts.interpolation,
+            player: job.opts.player,
+            rotations,
+            most,
+        };
+        match place_keys(&r, &key_job, &[]) {
+            Ok(k) => break k,
+            Err(KeyError::TooMany(m)) if m == most => {
+                kept.push(format!(
+                    "{}.{} (new keys would not be smaller: its own are kept, exactly)",
+                    job.label,
+                    paths.iter().map(|p| p.name()).collect::<Vec<_>>().join("+")
+                ));
+                return Ok(None);
+            }
+            Err(e @ KeyError::ShortRotations { .. }) if rotations == Rotations::Short => {
+                kept.push(format!("{}.rotation as floats ({e})", job.label));
+                rotations = Rotations::Float;
+            }
+            Err(source) => {
+                return Err(ReduceError::Keys {
+                    animation: job.animation,
+                    name: job.name.to_string(),
+                    node: label(job.graph, node),
+                    source,
+                })
+            }
+        }
     };
+    let n = keys.keys.len();
+    let rotation_bytes = if rotations == Rotations::Short { 8 } else { 16 };
     let translation = ch
         .translation
         .as_ref()
@@ -360,6 +379,7 @@ fn placed(
             keys: keys.keys,
             translation,
             rotation,
+            rotations,
         }],
         keys_after: n * paths.len(),
         bytes_after: bytes,
@@ -408,10 +428,9 @@ struct Taken {
 }
 
 impl Taken {
-    /// Takes `g` if it gains: at least a tenth fewer keys and fewer bytes written than freed
-    /// (counting the accessors it shares with the groups taken before it). Keys that are
-    /// already as good stay exactly as they are, so passes over a re-keyed file do not add
-    /// errors up.
+    /// Takes `g` if it gains: at least a tenth fewer bytes written than it frees (counting
+    /// the accessors it shares with the groups taken before it). Keys that are already as
+    /// good stay exactly as they are, so passes over a re-keyed file do not add errors up.
     fn offer(&mut self, g: Group, job: &NodeJob, ch: &NodeChannels, kept: &mut Vec<String>) {
         let before: usize = g
             .paths
@@ -421,7 +440,7 @@ impl Taken {
         let with: Vec<Path> = self.paths.iter().chain(&g.paths).copied().collect();
         let freed = old_bytes(job.view, job.animation, ch, &with)
             - old_bytes(job.view, job.animation, ch, &self.paths);
-        if 10 * g.keys_after > 9 * before || g.bytes_after >= freed {
+        if 10 * g.bytes_after > 9 * freed {
             let what = g.paths.iter().map(|p| p.name()).collect::<Vec<_>>();
             kept.push(format!(
                 "{}.{} (new keys would not be smaller: its own are kept, exactly)",
@@ -486,7 +505,10 @@ pub(super) fn rekey_node(
         })
         .collect();
     let budget = tolerance - taken.certified;
-    if let Some(g) = placed(job, node, ch, &moving, budget, &corners, kept)? {
+    let with: Vec<Path> = taken.paths.iter().chain(&moving).copied().collect();
+    let freed = old_bytes(job.view, job.animation, ch, &with)
+        - old_bytes(job.view, job.animation, ch, &taken.paths);
+    if let Some(g) = placed(job, node, ch, &moving, (budget, freed), &corners, kept)? {
         taken.offer(g, job, ch, kept);
     }
     if taken.samplers.is_empty() {
