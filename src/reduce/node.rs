@@ -314,10 +314,10 @@ fn placed(
     let mut rotations = job.opts.rotations;
     // Each 16-bit component rounds by 1/65534 at most: the rotation by twice the norm of that.
     let rounding = 2.0 * reach(corners) * 2.0 / 65534.0;
-    if rotations == Rotations::Short && rot.is_some() && rounding > 0.5 * tolerance {
+    if rotations == Rotations::Short && rot.is_some() && rounding > 0.9 * tolerance {
         kept.push(format!(
             "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
-             up to {rounding:.1e} through their rounding alone, more than half the tolerance \
+             up to {rounding:.1e} through their rounding alone, more than nine tenths of the tolerance \
              {tolerance:.3e} here)",
             job.label,
             reach(corners)
@@ -340,6 +340,14 @@ fn placed(
         };
         match place_keys(&r, &key_job, &[]) {
             Ok(k) => break k,
+            Err(KeyError::TooMany(m)) if m == most && rotations == Rotations::Short => {
+                kept.push(format!(
+                    "{}.rotation as floats (16-bit rotations would not be smaller here: their \
+                     rounding needs more keys)",
+                    job.label
+                ));
+                rotations = Rotations::Float;
+            }
             Err(KeyError::TooMany(m)) if m == most => {
                 kept.push(format!(
                     "{}.{} (new keys would not be smaller: its own are kept, exactly)",
