@@ -857,3 +857,102 @@ fn short_rotations_that_round_beyond_the_tolerance_stay_floats() {
         }
     }
 }
+
+/// A node's translation and rotation keys in the first animation of a loaded file, found by
+/// the node's name.
+fn keys_of(
+    loaded: &ratmotion::io::Loaded,
+    node: &str,
+) -> (Vec<f64>, Vec<DVec3>, Vec<f64>, Vec<DQuat>) {
+    use ratmotion::io::ChannelValues;
+    let graph = loaded.view.scene_graph(&loaded.document.bin).unwrap();
+    let (mut t, mut r) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
+    for (c, info) in loaded.view.animations[0].channels.iter().enumerate() {
+        if graph.nodes[info.node].name.as_deref() != Some(node) {
+            continue;
+        }
+        let d = loaded
+            .view
+            .channel_data(&loaded.document.bin, 0, c)
+            .unwrap();
+        match d.values {
+            ChannelValues::Translation(v) => t = (d.times, v),
+            ChannelValues::Rotation(v) => r = (d.times, v),
+            _ => {}
+        }
+    }
+    (t.0, t.1, r.0, r.1)
+}
+
+#[test]
+fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
+    // fixtures/meshopt/fig5_dense60_gltfpack_cc.glb is gltfpack 1.3's
+    //   gltfpack -i fig5_dense60.glb -o fig5_dense60_gltfpack_cc.glb -cc -af 0 -ar 16 -at 24 -kn -km
+    // of `bake teapot.obj --motion paper/fig5.json --dense --fps 60`: its keys, compressed with
+    // EXT_meshopt_compression (times unfiltered, translations EXPONENTIAL, rotations QUATERNION
+    // at 16 bits), decoded here, against the bake's own float keys made again now.
+    let d = dir("meshopt");
+    let dense = d.join("fig5_dense60.glb");
+    bake(
+        &fixture("teapot.obj"),
+        &fixture("paper/fig5.json"),
+        &dense,
+        &["--dense", "--fps", "60"],
+    );
+    let packed = fixture("meshopt/fig5_dense60_gltfpack_cc.glb");
+    let mut loaded = ratmotion::io::load(&packed).unwrap();
+    // Before decoding, the keys are refused by name.
+    let info = &loaded.view.animations[0].channels[0];
+    assert!(info.input < loaded.view.accessors.len());
+    assert!(loaded
+        .view
+        .channel_data(&loaded.document.bin, 0, 0)
+        .unwrap_err()
+        .to_string()
+        .contains("EXT_meshopt_compression"));
+    assert!(loaded.decode_animations(&packed).unwrap() >= 3);
+    let original = ratmotion::io::load(&dense).unwrap();
+    let (t0, v0, s0, q0) = keys_of(&original, "teapot");
+    let (t1, v1, s1, q1) = keys_of(&loaded, "teapot");
+    assert_eq!((t1.len(), s1.len()), (t0.len(), s0.len()));
+    assert_eq!(t1, t0, "times are stored unfiltered: exact");
+    let scale = v0.iter().map(|v| v.abs().max_element()).fold(0.0, f64::max);
+    for (a, b) in v0.iter().zip(&v1) {
+        // A 24-bit mantissa with a shared exponent: within 2^-22 of the largest component.
+        assert!(
+            (*a - *b).abs().max_element() <= scale * 2.0f64.powi(-22),
+            "{a} vs {b}"
+        );
+    }
+    for (a, b) in q0.iter().zip(&q1) {
+        // 16-bit components (three stored, one rebuilt): the same rotation to about 1e-4 rad,
+        // of unit norm to about 1e-4.
+        assert!((b.length() - 1.0).abs() < 1e-4, "{b}");
+        assert!(
+            a.normalize().dot(b.normalize()).abs() > 1.0 - 1e-8,
+            "{a} vs {b}"
+        );
+    }
+    // reduce reads the compressed file, and its output plays within the tolerance of it (a
+    // coarser one than the default: 60 fps keys with 16-bit rotations are already near it).
+    let out = d.join("out.glb");
+    let r = reduce(&packed, &out, &["--tolerance", "3e-3"]);
+    let a = &r["animations"][0];
+    assert!(a["keys_after"].as_u64() < a["keys_before"].as_u64(), "{a}");
+    let o = bin()
+        .arg("verify")
+        .arg(&out)
+        .arg("--against")
+        .arg(&packed)
+        .args(["--json", "--tolerance", "3e-3"])
+        .output()
+        .unwrap();
+    assert_eq!(ok(&o)["outcome"], "within");
+    // The decoded views are plain ones now; geometry stays compressed.
+    let j = common::glb_parts(&out).0;
+    assert!(j["extensionsUsed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e == "EXT_meshopt_compression"));
+}

@@ -2,7 +2,7 @@
 //! whose `Glb::from_slice` panics in debug builds on a header length under 12), then the
 //! typed view's readers: the scene graph with every node's geometry (quantized and compressed
 //! positions, skins, instancing, morph targets), every mesh's triangles and every channel's
-//! data; then, on every document that loads, a whole-model bake and its verification, which
+//! data (and again after decoding meshopt-compressed keys); then, on every document that loads, a whole-model bake and its verification, which
 //! must pass.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
@@ -23,6 +23,15 @@ fuzz_target!(|data: &[u8]| {
     for (a, anim) in loaded.view.animations.iter().enumerate() {
         for c in 0..anim.channels.len() {
             let _ = loaded.view.channel_data(bin, a, c);
+        }
+    }
+    // The meshopt-compressed keys decoded (as reduce, fit and verify --against do), then read.
+    let mut decoded = loaded.clone();
+    if decoded.decode_animations(path).is_ok() {
+        for (a, anim) in decoded.view.animations.iter().enumerate() {
+            for c in 0..anim.channels.len() {
+                let _ = decoded.view.channel_data(&decoded.document.bin, a, c);
+            }
         }
     }
     let Ok(graph) = loaded.view.scene_graph(bin) else {

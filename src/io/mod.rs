@@ -8,6 +8,7 @@ pub mod extensions;
 mod geometry;
 mod gltf_read;
 mod gltf_write;
+mod meshopt;
 mod obj;
 mod view;
 
@@ -108,7 +109,7 @@ pub enum Source {
 }
 
 /// A loaded input: the document, its typed view and the warnings met while loading it.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Loaded {
     /// The document.
     pub document: Document,
@@ -123,14 +124,55 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The node hierarchy at rest, with the mesh boxes; `file` names the document in errors.
-    pub fn scene_graph(&self, file: &Path) -> Result<crate::scene::SceneGraph, InputError> {
-        self.view
-            .scene_graph(&self.document.bin)
-            .map_err(|e| InputError::Gltf {
+    /// Decodes the `EXT_meshopt_compression` views that animation data reads (see
+    /// [`meshopt`]) and rebuilds the view; returns how many were decoded.
+    pub fn decode_animations(&mut self, file: &Path) -> Result<usize, InputError> {
+        let n = meshopt::decode_animation_views(&mut self.document).map_err(|message| {
+            InputError::Gltf {
+                file: file.to_path_buf(),
+                message,
+            }
+        })?;
+        if n > 0 {
+            self.view = GltfView::from_checked(&self.document).map_err(|e| InputError::Gltf {
                 file: file.to_path_buf(),
                 message: e.to_string(),
-            })
+            })?;
+        }
+        Ok(n)
+    }
+
+    /// The node hierarchy at rest, with the mesh boxes; `file` names the document in errors.
+    /// Geometry compressed with `EXT_meshopt_compression` is read from a decoded copy (the
+    /// document itself is not changed).
+    pub fn scene_graph(&self, file: &Path) -> Result<crate::scene::SceneGraph, InputError> {
+        let err = |e: String| InputError::Gltf {
+            file: file.to_path_buf(),
+            message: e,
+        };
+        if meshopt::compressed(&self.document) {
+            let mut copy = self.document.clone();
+            if meshopt::decode_all_views(&mut copy) > 0 {
+                let view = GltfView::from_checked(&copy).map_err(|e| err(e.to_string()))?;
+                return view.scene_graph(&copy.bin).map_err(|e| err(e.to_string()));
+            }
+        }
+        self.view
+            .scene_graph(&self.document.bin)
+            .map_err(|e| err(e.to_string()))
+    }
+
+    /// Decodes every `EXT_meshopt_compression` view it can, geometry too, and rebuilds the
+    /// view: for reading only (verify), never for writing.
+    pub fn decode_all(&mut self, file: &Path) -> Result<usize, InputError> {
+        let n = meshopt::decode_all_views(&mut self.document);
+        if n > 0 {
+            self.view = GltfView::from_checked(&self.document).map_err(|e| InputError::Gltf {
+                file: file.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        }
+        Ok(n)
     }
 }
 

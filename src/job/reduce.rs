@@ -81,12 +81,13 @@ pub struct ReduceOutcome {
 
 /// Loads, re-keys and writes.
 pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
-    let loaded = io::load(&job.input)?;
+    let mut loaded = io::load(&job.input)?;
     if loaded.source != Source::Gltf {
         return Err(JobError::NotGltf {
             file: job.input.clone(),
         });
     }
+    loaded.decode_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
     let (doc, report) =
         reduce(loaded.document, &loaded.view, &graph, &job.options).map_err(|source| {
@@ -179,12 +180,13 @@ impl TryFrom<crate::cli::FitArgs> for FitJob {
 
 /// Loads, fits and writes the spec; returns the report.
 pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
-    let loaded = io::load(&job.input)?;
+    let mut loaded = io::load(&job.input)?;
     if loaded.source != Source::Gltf {
         return Err(JobError::NotGltf {
             file: job.input.clone(),
         });
     }
+    loaded.decode_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
     let (spec, report) = crate::fit::fit(&loaded.view, &loaded.document.bin, &graph, &job.options)
         .map_err(|source| JobError::Fit {

@@ -78,7 +78,8 @@ pub(super) fn verify_job(a: VerifyArgs) -> Result<super::Job, UsageError> {
 pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
     let spec = SpecFile::load(&job.spec)?;
     let original = io::load(&job.input)?;
-    let baked = io::load(&job.output)?;
+    let mut baked = io::load(&job.output)?;
+    baked.decode_all(&job.output)?;
     let placements = placements(&spec, original.source, &job.spec)?;
     let graph = original.scene_graph(&job.input)?;
     let output = Baked {
@@ -101,12 +102,15 @@ pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
 
 /// Plays both files' animations and compares them.
 pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobError> {
-    let original = io::load(&job.against)?;
-    let baked = io::load(&job.output)?;
-    for (file, l) in [(&job.against, &original), (&job.output, &baked)] {
+    let mut original = io::load(&job.against)?;
+    let mut baked = io::load(&job.output)?;
+    for (file, l) in [(&job.against, &mut original), (&job.output, &mut baked)] {
         if l.source != io::Source::Gltf {
             return Err(JobError::NotGltf { file: file.clone() });
         }
+        // Nothing is written: geometry is decoded as well, for the bounds.
+        l.decode_animations(file)?;
+        l.decode_all(file)?;
     }
     verify_against(
         Baked {

@@ -60,10 +60,10 @@ console.warn = (...a) => { const s = a.join(' '); if (!seenWarnings.has(s)) { se
 const CASES = [
   { input: 'teapot.glb', kind: 'Blender OBJ->glTF (float)', spec: 'whole' },
   { input: 'teapot_gltfpack.glb', kind: 'gltfpack (KHR_mesh_quantization)', spec: 'whole', bound: ['mesh'] },
-  { input: 'teapot_gltfpack_cc.glb', kind: 'gltfpack -cc (EXT_meshopt_compression)', spec: 'whole', bound: ['declared bounds'] },
+  { input: 'teapot_gltfpack_cc.glb', kind: 'gltfpack -cc (EXT_meshopt_compression)', spec: 'whole', bound: ['mesh'] },
   { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'whole' },
   { input: 'teapot_gt_quantize.glb', kind: 'gltf-transform quantize', spec: 'lid' },
-  { input: 'teapot_gt_meshopt.glb', kind: 'gltf-transform meshopt', spec: 'whole', bound: ['declared bounds'] },
+  { input: 'teapot_gt_meshopt.glb', kind: 'gltf-transform meshopt', spec: 'whole', bound: ['mesh'] },
   { input: 'teapot_gt_draco.glb', kind: 'gltf-transform draco', spec: 'whole', bound: ['declared bounds'] },
   { input: 'hierarchy.glb', kind: 'fixture (camera, matrix, animation)', spec: 'whole' },
   { input: 'skinned.glb', kind: 'Blender skin (3-bone chain)', spec: 'whole', bound: ['skinned'] },
@@ -352,7 +352,7 @@ for (const c of CASES) {
 }
 
 // --- reduce: re-keying animations of these files -------------------------------------------------
-// Each input gets a dense 60 fps bake of its spec (the animation to re-key); `reduce` re-keys it
+// Each input gets a dense 240 fps bake of its spec (the animation to re-key); `reduce` re-keys it
 // (LINEAR and CUBICSPLINE), then `verify --against`, the validator (nothing added to what the
 // dense file had) and three.js playing both files (node world transforms, skinned vertices,
 // instances, morphed vertices) at the same times must agree within the tolerance.
@@ -362,25 +362,47 @@ const REDUCE_CASES = [
   { input: 'instancing.glb', spec: 'instanced', kind: 'reduce: instancing (12)' },
   { input: 'morph.glb', spec: 'whole', kind: 'reduce: Blender shape keys' },
   { input: 'hierarchy.glb', spec: 'whole', kind: 'reduce: fixture (camera, matrix, animation)' },
+  // The dense bake compressed by the tools themselves (EXT_meshopt_compression on the keys:
+  // EXPONENTIAL translations, QUATERNION rotations), which reduce decodes; three.js decodes it
+  // with its own meshopt decoder. 16-bit rotations take some of the default tolerance, so the
+  // re-keying gets a coarser one.
+  { input: 'teapot.glb', spec: 'whole', kind: 'reduce: gltfpack -cc keys (meshopt)', compress: 'gltfpack', tolerance: '3e-3' },
+  { input: 'skinned.glb', spec: 'skin_bone', kind: 'reduce: gltf-transform meshopt keys', compress: 'gltf-transform', tolerance: '2e-3' },
 ];
+
+/** The dense bake compressed by `tool`: gltfpack keeping every key and node (16-bit rotations,
+ * 24-bit translations), or glTF-Transform's meshopt command. */
+function compressed(dense, tool) {
+  const out = dense.replace(/\.glb$/, `_${tool}.glb`);
+  if (fs.existsSync(out)) return out;
+  const exe = path.join(here, 'node_modules', '.bin', tool);
+  const argv = tool === 'gltfpack'
+    ? ['-i', dense, '-o', out, '-cc', '-af', '0', '-ar', '16', '-at', '24', '-kn', '-km']
+    : ['meshopt', dense, out];
+  const r = spawnSync(exe, argv, { encoding: 'utf8', timeout: 180_000 });
+  if (r.status !== 0) throw new Error(`${tool}: ${firstLine(r.stderr || r.stdout)}`);
+  return out;
+}
 
 async function reduceCase(c, interp) {
   const row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: {}, details: [], ok: false };
   const stem = `${path.basename(c.input).replace(/\.[^.]+$/, '')}_${c.spec}`;
-  const dense = path.join(work, 'out', `${stem}_dense60.glb`);
-  const out = path.join(work, 'out', `${stem}_reduced_${interp}.glb`);
+  const dense = path.join(work, 'out', `${stem}_dense240.glb`);
+  const out = path.join(work, 'out', `${stem}${c.compress ? `_${c.compress}` : ''}_reduced_${interp}.glb`);
   if (!fs.existsSync(dense)) {
-    const b = run(['bake', c.inPath, '--motion', c.specPath, '-o', dense, '--dense', '--fps', '60', '--quiet']);
+    const b = run(['bake', c.inPath, '--motion', c.specPath, '-o', dense, '--dense', '--fps', '240', '--quiet']);
     if (b.status !== 0) { row.details.push(`dense bake: ${firstLine(b.stderr)}`); row.cells.bake = `${b.status}`; return row; }
   }
-  const r = run(['reduce', dense, '-o', out, '--interpolation', interp, '--json']);
+  const input = c.compress ? compressed(dense, c.compress) : dense;
+  const given = c.tolerance ? ['--tolerance', c.tolerance] : [];
+  const r = run(['reduce', input, '-o', out, '--interpolation', interp, '--json', ...given]);
   row.cells.bake = `${r.status}`;
   if (r.status !== 0) { row.details.push(`reduce: ${firstLine(r.stderr)}`); return row; }
   const rep = JSON.parse(r.stdout);
   const tol = rep.tolerance;
   const checks = [rep.within_tolerance === true];
   row.details.push('reduce: ' + rep.animations.map((a) => `\`${a.name}\` ${a.keys_before} -> ${a.keys_after} keys, ${a.bytes_before} -> ${a.bytes_after} bytes, certified ${exp(a.certified_error)}`).join('; '));
-  const v = run(['verify', out, '--against', dense, '--json']);
+  const v = run(['verify', out, '--against', input, '--json', ...given]);
   try {
     const j = JSON.parse(v.stdout);
     row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
@@ -391,7 +413,7 @@ async function reduceCase(c, interp) {
     checks.push(false);
   }
   try {
-    const { added } = await validatorAdded(dense, out);
+    const { added } = await validatorAdded(input, out);
     row.cells.validator = added.length ? added.map((x) => x.code).join(', ') : 'none';
     checks.push(added.length === 0);
   } catch (e) {
@@ -399,7 +421,7 @@ async function reduceCase(c, interp) {
     checks.push(false);
   }
   try {
-    const A = await loadGltf(dense), B = await loadGltf(out);
+    const A = await loadGltf(input), B = await loadGltf(out);
     const clips = A.animations.map((a) => a.name);
     const worst = { corners: 0, morphed: 0, skinned: 0, instanced: 0 };
     const count = {};
