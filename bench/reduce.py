@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Issue #13's benchmark: re-keying existing animations, ratmotion `reduce` against gltfpack
-(`-af` at rates up to the lowest that meets the tolerance, and its default 30 Hz) and
-`gltf-transform resample`, side by side in one run. Inputs: ratmotion's dense 240 fps bakes of
+(`-af` at rates up to the lowest that meets the tolerance, and its default 30 Hz),
+`gltf-transform resample` and `gltf-transform optimize`, side by side in one run. Inputs: ratmotion's dense 240 fps bakes of
 the paper's figures (made by the key benchmark) and a long animation made here (60 s, 50
 animated nodes, keys at 30 fps). Every output is measured by `ratmotion verify OUT --against IN`
 (sampled maximum and certified bound) against the tolerance (1e-4 of the scene's diagonal).
@@ -188,6 +188,14 @@ for name, inp in inputs:
     out = work / f"{inp.stem}_resample.glb"
     r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)])
     record("gltf-transform resample", out, dt, r.returncode == 0)
+    # optimize, with what would change the scene or the meshes off (its compression quantizes
+    # the meshes into new node transforms, which verify --against does not compare): its
+    # animation steps.
+    out = work / f"{inp.stem}_optimize.glb"
+    r, dt = timed([str(npx / "gltf-transform"), "optimize", str(inp), str(out), "--compress", "false", "--flatten", "false",
+                   "--join", "false", "--instance", "false", "--simplify", "false", "--palette", "false",
+                   "--texture-compress", "false", "--prune", "false", "--weld", "false"])
+    record("gltf-transform optimize", out, dt, r.returncode == 0)
     rows.append((name, k0, b0, results, passing))
     print(name, k0, b0, passing, flush=True)
     for x in results:

@@ -6,7 +6,7 @@
 //! number of controls grows until the certified bound ([`crate::bound`]) between the fitted
 //! motion and the animation, at the corners of what the node moves, is within the tolerance.
 
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use serde::Serialize;
 use serde_json::{json, Value};
 
@@ -195,7 +195,7 @@ pub fn fit(
             );
             best = best.min(c.bound * stretch + scale_error);
             if c.bound <= local_tol {
-                let spec = spec_json(&m, &opts.node, end - start);
+                let spec = spec_json(&m, &opts.node);
                 return Ok((
                     spec,
                     FitReport {
@@ -355,33 +355,11 @@ fn least_squares(
     BSplineMotion::from_controls(degree, knots, atb).ok()
 }
 
-/// The fitted motion as a `bspline` spec: each control dual quaternion `(r, d)` as the pose
-/// `(r / |r|, translation)` with the dual weight `|r| + eps (d . r / |r|)`.
-fn spec_json(m: &BSplineMotion, node: &str, duration: f64) -> Value {
-    let poses: Vec<Value> = m
-        .controls()
-        .iter()
-        .map(|c| {
-            let w = c.real.length();
-            let q = c.real / w;
-            let w0 = c.dual.dot(q);
-            let d = (c.dual - q * w0) * (2.0 / w);
-            let t = DQuat::from_vec4(d) * DQuat::from_vec4(q).conjugate();
-            json!({
-                "translation": [t.x, t.y, t.z],
-                "rotation": {"quaternion": [q.x, q.y, q.z, q.w]},
-                "weight": [w, w0],
-            })
-        })
-        .collect();
-    json!({
-        "name": node,
-        "target": node,
-        "kind": "bspline",
-        "degree": m.degree(),
-        "duration": duration,
-        "knots": m.knots(),
-        "keep_signs": true,
-        "poses": poses,
-    })
+/// The fitted motion as a `bspline` spec driving `node`.
+fn spec_json(m: &BSplineMotion, node: &str) -> Value {
+    let mut obj = serde_json::Map::new();
+    obj.insert("name".into(), json!(node));
+    obj.insert("target".into(), json!(node));
+    obj.extend(crate::spec::bspline_json(m));
+    Value::Object(obj)
 }

@@ -377,24 +377,27 @@ fn bad_specs_exit_2_with_file_and_place_and_leave_no_output() {
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope.json"));
-    // Reparam of a B-spline: refused, naming the motion.
+    // Reparam of a B-spline: written back as a bspline (an interpolating motion is what is
+    // refused: tests/cli_seam.rs).
     std::fs::write(
         dir.path().join("bs.json"),
-        r#"{"motions": [{"kind": "bspline", "poses": [{}, {}, {}]}]}"#,
+        r#"{"motions": [{"kind": "bspline", "poses": [{}, {"translation": [1, 0, 0]}, {}]}]}"#,
     )
     .unwrap();
     let out = run(
         dir.path(),
         &[
-            "reparam", "--motion", "bs.json", "--lambda", "2", "-o", "out.json",
+            "reparam", "--motion", "bs.json", "--lambda", "2", "-o", "bs2.json",
         ],
     );
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("bs.json: motions[0]") && stderr.contains("bezier"),
-        "{stderr}"
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+    let back: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("bs2.json")).unwrap()).unwrap();
+    assert_eq!(back["motions"][0]["kind"], "bspline");
     assert!(!dir.path().join("out.json").exists());
 }
 

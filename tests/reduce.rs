@@ -956,3 +956,53 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
         .iter()
         .any(|e| e == "EXT_meshopt_compression"));
 }
+
+#[test]
+fn a_fitted_spec_takes_reparam_like_any_other() {
+    use ratmotion::motion::Motion;
+    let d = dir("fit-reparam");
+    let dense = d.join("dense.glb");
+    bake(
+        &fixture("teapot.obj"),
+        &fixture("paper/fig1a.json"),
+        &dense,
+        &["--dense", "--fps", "120"],
+    );
+    let fitted = d.join("fitted.json");
+    let o = bin()
+        .arg("fit")
+        .arg(&dense)
+        .args(["--node", "teapot", "--json", "-o"])
+        .arg(&fitted)
+        .output()
+        .unwrap();
+    ok(&o);
+    let slow = d.join("slow.json");
+    let o = bin()
+        .arg("reparam")
+        .arg("--motion")
+        .arg(&fitted)
+        .args(["--lambda", "2.5", "-o"])
+        .arg(&slow)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = ratmotion::spec::SpecFile::load(&fitted).unwrap();
+    let b = ratmotion::spec::SpecFile::load(&slow).unwrap();
+    let (ma, mb) = (&a.motions[0], &b.motions[0]);
+    assert_eq!(mb.target.as_deref(), Some("teapot"));
+    let (t0, t1) = ma.motion.domain();
+    assert_eq!(mb.motion.domain(), (t0, t1));
+    // The same path at another speed: the written-back spec at u is the fitted one at
+    // u / (2.5 (1 - u) + u), in normalized time.
+    for k in 0..=50 {
+        let u = f64::from(k) / 50.0;
+        let s = u / (2.5 * (1.0 - u) + u);
+        let (p, q) = (
+            mb.motion.pose(t0 + u * (t1 - t0)),
+            ma.motion.pose(t0 + s * (t1 - t0)),
+        );
+        assert!((p.translation - q.translation).length() < 1e-9, "{u}");
+        assert!(p.rotation.dot(q.rotation).abs() > 1.0 - 1e-12, "{u}");
+    }
+}

@@ -99,8 +99,11 @@ pub enum UsageError {
 /// Why `reparam` cannot take a motion.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReparamError {
-    /// Not a Bézier motion.
-    #[error("reparam applies to bezier motions only (this one is {} motion)", .0.with_article())]
+    /// Neither a Bézier nor a B-spline motion.
+    #[error(
+        "reparam applies to bezier and bspline motions only (this one is {} motion)",
+        .0.with_article()
+    )]
     NotBezier(crate::spec::Kind),
     /// The reparameterized weights do not make a motion.
     #[error("--lambda {lambda}: {source}")]

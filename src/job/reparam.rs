@@ -11,7 +11,7 @@ use crate::spec::{AnyMotion, MotionSpec, SpecFile};
 /// A checked reparam job.
 #[derive(Clone, Debug)]
 pub struct ReparamJob {
-    /// The motion spec; every motion must be a bezier.
+    /// The motion spec; every motion must be a bezier or a bspline.
     pub spec: PathBuf,
     /// The factor lambda (positive and finite).
     pub lambda: f64,
@@ -42,19 +42,27 @@ impl ReparamJob {
                 place: place(&self.spec, spec.single, i),
                 source,
             };
-            let AnyMotion::Bezier(b) = &m.motion else {
-                return Err(fail(ReparamError::NotBezier(m.motion.kind())));
-            };
-            let motion = b.reparameterize(self.lambda).map_err(|source| {
+            let lambda = |source| {
                 fail(ReparamError::Lambda {
                     lambda: self.lambda,
                     source,
                 })
-            })?;
+            };
+            let motion = match &m.motion {
+                AnyMotion::Bezier(b) => {
+                    AnyMotion::Bezier(b.reparameterize(self.lambda).map_err(lambda)?)
+                }
+                AnyMotion::BSpline(b) => {
+                    AnyMotion::BSpline(b.reparameterize(self.lambda).map_err(lambda)?)
+                }
+                AnyMotion::Interpolate(_) => {
+                    return Err(fail(ReparamError::NotBezier(m.motion.kind())))
+                }
+            };
             motions.push(MotionSpec {
                 name: m.name.clone(),
                 target: m.target.clone(),
-                motion: AnyMotion::Bezier(motion),
+                motion,
             });
         }
         let out = SpecFile {

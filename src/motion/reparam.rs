@@ -1,6 +1,8 @@
-//! Reparameterization of a rational Bézier motion by its weights (Eqs. 26-29).
+//! Reparameterization of a rational Bézier motion by its weights (Eqs. 26-29), and of a
+//! rational B-spline motion by its weights and knots.
 
 use super::bezier::BezierMotion;
+use super::bspline::BSplineMotion;
 use super::MotionError;
 
 impl BezierMotion {
@@ -24,11 +26,90 @@ impl BezierMotion {
     }
 }
 
+impl BSplineMotion {
+    /// The same path at another speed, by the same rational change of parameter as
+    /// [`BezierMotion::reparameterize`] over the knot domain: in normalized time `u`,
+    /// `pose_new(u) = pose_old(u / (lambda (1 - u) + u))`. Each knot `k` moves to
+    /// `k lambda / (1 - k + k lambda)` and each homogeneous control `i` of degree `p` is scaled
+    /// by `prod_{j=i+1}^{i+p} (lambda (1 - k_j) + k_j)` over the new knots `k_j` (real and dual
+    /// parts alike). With the knots of a Bézier (`p + 1` zeros, `p + 1` ones) that is
+    /// `lambda^(p-i)`, Eq. 27.
+    pub fn reparameterize(&self, lambda: f64) -> Result<BSplineMotion, MotionError> {
+        check_lambda(lambda)?;
+        let p = self.degree();
+        let old = self.knots();
+        let (k0, k1) = (old[0], old[old.len() - 1]);
+        let normalized: Vec<f64> = old
+            .iter()
+            .map(|&k| {
+                let u = (k - k0) / (k1 - k0);
+                (u * lambda / (1.0 - u + u * lambda)).clamp(0.0, 1.0)
+            })
+            .collect();
+        let h = |s: f64| lambda * (1.0 - s) + s;
+        let controls = self
+            .controls()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let f: f64 = normalized[i + 1..=i + p].iter().map(|&s| h(s)).product();
+                c.weighted(crate::math::dual::Dual::real(f))
+            })
+            .collect();
+        let knots = normalized.iter().map(|&s| k0 + s * (k1 - k0)).collect();
+        BSplineMotion::from_controls(p, knots, controls)
+    }
+}
+
 /// Refuses a reparameterization factor that is zero, negative or not finite.
 pub fn check_lambda(lambda: f64) -> Result<(), MotionError> {
     if lambda > 0.0 && lambda.is_finite() {
         Ok(())
     } else {
         Err(MotionError::Lambda(lambda))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::dual::Dual;
+    use crate::math::pose::Pose;
+    use crate::motion::Motion;
+    use glam::{DQuat, DVec3};
+
+    #[test]
+    fn a_reparameterized_bspline_plays_the_same_poses_at_the_moved_times() {
+        // Degree 3, seven controls with dual weights, uneven interior knots over 2 s.
+        let poses: Vec<Pose> = (0..7)
+            .map(|i| {
+                let x = f64::from(i);
+                Pose {
+                    rotation: DQuat::from_axis_angle(
+                        DVec3::new(1.0, x, 2.0 - x).normalize(),
+                        0.4 * x,
+                    ),
+                    translation: DVec3::new(x, (0.7 * x).sin(), 0.2 * x * x),
+                }
+            })
+            .collect();
+        let weights: Vec<Dual> = (0..7)
+            .map(|i| Dual::new(1.0 + 0.3 * f64::from(i % 3), 0.2 * f64::from(i % 2)))
+            .collect();
+        let knots = [0.0, 0.0, 0.0, 0.0, 0.15, 0.5, 0.55, 1.0, 1.0, 1.0, 1.0];
+        let m = BSplineMotion::try_new(&poses, &weights, 3, &knots, 2.0).unwrap();
+        for lambda in [0.25, 0.7, 3.0] {
+            let r = m.reparameterize(lambda).unwrap();
+            for k in 0..=40 {
+                let u = f64::from(k) / 40.0;
+                let s = u / (lambda * (1.0 - u) + u);
+                let (a, b) = (r.pose(2.0 * u), m.pose(2.0 * s));
+                assert!(
+                    (a.translation - b.translation).length() < 1e-9,
+                    "lambda {lambda}, u {u}: {a:?} vs {b:?}"
+                );
+                assert!(a.rotation.dot(b.rotation).abs() > 1.0 - 1e-12);
+            }
+        }
     }
 }

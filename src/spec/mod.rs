@@ -428,9 +428,10 @@ impl SpecFile {
         }
     }
 
-    /// The spec as JSON: Bézier motions are written in full (control poses as unit
-    /// quaternions, weights as `[w, w0]`, `keep_signs: true` so that the signs are kept as
-    /// written). Other kinds are refused, naming the motion.
+    /// The spec as JSON: Bézier and B-spline motions are written in full (control poses as
+    /// unit quaternions, weights as `[w, w0]`, B-spline knots in seconds, `keep_signs: true` so
+    /// that the signs are kept as written). Interpolating motions are refused, naming the
+    /// motion.
     pub fn to_json(&self) -> Result<Value, WriteBackError> {
         let motions = self
             .motions
@@ -451,8 +452,50 @@ impl SpecFile {
     }
 }
 
-/// A Bézier motion as JSON; `None` for the other kinds.
+/// A B-spline motion as a `bspline` spec object (without `name` and `target`): each control
+/// dual quaternion `(r, d)` as the pose `(r / |r|, translation)` with the dual weight
+/// `|r| + eps (d . r / |r|)`, the knots in seconds, `keep_signs: true`.
+pub fn bspline_json(m: &BSplineMotion) -> serde_json::Map<String, Value> {
+    let poses: Vec<Value> = m
+        .controls()
+        .iter()
+        .map(|c| {
+            let w = c.real.length();
+            let q = c.real / w;
+            let w0 = c.dual.dot(q);
+            let d = (c.dual - q * w0) * (2.0 / w);
+            let t = glam::DQuat::from_vec4(d) * glam::DQuat::from_vec4(q).conjugate();
+            json!({
+                "translation": [t.x, t.y, t.z],
+                "rotation": {"quaternion": [q.x, q.y, q.z, q.w]},
+                "weight": [w, w0],
+            })
+        })
+        .collect();
+    let knots = m.knots();
+    let mut obj = serde_json::Map::new();
+    obj.insert("kind".into(), json!("bspline"));
+    obj.insert("degree".into(), json!(m.degree()));
+    obj.insert("duration".into(), json!(knots[knots.len() - 1] - knots[0]));
+    obj.insert("knots".into(), json!(knots));
+    obj.insert("keep_signs".into(), json!(true));
+    obj.insert("poses".into(), Value::Array(poses));
+    obj
+}
+
+/// A Bézier or B-spline motion as JSON; `None` for the other kinds.
 fn motion_to_json(m: &MotionSpec) -> Option<Value> {
+    if let AnyMotion::BSpline(b) = &m.motion {
+        let mut obj = serde_json::Map::new();
+        if let Some(name) = &m.name {
+            obj.insert("name".into(), json!(name));
+        }
+        if let Some(target) = &m.target {
+            obj.insert("target".into(), json!(target));
+        }
+        obj.extend(bspline_json(b));
+        return Some(Value::Object(obj));
+    }
     let AnyMotion::Bezier(b) = &m.motion else {
         return None;
     };
