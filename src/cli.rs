@@ -67,6 +67,9 @@ pub struct FramesArgs {
     /// Output format; default: from the output's extension (JSON for `-`).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
+    /// A glTF file whose nodes' rest transforms give the poses written as `{"node": NAME}`.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
 }
 
 /// `trajectory`.
@@ -82,6 +85,9 @@ pub struct TrajectoryArgs {
     /// Output file, or `-` for standard output.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// A glTF file whose nodes' rest transforms give the poses written as `{"node": NAME}`.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
 }
 
 /// `bake`.
@@ -257,6 +263,9 @@ pub struct PreviewArgs {
     /// Picture size in pixels, `WIDTHxHEIGHT`.
     #[arg(long, default_value = "1000x750")]
     pub size: String,
+    /// A glTF file whose nodes' rest transforms give the poses written as `{"node": NAME}`.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
 }
 
 /// `plot`.
@@ -274,6 +283,9 @@ pub struct PlotArgs {
     /// Output: `.svg` or `.png`.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// A glTF file whose nodes' rest transforms give the poses written as `{"node": NAME}`.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
 }
 
 /// `reparam`.

@@ -233,9 +233,26 @@ fn written_bezier_specs_read_back_to_the_same_motion() {
         );
         assert!((a - b).max_abs() < 1e-14, "t {t}");
     }
-    // Other kinds are refused.
-    let bs = parse(r#"{"kind": "bspline", "poses": [{}, {}, {}]}"#).unwrap();
-    assert!(bs
+    // A B-spline is written back as one (controls as poses with dual weights, its knots):
+    // the same motion read back.
+    let bs = parse(
+        r#"{"kind": "bspline", "degree": 2, "duration": 2, "knots": [0, 0, 0, 0.3, 1, 1, 1],
+            "poses": [{}, {"translation": [1, 0, 0], "weight": [2, 0.5]},
+                      {"rotation": {"axis": [0, 0, 1], "angle_deg": 90}}, {"translation": [0, 2, 1]}]}"#,
+    )
+    .unwrap();
+    let back = parse(&serde_json::to_string(&bs.to_json().unwrap()).unwrap()).unwrap();
+    for j in 0..=20 {
+        let t = 2.0 * f64::from(j) / 20.0;
+        let (a, b) = (bs.motions[0].motion.eval(t), back.motions[0].motion.eval(t));
+        assert!((a - b).max_abs() < 1e-12, "t {t}");
+    }
+    // Interpolating motions are refused.
+    let im = parse(
+        r#"{"kind": "interpolate", "poses": [{"time": 0}, {"time": 1, "translation": [1, 0, 0]}]}"#,
+    )
+    .unwrap();
+    assert!(im
         .to_json()
         .unwrap_err()
         .to_string()

@@ -165,8 +165,13 @@ pub fn run_bake(
     job: &BakeJob,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<BakeOutcome, JobError> {
-    let spec = SpecFile::load(&job.spec)?;
+    // A spec error comes before the input's, except that node poses need the input.
+    let spec = match SpecFile::load(&job.spec) {
+        Err(e) if !e.needs_scene() => return Err(e.into()),
+        r => r,
+    };
     let loaded = io::load(&job.input)?;
+    let spec = super::spec_in_input(spec, &job.spec, &loaded, &job.input)?;
     let placements = placements(&spec, loaded.source, &job.spec)?;
     let graph = loaded.scene_graph(&job.input)?;
     let name = animation_name(&job.spec);

@@ -36,6 +36,8 @@ pub enum FramesFormat {
 /// A checked frames job.
 #[derive(Clone, Debug)]
 pub struct FramesJob {
+    /// The scene node poses are read off (`--scene`).
+    pub scene: Option<PathBuf>,
     /// The motion spec.
     pub spec: PathBuf,
     /// Where the frames are taken.
@@ -66,6 +68,7 @@ impl TryFrom<FramesArgs> for FramesJob {
             (None, None) => return Err(UsageError::NoTimes),
         };
         Ok(FramesJob {
+            scene: a.scene,
             spec: a.motion,
             times,
             output,
@@ -77,7 +80,7 @@ impl TryFrom<FramesArgs> for FramesJob {
 impl FramesJob {
     /// Samples every motion and writes the frames.
     pub fn run(&self) -> Result<(), JobError> {
-        let spec = SpecFile::load(&self.spec)?;
+        let spec = super::load_spec(&self.spec, self.scene.as_deref())?;
         let (fps, frames): (Option<f64>, Vec<_>) = match &self.times {
             Times::Grid(fps) => {
                 let motions: Vec<&(dyn Motion + Sync)> =
@@ -129,6 +132,8 @@ impl FramesJob {
 /// A checked trajectory job.
 #[derive(Clone, Debug)]
 pub struct TrajectoryJob {
+    /// The scene node poses are read off (`--scene`).
+    pub scene: Option<PathBuf>,
     /// The motion spec.
     pub spec: PathBuf,
     /// The model points.
@@ -142,6 +147,7 @@ impl TryFrom<TrajectoryArgs> for TrajectoryJob {
 
     fn try_from(a: TrajectoryArgs) -> Result<TrajectoryJob, UsageError> {
         Ok(TrajectoryJob {
+            scene: a.scene,
             spec: a.motion,
             points: a.point.chunks(3).map(point).collect::<Result<_, _>>()?,
             output: Destination::from_arg(&a.output),
@@ -152,7 +158,7 @@ impl TryFrom<TrajectoryArgs> for TrajectoryJob {
 impl TrajectoryJob {
     /// Writes the trajectories as JSON.
     pub fn run(&self) -> Result<(), JobError> {
-        let spec = SpecFile::load(&self.spec)?;
+        let spec = super::load_spec(&self.spec, self.scene.as_deref())?;
         let doc = trajectory_json(&spec, &self.points);
         write_atomic(&self.output, &[&self.spec], |w| {
             serde_json::to_writer_pretty(&mut *w, &doc)?;

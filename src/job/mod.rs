@@ -33,6 +33,44 @@ use crate::preview::{PreviewError, RenderError};
 use crate::spec::{SpecError, WriteBackError};
 use crate::verify::{VerifyError, VerifyReport};
 
+/// Loads a spec, reading poses written as nodes off the glTF file `scene` when one is given.
+pub(crate) fn load_spec(
+    spec: &Path,
+    scene: Option<&Path>,
+) -> Result<crate::spec::SpecFile, JobError> {
+    let Some(scene) = scene else {
+        return Ok(crate::spec::SpecFile::load(spec)?);
+    };
+    let loaded = crate::io::load(scene)?;
+    if loaded.source != crate::io::Source::Gltf {
+        return Err(JobError::NotGltf {
+            file: scene.to_path_buf(),
+        });
+    }
+    let graph = loaded.scene_graph(scene)?;
+    let nodes = crate::spec::NodePoses::new(&graph, loaded.document.array("nodes"), scene);
+    Ok(crate::spec::SpecFile::load_in(spec, Some(&nodes))?)
+}
+
+/// A spec as loaded, or, when it has poses written as nodes, loaded again reading them off
+/// the glTF input (bake and verify).
+pub(crate) fn spec_in_input(
+    first: Result<crate::spec::SpecFile, SpecError>,
+    spec: &Path,
+    input: &crate::io::Loaded,
+    input_path: &Path,
+) -> Result<crate::spec::SpecFile, JobError> {
+    match first {
+        Err(e) if e.needs_scene() && input.source == crate::io::Source::Gltf => {
+            let graph = input.scene_graph(input_path)?;
+            let nodes =
+                crate::spec::NodePoses::new(&graph, input.document.array("nodes"), input_path);
+            Ok(crate::spec::SpecFile::load_in(spec, Some(&nodes))?)
+        }
+        r => Ok(r?),
+    }
+}
+
 /// Arguments that cannot make a job (exit code 2), named by their flags.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UsageError {

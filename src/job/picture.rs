@@ -11,7 +11,6 @@ use crate::preview::plot::{plot, speeds};
 use crate::preview::{
     builtin_teapot, named_view, preview, to_png, to_svg, triangles, Picture, PreviewOptions,
 };
-use crate::spec::SpecFile;
 
 /// A picture's format, from the output's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +57,8 @@ fn write_picture(
 /// A checked preview job.
 #[derive(Clone, Debug)]
 pub struct PreviewJob {
+    /// The scene node poses are read off (`--scene`).
+    pub scene: Option<PathBuf>,
     /// The motion spec (its first motion is drawn).
     pub spec: PathBuf,
     /// The mesh; `None`: the built-in teapot.
@@ -113,6 +114,7 @@ impl TryFrom<PreviewArgs> for PreviewJob {
             ..Default::default()
         };
         Ok(PreviewJob {
+            scene: a.scene.clone(),
             format: PictureFormat::of(&a.output)?,
             spec: a.motion,
             mesh: a.mesh,
@@ -126,8 +128,13 @@ impl TryFrom<PreviewArgs> for PreviewJob {
 impl PreviewJob {
     /// Draws and writes the picture.
     pub fn run(&self) -> Result<(), JobError> {
-        let spec = SpecFile::load(&self.spec)?;
-        let other = self.compare.as_deref().map(SpecFile::load).transpose()?;
+        let scene = self.scene.as_deref();
+        let spec = super::load_spec(&self.spec, scene)?;
+        let other = self
+            .compare
+            .as_deref()
+            .map(|c| super::load_spec(c, scene))
+            .transpose()?;
         let (mesh, mesh_file) = match &self.mesh {
             Some(m) => (io::load(m)?, m.clone()),
             None => (builtin_teapot()?, PathBuf::from("teapot.obj")),
@@ -155,6 +162,8 @@ impl PreviewJob {
 /// A checked plot job.
 #[derive(Clone, Debug)]
 pub struct PlotJob {
+    /// The scene node poses are read off (`--scene`).
+    pub scene: Option<PathBuf>,
     /// The motion spec (its first motion is plotted).
     pub spec: PathBuf,
     /// A second spec to compare.
@@ -172,6 +181,7 @@ impl TryFrom<PlotArgs> for PlotJob {
 
     fn try_from(a: PlotArgs) -> Result<PlotJob, UsageError> {
         Ok(PlotJob {
+            scene: a.scene.clone(),
             point: if a.point.is_empty() {
                 DVec3::ZERO
             } else {
@@ -190,7 +200,7 @@ impl PlotJob {
     pub fn run(&self) -> Result<(), JobError> {
         let mut series = Vec::new();
         for f in std::iter::once(&self.spec).chain(&self.compare) {
-            let s = SpecFile::load(f)?;
+            let s = super::load_spec(f, self.scene.as_deref())?;
             let m = &s.motions[0];
             let label = m.name.clone().unwrap_or_else(|| f.display().to_string());
             series.push((label, speeds(&m.motion, self.point, 400)));

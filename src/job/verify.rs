@@ -76,8 +76,13 @@ pub(super) fn verify_job(a: VerifyArgs) -> Result<super::Job, UsageError> {
 
 /// Re-imports the baked file and compares it with the exact motions applied to the input.
 pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
-    let spec = SpecFile::load(&job.spec)?;
+    // A spec error comes before the input's, except that node poses need the input.
+    let spec = match SpecFile::load(&job.spec) {
+        Err(e) if !e.needs_scene() => return Err(e.into()),
+        r => r,
+    };
     let original = io::load(&job.input)?;
+    let spec = super::spec_in_input(spec, &job.spec, &original, &job.input)?;
     let mut baked = io::load(&job.output)?;
     baked.decode_all(&job.output)?;
     let placements = placements(&spec, original.source, &job.spec)?;

@@ -6,6 +6,7 @@
 //! reference is in the README.
 
 mod field;
+mod nodes;
 mod raw;
 
 use std::path::{Path, PathBuf};
@@ -16,6 +17,7 @@ use serde_json::{json, Value};
 
 use field::FieldError;
 pub use field::{FieldPath, Segment};
+pub use nodes::{NodePoses, NEEDS_SCENE};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -62,6 +64,13 @@ pub enum SpecError {
     },
 }
 
+impl SpecError {
+    /// Whether the spec has poses written as nodes and no scene was given to read them from.
+    pub fn needs_scene(&self) -> bool {
+        matches!(self, SpecError::Invalid { message, .. } if message.contains(NEEDS_SCENE))
+    }
+}
+
 fn field_prefix(field: &FieldPath) -> String {
     if field.is_root() {
         String::new()
@@ -73,8 +82,8 @@ fn field_prefix(field: &FieldPath) -> String {
 /// A spec that cannot be written back.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "motions[{motion}]: only bezier motions can be written back as control poses (this one \
-     is {} motion)",
+    "motions[{motion}]: only bezier and bspline motions can be written back as control poses \
+     (this one is {} motion)",
     kind.with_article()
 )]
 pub struct WriteBackError {
@@ -198,14 +207,15 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
             format!("a motion needs at least 2 poses, found {}", raw_poses.len()),
         ));
     }
-    let mut rotations: Vec<DQuat> = raw_poses.iter().map(|p| p.rotation.0).collect();
+    let written = written_poses(&raw_poses, raw.target.as_deref())?;
+    let mut rotations: Vec<DQuat> = written.iter().map(|p| p.rotation).collect();
     if !raw.keep_signs.unwrap_or(false) {
         continuous_signs(&mut rotations);
     }
     let poses: Vec<Pose> = rotations
         .iter()
-        .zip(&raw_poses)
-        .map(|(&r, p)| Pose::new(r, p.translation.0))
+        .zip(&written)
+        .map(|(&r, p)| Pose::new(r, p.translation))
         .collect();
     let weights: Vec<Dual> = raw_poses.iter().map(|p| p.weight.0).collect();
     let n = poses.len();
@@ -271,6 +281,31 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
     })
 }
 
+/// Each pose as written: its translation and rotation (defaults: none, identity), or the
+/// rest transform of its `node` in the scene (for a motion with `target`, in the frame of the
+/// target's parent).
+fn written_poses(raw: &[raw::RawPose], target: Option<&str>) -> Result<Vec<Pose>, FieldError> {
+    raw.iter()
+        .enumerate()
+        .map(|(i, p)| match &p.node {
+            Some(name) => {
+                if p.translation.is_some() || p.rotation.is_some() {
+                    return Err(at_pose(
+                        i,
+                        "node",
+                        "a pose has `node` or `translation`/`rotation`, never both",
+                    ));
+                }
+                nodes::resolve(name, target).map_err(|m| at_pose(i, "node", m))
+            }
+            None => Ok(Pose::new(
+                p.rotation.as_ref().map_or(DQuat::IDENTITY, |r| r.0),
+                p.translation.as_ref().map_or(glam::DVec3::ZERO, |t| t.0),
+            )),
+        })
+        .collect()
+}
+
 /// The interpolating motion through `poses` at `times` (each required).
 fn interpolating(
     duration: Option<f64>,
@@ -327,8 +362,14 @@ fn motion_error_field(e: &MotionError, kind: Kind) -> FieldError {
 }
 
 impl SpecFile {
-    /// Reads and checks a spec file (at most [`MAX_SPEC_BYTES`]).
+    /// Reads and checks a spec file (at most [`MAX_SPEC_BYTES`]); poses written as nodes are
+    /// refused (they need a scene: [`SpecFile::load_in`]).
     pub fn load(path: &Path) -> Result<SpecFile, SpecError> {
+        Self::load_in(path, None)
+    }
+
+    /// Reads and checks a spec file, reading poses written as nodes off `scene`.
+    pub fn load_in(path: &Path, scene: Option<&NodePoses>) -> Result<SpecFile, SpecError> {
         let io = |source| SpecError::Io {
             file: path.to_path_buf(),
             source,
@@ -346,7 +387,7 @@ impl SpecFile {
             });
         }
         let bytes = std::fs::read(path).map_err(io)?;
-        Self::parse(&bytes, path)
+        nodes::with_scene(scene, || Self::parse(&bytes, path))
     }
 
     /// Parses and checks spec text; `file` names it in errors.

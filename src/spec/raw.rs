@@ -93,10 +93,10 @@ fn limited_poses<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<RawPose>>
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawPose {
-    #[serde(default)]
-    pub translation: Translation,
-    #[serde(default)]
-    pub rotation: Rotation,
+    pub translation: Option<Translation>,
+    pub rotation: Option<Rotation>,
+    /// A node of a glTF scene whose rest transform is the pose (never with the two above).
+    pub node: Option<String>,
     #[serde(default)]
     pub weight: Weight,
     pub time: Option<f64>,

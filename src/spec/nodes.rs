@@ -1,0 +1,173 @@
+//! Poses read off a scene: a spec pose written `{"node": NAME}` is the rest world transform of
+//! that node of a glTF scene (an empty placed in Blender, say), or, for a motion with a
+//! `target`, that transform in the frame of the target's parent, so that the pose is where the
+//! target will be. The node's transform there must be rigid (scale 1 within 1e-6).
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use glam::{DMat4, DVec3};
+
+use crate::math::pose::Pose;
+use crate::scene::SceneGraph;
+
+/// How far a node's scale may be from 1 for its transform to be a pose.
+const SCALE_TOLERANCE: f64 = 1e-6;
+
+/// The rest world transforms of a scene's named nodes, and each one's parent's.
+#[derive(Clone, Debug)]
+pub struct NodePoses {
+    file: PathBuf,
+    names: Vec<String>,
+    /// Name -> (world at rest, parent's world at rest), or `None` when several nodes share it.
+    nodes: HashMap<String, Option<(DMat4, DMat4)>>,
+}
+
+impl NodePoses {
+    /// The named nodes of `graph` (read from `file`, which errors name), their rest
+    /// transforms taken at full precision from the glTF JSON's `nodes` (`json_nodes`; the
+    /// graph's own are f32), where they are numbers.
+    pub fn new(graph: &SceneGraph, json_nodes: &[serde_json::Value], file: &Path) -> NodePoses {
+        let locals: Vec<DMat4> = graph
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                json_nodes
+                    .get(i)
+                    .and_then(local_f64)
+                    .unwrap_or(n.local.matrix())
+            })
+            .collect();
+        let worlds = graph.worlds(&locals, DMat4::IDENTITY);
+        let mut nodes: HashMap<String, Option<(DMat4, DMat4)>> = HashMap::new();
+        let mut names = Vec::new();
+        for (i, n) in graph.nodes.iter().enumerate() {
+            let Some(name) = &n.name else { continue };
+            let parent = n.parent.map_or(DMat4::IDENTITY, |p| worlds[p]);
+            match nodes.get_mut(name) {
+                Some(slot) => *slot = None,
+                None => {
+                    names.push(name.clone());
+                    nodes.insert(name.clone(), Some((worlds[i], parent)));
+                }
+            }
+        }
+        NodePoses {
+            file: file.to_path_buf(),
+            names,
+            nodes,
+        }
+    }
+
+    fn lookup(&self, name: &str, what: &str) -> Result<(DMat4, DMat4), String> {
+        match self.nodes.get(name) {
+            Some(Some(m)) => Ok(*m),
+            Some(None) => Err(format!(
+                "several nodes of {} are named `{name}`: {what} needs a name of its own",
+                self.file.display()
+            )),
+            None => Err(format!(
+                "{} has no node named `{name}`; the named nodes are: {}",
+                self.file.display(),
+                if self.names.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    self.names
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            )),
+        }
+    }
+
+    /// The pose of node `name`: its world transform at rest, or with a `target`, that in the
+    /// frame of the target's parent.
+    pub fn pose(&self, name: &str, target: Option<&str>) -> Result<Pose, String> {
+        let (world, _) = self.lookup(name, "a node pose")?;
+        let (m, frame) = match target {
+            None => (world, "the scene".to_string()),
+            Some(t) => {
+                let (_, parent) = self.lookup(t, "the target")?;
+                (
+                    parent.inverse() * world,
+                    format!("the frame of the parent of the target `{t}`"),
+                )
+            }
+        };
+        let (s, r, t) = m.to_scale_rotation_translation();
+        let rigid = DMat4::from_rotation_translation(r, t);
+        let off = (m - rigid)
+            .to_cols_array()
+            .iter()
+            .fold(0.0f64, |a, x| a.max(x.abs()));
+        if (s - DVec3::ONE).abs().max_element() > SCALE_TOLERANCE || off > SCALE_TOLERANCE * 10.0 {
+            return Err(format!(
+                "node `{name}` of {} has the scale [{}, {}, {}] in {frame}: a pose is rigid, \
+                 so its node's scale must be 1 (within {SCALE_TOLERANCE:e})",
+                self.file.display(),
+                s.x,
+                s.y,
+                s.z
+            ));
+        }
+        Ok(Pose::new(r.normalize(), t))
+    }
+}
+
+/// A node's local transform from its JSON at full precision: `matrix`, or `translation`,
+/// `rotation` and `scale`; `None` where a field is not the numbers glTF says.
+fn local_f64(node: &serde_json::Value) -> Option<DMat4> {
+    let nums = |k: &str, n: usize| -> Option<Option<Vec<f64>>> {
+        match node.get(k) {
+            None => Some(None),
+            Some(v) => {
+                let a: Option<Vec<f64>> = v
+                    .as_array()?
+                    .iter()
+                    .map(serde_json::Value::as_f64)
+                    .collect();
+                a.filter(|a| a.len() == n).map(Some)
+            }
+        }
+    };
+    if let Some(m) = nums("matrix", 16)? {
+        return Some(DMat4::from_cols_slice(&m));
+    }
+    let t = nums("translation", 3)?.map_or(DVec3::ZERO, |v| DVec3::from_slice(&v));
+    let r = nums("rotation", 4)?.map_or(glam::DQuat::IDENTITY, |v| {
+        glam::DQuat::from_xyzw(v[0], v[1], v[2], v[3]).normalize()
+    });
+    let s = nums("scale", 3)?.map_or(DVec3::ONE, |v| DVec3::from_slice(&v));
+    Some(DMat4::from_scale_rotation_translation(s, r, t))
+}
+
+thread_local! {
+    /// The scene that node poses are read from while a spec is parsed.
+    static SCENE: RefCell<Option<NodePoses>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with `scene` as the scene node poses are read from.
+pub(super) fn with_scene<T>(scene: Option<&NodePoses>, f: impl FnOnce() -> T) -> T {
+    SCENE.with(|s| *s.borrow_mut() = scene.cloned());
+    let out = f();
+    SCENE.with(|s| *s.borrow_mut() = None);
+    out
+}
+
+/// What a node pose says where there is no scene to read it from.
+pub const NEEDS_SCENE: &str = "a pose written as a node is read off a glTF scene";
+
+/// The pose of node `name` in the current scene (for a motion with `target`).
+pub(super) fn resolve(name: &str, target: Option<&str>) -> Result<Pose, String> {
+    SCENE.with(|s| match s.borrow().as_ref() {
+        Some(scene) => scene.pose(name, target),
+        None => Err(format!(
+            "`{name}`: {NEEDS_SCENE}: bake and verify read it from their glTF input, frames, \
+             trajectory, preview and plot from --scene FILE"
+        )),
+    })
+}
