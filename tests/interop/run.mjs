@@ -237,7 +237,37 @@ try {
   server.close();
 }
 
-// 6. The table.
+// 6. The Blender add-on (blender/ratmotion_addon.py), installed and driven headless: its bake
+// against `ratmotion frames` at the object's box corners, its preview curve through the
+// trajectory, and a zero weight refused with nothing changed (tests/interop/blender_addon.py).
+{
+  const out = path.join(work, 'blender_addon.json');
+  const b = spawnSync('blender', ['--background', '--factory-startup', '--python', path.join(here, 'blender_addon.py'), '--',
+    bin, path.join(root, 'blender/ratmotion_addon.py'), work, out], { encoding: 'utf8', maxBuffer: 1 << 28 });
+  if (!fs.existsSync(out)) {
+    fail('blender add-on', 'blender', `blender failed (${b.status}): ${(b.stdout || '').slice(-2000)} ${(b.stderr || '').slice(-1000)}`);
+  } else {
+    const r = JSON.parse(fs.readFileSync(out, 'utf8'));
+    for (const f of r.failures) fail('blender add-on', 'blender', f);
+    if (r.bake_worst !== undefined) {
+      record('blender add-on: Bake', 'blender (frames, between keys)', r.bake_samples, r.bake_worst, r.tolerance,
+        `${r.keys} keys (ratmotion placed ${r.ratmotion_keys}, ${r.keys_between_frames} between frames)`);
+    }
+    if (r.preview_off_curve !== undefined) {
+      record('blender add-on: Preview path', 'blender (curve vs frames)', r.preview_points, r.preview_off_curve, 1e-3);
+    }
+    const refused = (r.zero_weight_message || '').includes('w = 0');
+    if (refused) record('blender add-on: zero weight', 'blender (refused, unchanged)', 1, 0, 0, r.zero_weight_message.split(': ').slice(-2).join(': '));
+    else fail('blender add-on: zero weight', 'blender', `message: ${r.zero_weight_message}`);
+    const svg = path.join(work, 'blender_addon.svg');
+    if (writePicture && fs.existsSync(svg)) {
+      fs.copyFileSync(svg, path.join(root, 'docs/figures/blender_addon.svg'));
+      console.log('wrote docs/figures/blender_addon.svg');
+    }
+  }
+}
+
+// 7. The table.
 const pad = (s, n) => String(s).padEnd(n);
 console.log('\n' + pad('file', 36) + pad('client', 34) + pad('samples', 9) + pad('largest error', 15) + pad('tolerance', 12) + 'result');
 for (const r of rows) {
