@@ -171,3 +171,68 @@ pub(super) fn resolve(name: &str, target: Option<&str>) -> Result<Pose, String> 
         )),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Bound, Local, Node};
+    use glam::DQuat;
+
+    fn node(name: &str, children: Vec<usize>, t: DVec3, r: DQuat, s: DVec3) -> Node {
+        Node {
+            name: Some(name.to_string()),
+            parent: None,
+            children,
+            local: Local::Trs { t, r, s },
+            mesh_box: None,
+            skinned_mesh: false,
+            skeleton_root: None,
+            bound: Bound::default(),
+        }
+    }
+
+    /// `Rig` (scale 2, turned) holds the target `Box` and the empty `Key`; `Twin` twice.
+    fn graph() -> SceneGraph {
+        let turn = DQuat::from_rotation_z(0.5);
+        let nodes = vec![
+            node(
+                "Rig",
+                vec![1, 2],
+                DVec3::new(1.0, 0.0, 0.0),
+                turn,
+                DVec3::splat(2.0),
+            ),
+            node("Box", vec![], DVec3::ZERO, DQuat::IDENTITY, DVec3::ONE),
+            node(
+                "Key",
+                vec![],
+                DVec3::new(0.0, 1.0, 0.0),
+                DQuat::from_rotation_x(0.3),
+                DVec3::ONE,
+            ),
+            node("Twin", vec![], DVec3::ZERO, DQuat::IDENTITY, DVec3::ONE),
+            node("Twin", vec![], DVec3::ONE, DQuat::IDENTITY, DVec3::ONE),
+        ];
+        SceneGraph::new(nodes, Some(0), vec![vec![0, 3, 4]]).unwrap()
+    }
+
+    #[test]
+    fn under_a_scaled_parent_a_pose_is_rigid_in_the_targets_parent_frame_only() {
+        let np = NodePoses::new(&graph(), &[], Path::new("scene.glb"));
+        // In the world, Key carries Rig's scale: refused, naming it.
+        let e = np.pose("Key", None).unwrap_err();
+        assert!(e.contains("`Key`") && e.contains("scale [2"), "{e}");
+        // In the frame of Box's parent (Rig), Key is its own local transform.
+        let p = np.pose("Key", Some("Box")).unwrap();
+        assert!((p.translation - DVec3::new(0.0, 1.0, 0.0)).length() < 1e-12);
+        assert!(p.rotation.dot(DQuat::from_rotation_x(0.3)).abs() > 1.0 - 1e-15);
+    }
+
+    #[test]
+    fn shared_and_missing_names_are_refused() {
+        let np = NodePoses::new(&graph(), &[], Path::new("scene.glb"));
+        assert!(np.pose("Twin", None).unwrap_err().contains("several nodes"));
+        let e = np.pose("Nope", None).unwrap_err();
+        assert!(e.contains("`Rig`, `Box`, `Key`, `Twin`"), "{e}");
+    }
+}

@@ -8,7 +8,9 @@
 #   action has ratmotion's keys at ratmotion's times, not keys resampled at whole frames;
 # - "Preview path": every point of `ratmotion frames` at times off the curve's samples lies on
 #   the curve (within the sag of its chords);
-# - a zero weight: the operator is cancelled, the message says why, and nothing changes.
+# - a zero weight: the operator is cancelled, the message says why, and nothing changes;
+# - "interpolate" with times: the baked action passes through each empty (Blender's own
+#   matrix) at its time.
 # Writes OUT (JSON: the figures) and WORK/blender_addon.svg (the curve through the empties, seen
 # from above); exits non-zero when a check fails.
 import json
@@ -196,6 +198,25 @@ check((len(bpy.data.objects), len(bpy.data.actions)) == (n_objects, n_actions), 
 check((obj.animation_data.action.name if obj.animation_data and obj.animation_data.action else None) == before,
       "a zero weight changed the object's action")
 figures["zero_weight_message"] = s.last_error
+
+# --- interpolate: the baked action passes through each empty at its time ------------------------
+s.poses[1].weight = 2.0
+s.kind = "interpolate"
+for p, t in zip(s.poses, [0.0, 0.6, 1.3, 2.0]):
+    p.time = t
+r = operate(bpy.ops.ratmotion.bake)
+check(r == {"FINISHED"}, f"interpolate bake returned {r}: {s.last_error}")
+worst = 0.0
+fps = scene.render.fps / scene.render.fps_base
+corners = [Vector((x, y, z)) for x in (-0.25, 0.25) for y in (-0.25, 0.25) for z in (-0.25, 0.25)]
+for p in s.poses:
+    f = p.time * fps
+    scene.frame_set(int(math.floor(f)), subframe=f - math.floor(f))
+    for c in corners:
+        worst = max(worst, (obj.matrix_world @ c - p.empty.matrix_world @ c).length)
+figures["interpolate_keys"] = s.keys
+figures["interpolate_at_empties"] = worst
+check(worst <= s.tolerance_used * (1 + 1e-6), f"interpolate: {worst:.3e} from the empties at their times")
 
 figures["failures"] = failures
 with open(out_path, "w") as f:

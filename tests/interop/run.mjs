@@ -256,6 +256,10 @@ try {
     if (r.preview_off_curve !== undefined) {
       record('blender add-on: Preview path', 'blender (curve vs frames)', r.preview_points, r.preview_off_curve, 1e-3);
     }
+    if (r.interpolate_at_empties !== undefined) {
+      record('blender add-on: interpolate', 'blender (at the empties)', 4, r.interpolate_at_empties, r.tolerance,
+        `${r.interpolate_keys} keys`);
+    }
     const refused = (r.zero_weight_message || '').includes('w = 0');
     if (refused) record('blender add-on: zero weight', 'blender (refused, unchanged)', 1, 0, 0, r.zero_weight_message.split(': ').slice(-2).join(': '));
     else fail('blender add-on: zero weight', 'blender', `message: ${r.zero_weight_message}`);
