@@ -48,6 +48,9 @@ const SEARCH_SAMPLES: usize = 24;
 const CANDIDATE_MARGIN: f64 = 0.97;
 /// Samples per piece between candidates (the deviation is smooth there).
 const PIECE_SAMPLES: usize = 6;
+/// How much wider than the tolerance the segments of the shifted LINEAR placements are placed
+/// (each tried; on the paper's motions the best is 1.3 to 1.5).
+const SHIFT_WIDEN: [f64; 2] = [1.3, 1.5];
 /// Halvings of the gap between two candidates where a segment may end between them.
 const REFINE_HALVINGS: usize = 4;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
@@ -369,13 +372,16 @@ fn feasible_after(
     (error_at(r, job, k0, &k1, times).0 <= limit).then_some(k1)
 }
 
-/// Keys placed only at the reference's candidates: each segment as long as it can be, its
-/// number of candidates found by doubling and then halving; then [`finish`] as for
-/// [`place_keys`].
-fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+/// Keys placed only at the reference's candidates: each segment as long as it can be with its
+/// sampled error within `limit`, its number of candidates found by doubling and then halving,
+/// and its end refined into the gap to the next candidate.
+fn greedy_at_candidates(
+    r: &Reference,
+    job: &KeyJob,
+    limit: f64,
+) -> Result<Vec<StoredKey>, KeyError> {
     let c = r.candidates;
     let n = c.len();
-    let limit = job.tolerance * CANDIDATE_MARGIN;
     let mut keys = vec![make_key(r, job, c[0], None)];
     let (mut i, mut step) = (0, 1);
     while i + 1 < n {
@@ -435,6 +441,70 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
         if keys.len() > job.most.min(MAX_KEYS) {
             return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
         }
+    }
+    Ok(keys)
+}
+
+/// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
+/// [`place_keys`]. For LINEAR keys, where that keeps at most a third of the candidates, placements
+/// are also tried whose segments are placed for a wider tolerance ([`SHIFT_WIDEN`]) and whose
+/// keys' translations are then moved off the reference by half the sag of the segments beside
+/// them (a chord between two points of a curve lies on one side of it; moved by half its sag,
+/// it straddles it); whichever has the fewest keys after the final check is kept. Every one is
+/// certified against the keys as stored.
+fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+    let plain = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN)?;
+    let plain = finish(r, job, plain)?;
+    if job.interpolation != Interpolation::Linear
+        || plain.keys.len() < 4
+        || 3 * plain.keys.len() > r.candidates.len()
+    {
+        return Ok(plain);
+    }
+    let mut best = plain;
+    for widen in SHIFT_WIDEN {
+        if let Ok(s) = shifted_at_candidates(r, job, widen) {
+            if s.keys.len() < best.keys.len() {
+                best = s;
+            }
+        }
+    }
+    Ok(best)
+}
+
+/// The centre of the box of the corners' deviations of the reference from the played segment
+/// at its middle (the shift that best evens them out, nearly).
+fn sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DVec3 {
+    let t = 0.5 * (k0.time + k1.time);
+    let exact = r.path.state(t, Side::After);
+    let (tr, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
+    let (lo, hi) = job
+        .corners
+        .iter()
+        .map(|&c| exact.rotation * c + exact.translation - (rot * c + tr))
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), e| {
+            (lo.min(e), hi.max(e))
+        });
+    if lo.is_finite() && hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        DVec3::ZERO
+    }
+}
+
+fn shifted_at_candidates(r: &Reference, job: &KeyJob, widen: f64) -> Result<Keys, KeyError> {
+    let mut keys = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen)?;
+
+    let sags: Vec<DVec3> = keys.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect();
+
+    let n = keys.len();
+    for (i, k) in keys.iter_mut().enumerate() {
+        let beside = match i {
+            0 => sags[0],
+            _ if i == n - 1 => sags[n - 2],
+            _ => 0.5 * (sags[i - 1] + sags[i]),
+        };
+        k.translation = f32_vec3(k.translation + 0.5 * beside);
     }
     finish(r, job, keys)
 }
