@@ -17,6 +17,7 @@ use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
 };
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::bound::PlayedPath;
 use crate::io::{Document, GltfView};
 use crate::scene::SceneGraph;
 
@@ -243,19 +244,19 @@ fn thinned_scale(ch: &NodeChannels, limit: f64, reach_unscaled: f64) -> Option<G
     })
 }
 
-/// Keys placed anew for the moving translation and rotation (`paths`) within `tolerance`.
-fn placed(
-    job: &NodeJob,
-    node: usize,
-    ch: &NodeChannels,
-    paths: &[Path],
-    (tolerance, freed): (f64, usize),
-    corners: &[DVec3],
-    kept: &mut Vec<String>,
-) -> Result<Option<Group>, ReduceError> {
-    if paths.is_empty() {
-        return Ok(None);
-    }
+/// The reference of the moving channels `paths`: their playback by the glTF rules over their
+/// domain, the candidates for LINEAR keys (the input's own key times, where LINEAR keys meet
+/// LINEAR input exactly) and how cubic tangents are taken. LINEAR input is only C0 at its keys:
+/// cubic tangents are fitted to it (secants over half the input's typical key spacing), not
+/// taken as derivatives.
+struct Moving {
+    path: PlayedPath,
+    domain: (f64, f64),
+    candidates: Vec<f64>,
+    tangents: Tangents,
+}
+
+fn moving(job: &NodeJob, node: usize, ch: &NodeChannels, paths: &[Path]) -> Moving {
     let (tr, rot) = ch.tracks();
     let tr = tr.filter(|_| paths.contains(&Path::Translation));
     let rot = rot.filter(|_| paths.contains(&Path::Rotation));
@@ -268,42 +269,84 @@ fn placed(
         .iter()
         .map(|t| t[t.len() - 1])
         .fold(f64::NEG_INFINITY, f64::max);
-    let reference = channel_path(
+    let path = channel_path(
         tr.as_ref(),
         rot.as_ref(),
         crate::verify::rest_of(job.graph, node),
         LinearRotation::Slerp,
         (start, end),
     );
-    // LINEAR input is only C0 at its keys: cubic tangents are fitted to it (secants over half
-    // the input's typical key spacing), not taken as derivatives.
-    let linear_input = [tr.map(|x| x.sampling), rot.map(|x: Track<_>| x.sampling)]
-        .contains(&Some(Sampling::Linear));
+    let samplings: Vec<Sampling> = [tr.map(|x| x.sampling), rot.map(|x: Track<_>| x.sampling)]
+        .into_iter()
+        .flatten()
+        .collect();
     let spacing = times
         .iter()
         .map(|t| (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
         .fold(f64::INFINITY, f64::min);
-    // LINEAR keys for LINEAR input go at the input's key times, where they meet it exactly.
     let mut candidates = Vec::new();
     if job.opts.interpolation == Interpolation::Linear
-        && [tr.map(|x| x.sampling), rot.map(|x| x.sampling)]
-            .into_iter()
-            .flatten()
-            .all(|s| s == Sampling::Linear)
+        && samplings.iter().all(|&s| s == Sampling::Linear)
     {
         candidates = times.concat();
         candidates.sort_by(f64::total_cmp);
         candidates.dedup();
     }
-    let r = Reference {
-        candidates: &candidates,
-        path: &reference,
+    Moving {
+        path,
         domain: (start, end),
-        tangents: if linear_input {
+        candidates,
+        tangents: if samplings.contains(&Sampling::Linear) {
             Tangents::Secant(0.5 * spacing)
         } else {
             Tangents::Derivative
         },
+    }
+}
+
+/// How rotations are stored for a placement: floats where 16-bit rounding alone would take
+/// nine tenths of `tolerance` at the corners (said in `kept`).
+fn rotations_for(
+    job: &NodeJob,
+    corners: &[DVec3],
+    tolerance: f64,
+    kept: &mut Vec<String>,
+) -> Rotations {
+    // Each 16-bit component rounds by 1/65534 at most: the rotation by twice the norm of that.
+    let rounding = 2.0 * reach(corners) * 2.0 / 65534.0;
+    if job.opts.rotations == Rotations::Short && rounding > 0.9 * tolerance {
+        kept.push(format!(
+            "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
+             up to {rounding:.1e} through their rounding alone, more than nine tenths of the \
+             tolerance {tolerance:.3e} here)",
+            job.label,
+            reach(corners)
+        ));
+        return Rotations::Float;
+    }
+    job.opts.rotations
+}
+
+/// Keys placed anew for the moving translation and rotation (`paths`) within `tolerance`;
+/// `None` when they cannot free a tenth of the bytes `freed` (said in `kept`).
+fn placed(
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    paths: &[Path],
+    (tolerance, freed): (f64, usize),
+    corners: &[DVec3],
+    kept: &mut Vec<String>,
+) -> Result<Option<Group>, ReduceError> {
+    if paths.is_empty() {
+        return Ok(None);
+    }
+    let m = moving(job, node, ch, paths);
+    let r = Reference {
+        candidates: &m.candidates,
+        path: &m.path,
+        domain: m.domain,
+        tangents: m.tangents,
     };
     let per = if job.opts.interpolation == Interpolation::Cubic {
         3
@@ -311,23 +354,17 @@ fn placed(
         1
     };
     let has_t = paths.contains(&Path::Translation);
-    let mut rotations = job.opts.rotations;
-    // Each 16-bit component rounds by 1/65534 at most: the rotation by twice the norm of that.
-    let rounding = 2.0 * reach(corners) * 2.0 / 65534.0;
-    if rotations == Rotations::Short && rot.is_some() && rounding > 0.9 * tolerance {
-        kept.push(format!(
-            "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
-             up to {rounding:.1e} through their rounding alone, more than nine tenths of the tolerance \
-             {tolerance:.3e} here)",
-            job.label,
-            reach(corners)
-        ));
-        rotations = Rotations::Float;
-    }
+    let has_r = paths.contains(&Path::Rotation);
+    let mut rotations = if has_r {
+        rotations_for(job, corners, tolerance, kept)
+    } else {
+        job.opts.rotations
+    };
+    let rotation_bytes = |r: Rotations| if r == Rotations::Short { 8 } else { 16 };
     let keys = loop {
-        let rotation_bytes = if rotations == Rotations::Short { 8 } else { 16 };
-        let per_key =
-            4 + usize::from(has_t) * per * 12 + usize::from(rot.is_some()) * per * rotation_bytes;
+        let per_key = 4
+            + usize::from(has_t) * per * 12
+            + usize::from(has_r) * per * rotation_bytes(rotations);
         // Keys that cannot free a tenth of the bytes cannot gain: placement stops there.
         let most = 9 * freed / (10 * per_key);
         let key_job = KeyJob {
@@ -371,16 +408,11 @@ fn placed(
         }
     };
     let n = keys.keys.len();
-    let rotation_bytes = if rotations == Rotations::Short { 8 } else { 16 };
-    let translation = ch
-        .translation
-        .as_ref()
-        .filter(|_| tr.is_some())
-        .map(|x| x.0);
-    let rotation = ch.rotation.as_ref().filter(|_| rot.is_some()).map(|x| x.0);
+    let translation = ch.translation.as_ref().filter(|_| has_t).map(|x| x.0);
+    let rotation = ch.rotation.as_ref().filter(|_| has_r).map(|x| x.0);
     let bytes = 4 * n
         + translation.map_or(0, |_| per * 12 * n)
-        + rotation.map_or(0, |_| per * rotation_bytes * n);
+        + rotation.map_or(0, |_| per * rotation_bytes(rotations) * n);
     Ok(Some(Group {
         paths: paths.to_vec(),
         samplers: vec![Data::Placed {
