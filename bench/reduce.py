@@ -188,11 +188,11 @@ for name, inp in inputs:
     out = work / f"{inp.stem}_resample.glb"
     r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)])
     record("gltf-transform resample", out, dt, r.returncode == 0)
-    # optimize, with what would change the scene or the meshes off (its compression quantizes
-    # the meshes into new node transforms, which verify --against does not compare): its
-    # animation steps.
+    # optimize, with what would change the scene graph or the geometry off: its animation
+    # steps, and its meshopt compression (which quantizes the meshes into new node transforms;
+    # verify --against decodes it and compares each file's own boxes).
     out = work / f"{inp.stem}_optimize.glb"
-    r, dt = timed([str(npx / "gltf-transform"), "optimize", str(inp), str(out), "--compress", "false", "--flatten", "false",
+    r, dt = timed([str(npx / "gltf-transform"), "optimize", str(inp), str(out), "--flatten", "false",
                    "--join", "false", "--instance", "false", "--simplify", "false", "--palette", "false",
                    "--texture-compress", "false", "--prune", "false", "--weld", "false"])
     record("gltf-transform optimize", out, dt, r.returncode == 0)

@@ -215,7 +215,7 @@ pub fn verify(
     for &t in &times {
         let expected = expected_worlds(input, &targets, placements, t);
         let actual = played_worlds(&out_graph, &played, t, player);
-        worst.compare(input, &meshes, &expected, &actual, t);
+        worst.compare((input, None), &meshes, &expected, &actual, t);
     }
     let (certified_error, certified_error_time) = certified::certified_error(
         input,
@@ -263,9 +263,13 @@ struct Worst(f64, Option<usize>, f64);
 
 impl Worst {
     /// Compares two sets of world transforms at the corners of each mesh box.
+    /// Compares the corners of each mesh node's box under the expected and the actual world
+    /// transforms; with `other`, the actual side uses that graph's own box of the node, corner
+    /// for corner (a tool that quantized the mesh into a new node transform draws the same
+    /// vertices from other numbers).
     fn compare(
         &mut self,
-        graph: &SceneGraph,
+        (graph, other): (&SceneGraph, Option<&SceneGraph>),
         meshes: &[usize],
         expected: &[DMat4],
         actual: &[DMat4],
@@ -275,10 +279,14 @@ impl Worst {
             let Some(bx) = graph.nodes[n].mesh_box else {
                 continue;
             };
-            for c in bx.corners() {
+            let ox = other
+                .and_then(|o| o.nodes.get(n))
+                .and_then(|x| x.mesh_box)
+                .unwrap_or(bx);
+            for (c, d) in bx.corners().into_iter().zip(ox.corners()) {
                 let e = expected[n]
                     .transform_point3(c)
-                    .distance(actual[n].transform_point3(c));
+                    .distance(actual[n].transform_point3(d));
                 if e > self.0 || e.is_nan() {
                     *self = Worst(if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
                 }
