@@ -1006,3 +1006,70 @@ fn a_fitted_spec_takes_reparam_like_any_other() {
         assert!(p.rotation.dot(q.rotation).abs() > 1.0 - 1e-12, "{u}");
     }
 }
+
+/// A box mesh node `spin` (child of the animated `base`) whose positions are `scale_down`
+/// times the box, the node scaled back up by `1 / scale_down`: the same vertices drawn.
+fn quantized_like(path: &Path, scale_down: f32) {
+    let pos: Vec<f32> = [-1.0f32, -0.5, -0.25, 2.0, 0.5, 0.25, 2.0, -0.5, 0.25]
+        .iter()
+        .map(|x| x * scale_down)
+        .collect();
+    let times: Vec<f32> = vec![0.0, 1.0, 2.0];
+    let tr: Vec<f32> = vec![0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 2.0, 0.0, 1.0];
+    let mut bin = Vec::new();
+    for v in pos.iter().chain(&times).chain(&tr) {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    let lo: Vec<f32> = (0..3)
+        .map(|k| {
+            pos.iter()
+                .skip(k)
+                .step_by(3)
+                .copied()
+                .fold(f32::INFINITY, f32::min)
+        })
+        .collect();
+    let hi: Vec<f32> = (0..3)
+        .map(|k| {
+            pos.iter()
+                .skip(k)
+                .step_by(3)
+                .copied()
+                .fold(f32::NEG_INFINITY, f32::max)
+        })
+        .collect();
+    let s = 1.0 / scale_down;
+    let j = json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "base", "children": [1]},
+                  {"name": "spin", "mesh": 0, "translation": [3.0, 0.0, 0.0], "scale": [s, s, s]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": lo, "max": hi},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "SCALAR", "min": [0.0], "max": [2.0]},
+            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 12},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 36}],
+        "buffers": [{"byteLength": bin.len()}],
+        "animations": [{"name": "Move", "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+                        "samplers": [{"input": 1, "output": 2}]}]
+    });
+    std::fs::write(path, common::glb(&j, &bin)).unwrap();
+}
+
+#[test]
+fn verify_against_compares_what_each_file_draws() {
+    // The same vertices from other numbers (a mesh scaled down into its node's transform, as
+    // quantizers write it): nothing between them, where comparing the one box under both
+    // transforms would see the scale.
+    let d = dir("own-boxes");
+    let (a, b) = (d.join("a.glb"), d.join("b.glb"));
+    quantized_like(&a, 1.0);
+    quantized_like(&b, 0.25);
+    let v = against(&b, &a);
+    assert_eq!(v["outcome"], "within", "{v}");
+    assert!(v["max_error"].as_f64().unwrap() < 1e-6, "{v}");
+    assert!(played_distance(&a, &b, 2.0) < 1e-6);
+}

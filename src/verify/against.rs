@@ -209,7 +209,13 @@ pub fn verify_against(
         for &t in &times {
             let expected = played_worlds(&in_graph, &a, t, Player::Gltf);
             let actual = played_worlds(&out_graph, &b, t, player);
-            worst.compare((&in_graph, Some(&out_graph)), &meshes, &expected, &actual, t);
+            worst.compare(
+                (&in_graph, Some(&out_graph)),
+                &meshes,
+                &expected,
+                &actual,
+                t,
+            );
         }
         let c = certified(&in_graph, &a, &b, player, 1e-3 * tolerance);
         if c.0 > cert.0 {
