@@ -197,11 +197,16 @@ class RATMOTION_OT_bake(_WithMotion, bpy.types.Operator):
                 return self.fail(obj, str(e))
             before = set(bpy.data.objects)
             actions = set(bpy.data.actions)
-            data = {k: set(getattr(bpy.data, k)) for k in ("meshes", "materials", "images", "cameras", "lights")}
+            kinds = ("meshes", "materials", "images", "textures", "cameras", "lights", "armatures",
+                     "node_groups", "curves", "collections")
+            data = {k: set(getattr(bpy.data, k)) for k in kinds}
+            selected = list(context.selected_objects)
+            active = context.view_layer.objects.active
             try:
                 bpy.ops.import_scene.gltf(filepath=out)
+                error = None
             except RuntimeError as e:
-                return self.fail(obj, f"importing the bake: {e}")
+                error = f"importing the bake: {e}"
             added = [o for o in bpy.data.objects if o not in before]
             baked = None
             for o in added:
@@ -223,9 +228,30 @@ class RATMOTION_OT_bake(_WithMotion, bpy.types.Operator):
                 coll = getattr(bpy.data, k)
                 for d in set(coll) - had:
                     coll.remove(d)
+            for o in bpy.context.view_layer.objects:
+                o.select_set(o in selected)
+            context.view_layer.objects.active = active
+            if error is not None:
+                if baked is not None:
+                    bpy.data.actions.remove(baked)
+                return self.fail(obj, error)
             if baked is None:
                 return self.fail(obj, "the baked file has no action for this object")
+        # Blender's importer puts a key at time * fps, whatever the frame rate base (29.97 is
+        # 30 / 1.001): the keys are moved to time * fps / fps_base.
+        base = context.scene.render.fps_base
+        if base != 1.0:
+            for fc in baked.fcurves:
+                for k in fc.keyframe_points:
+                    for co in (k.co, k.handle_left, k.handle_right):
+                        co.x /= base
         baked.name = f"{obj.name} ratmotion"
+        # The keys are the object's transform in its parent's frame, as glTF has it: a parent
+        # inverse (Ctrl+P keeps one) would move them, so it goes, the object staying in place.
+        if obj.parent is not None:
+            world = obj.matrix_world.copy()
+            obj.matrix_parent_inverse = Matrix.Identity(4)
+            obj.matrix_world = world
         obj.rotation_mode = "QUATERNION"
         obj.animation_data_create()
         obj.animation_data.action = baked

@@ -262,7 +262,7 @@ fn node_poses_that_cannot_be_read_are_refused_with_the_place_and_write_nothing()
         ),
         (
             json!({"target": "Nope", "poses": [{"node": "P0"}, {"node": "P1"}]}),
-            vec!["poses[0].node", "no node named `Nope`"],
+            vec!["target: ", "no node named `Nope`"],
         ),
     ];
     for (k, (spec, says)) in cases.iter().enumerate() {

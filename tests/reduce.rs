@@ -1073,3 +1073,52 @@ fn verify_against_compares_what_each_file_draws() {
     assert!(v["max_error"].as_f64().unwrap() < 1e-6, "{v}");
     assert!(played_distance(&a, &b, 2.0) < 1e-6);
 }
+
+#[test]
+fn a_one_key_channel_below_moves_what_its_parent_is_measured_at() {
+    // `base` turns (60 fps); its child `spin` has a single translation key far from its rest
+    // value: what base moves is the box there, 50 away, not at rest.
+    let d = dir("one-key");
+    let input = d.join("in.glb");
+    let times: Vec<f32> = (0..=120).map(|i| i as f32 / 60.0).collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(60.0 * f64::from(t) + 10.0 * (5.0 * f64::from(t)).sin()))
+        .collect();
+    hand_made(
+        &input,
+        json!([
+            {"sampler": 0, "target": {"node": 0, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 1, "path": "translation"}}
+        ]),
+        json!([
+            {"input": 1, "output": 2, "interpolation": "LINEAR"},
+            {"input": 3, "output": 4, "interpolation": "LINEAR"}
+        ]),
+        &[
+            (times, "SCALAR", true),
+            (rot, "VEC4", false),
+            (vec![0.0], "SCALAR", true),
+            (vec![50.0, 0.0, 0.0], "VEC3", false),
+        ],
+    );
+    let out = d.join("out.glb");
+    let r = reduce(&input, &out, &["--tolerance", "0.05"]);
+    let a = &r["animations"][0];
+    assert!(a["keys_after"].as_u64() < a["keys_before"].as_u64(), "{a}");
+    let certified = a["certified_error"].as_f64().unwrap();
+    let played = played_distance(&input, &out, 2.0);
+    assert!(
+        played <= 0.05 && certified >= played * (1.0 - 1e-6),
+        "{played} vs {certified}: {a}"
+    );
+    let o = bin()
+        .arg("verify")
+        .arg(&out)
+        .arg("--against")
+        .arg(&input)
+        .args(["--json", "--tolerance", "0.05"])
+        .output()
+        .unwrap();
+    assert_eq!(ok(&o)["outcome"], "within");
+}

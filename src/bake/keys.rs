@@ -118,6 +118,9 @@ pub struct KeyJob<'a> {
     /// The most keys worth placing (at most [`MAX_KEYS`]): beyond, placement stops with
     /// [`KeyError::TooMany`] before the final check.
     pub most: usize,
+    /// Whether the keys' translations are written (a re-keyed node whose translation is not
+    /// animated writes only rotations, so its keys' translations must stay the reference's).
+    pub writes_translation: bool,
 }
 
 /// Placed keys and their error.
@@ -423,6 +426,9 @@ fn greedy_at_candidates(
             let (mut lo, mut hi) = (c[j], c[j + 1]);
             for _ in 0..REFINE_HALVINGS {
                 let mid = 0.5 * (lo + hi);
+                if f32_of(mid) >= c[j + 1] || f32_of(mid) <= c[j] {
+                    break; // candidates closer than f32 can split
+                }
                 match feasible_after(r, job, &k0, (i, j + 1), mid, limit) {
                     Some(x) => {
                         k = x;
@@ -456,6 +462,7 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     let plain = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN)?;
     let plain = finish(r, job, plain)?;
     if job.interpolation != Interpolation::Linear
+        || !job.writes_translation
         || plain.keys.len() < 4
         || 3 * plain.keys.len() > r.candidates.len()
     {

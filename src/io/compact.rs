@@ -132,7 +132,7 @@ fn was_sampler_data(doc: &Document, i: usize) -> bool {
 
 /// Removes the buffer views of buffer 0 that no accessor, image or extension reads any more,
 /// and repacks buffer 0 around the ones kept.
-fn drop_views(doc: &mut Document) {
+pub(super) fn drop_views(doc: &mut Document) {
     let views = doc.array("bufferViews").to_vec();
     let mut used = vec![false; views.len()];
     let mark = |v: &Value, used: &mut Vec<bool>| {

@@ -256,6 +256,8 @@ fn decode_views(
     }
     if n > 0 {
         drop_extension(doc);
+        // The compressed bytes no view reads any more go.
+        super::compact::drop_views(doc);
         doc.finish_buffers(None);
     }
     Ok(n)

@@ -87,15 +87,27 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
             file: job.input.clone(),
         });
     }
-    loaded.decode_animations(&job.input)?;
+    let undecoded = loaded.document.clone();
+    let decoded = loaded.decode_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
-    let (doc, report) =
-        reduce(loaded.document, &loaded.view, &graph, &job.options).map_err(|source| {
-            JobError::Reduce {
-                file: job.input.clone(),
-                source: Box::new(source),
-            }
+    let (mut doc, mut report) = reduce(loaded.document, &loaded.view, &graph, &job.options)
+        .map_err(|source| JobError::Reduce {
+            file: job.input.clone(),
+            source: Box::new(source),
         })?;
+    if decoded > 0 {
+        if report.animations.iter().all(|a| a.nodes.is_empty()) {
+            // Nothing re-keyed: the file as it was, its keys still compressed.
+            doc = undecoded;
+        } else {
+            report.notes.push(
+                "the input's keys were compressed with EXT_meshopt_compression: sizes are of \
+                 the decoded keys, and the output's keys are not compressed (gltfpack -c, \
+                 gltf-transform meshopt compress them again)"
+                    .to_string(),
+            );
+        }
+    }
     let mut inputs: Vec<PathBuf> = vec![job.input.clone()];
     inputs.extend(loaded.resources);
     let refs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
@@ -140,6 +152,9 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
         for k in &a.kept {
             writeln!(out, "    kept: {k}")?;
         }
+    }
+    for n in &o.report.notes {
+        writeln!(out, "  note: {n}")?;
     }
     for (f, size) in &o.files {
         writeln!(out, "  wrote {} ({size} bytes)", f.display())?;

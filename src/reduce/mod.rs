@@ -148,6 +148,8 @@ pub struct ReduceReport {
     pub animations: Vec<AnimationReport>,
     /// Whether every certified bound is within the tolerance.
     pub within_tolerance: bool,
+    /// What the numbers mean for this input, where it is not the plain case.
+    pub notes: Vec<String>,
 }
 
 /// A node's translation, rotation and scale channels in one animation: (channel index,
@@ -347,6 +349,7 @@ pub fn reduce(
             },
             animations: reports,
             within_tolerance: within,
+            notes: Vec::new(),
         },
     ))
 }
@@ -379,7 +382,20 @@ pub(crate) fn node_channels(
         }
         let s = sampling(info.interpolation);
         let node = info.node;
-        if node >= n || data.times.len() < 2 {
+        if node >= n || data.times.is_empty() {
+            continue;
+        }
+        if data.times.len() < 2 {
+            // One key holds its value over the whole animation: nothing to re-key, but what
+            // the node draws moves by it (the rest value is not what plays).
+            match &data.values {
+                ChannelValues::Translation(v) => {
+                    animated[node].translation = hull(s, &data.times, v);
+                }
+                ChannelValues::Rotation(_) => animated[node].rotation = true,
+                ChannelValues::Scale(v) => animated[node].scale = hull(s, &data.times, v),
+                ChannelValues::Weights(_) => {}
+            }
             continue;
         }
         let entry = per[node].get_or_insert(NodeChannels {

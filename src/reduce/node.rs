@@ -374,6 +374,7 @@ fn placed(
             player: job.opts.player,
             rotations,
             most,
+            writes_translation: has_t,
         };
         match place_keys(&r, &key_job, &[]) {
             Ok(k) => break k,

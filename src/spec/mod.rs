@@ -285,6 +285,9 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
 /// rest transform of its `node` in the scene (for a motion with `target`, in the frame of the
 /// target's parent).
 fn written_poses(raw: &[raw::RawPose], target: Option<&str>) -> Result<Vec<Pose>, FieldError> {
+    if let Some(t) = target.filter(|_| raw.iter().any(|p| p.node.is_some())) {
+        nodes::check_target(t).map_err(|m| at("target", m))?;
+    }
     raw.iter()
         .enumerate()
         .map(|(i, p)| match &p.node {

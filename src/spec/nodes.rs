@@ -150,12 +150,26 @@ thread_local! {
     static SCENE: RefCell<Option<NodePoses>> = const { RefCell::new(None) };
 }
 
-/// Runs `f` with `scene` as the scene node poses are read from.
+/// Runs `f` with `scene` as the scene node poses are read from (the one before restored after,
+/// on unwinding too).
 pub(super) fn with_scene<T>(scene: Option<&NodePoses>, f: impl FnOnce() -> T) -> T {
-    SCENE.with(|s| *s.borrow_mut() = scene.cloned());
-    let out = f();
-    SCENE.with(|s| *s.borrow_mut() = None);
-    out
+    struct Restore(Option<NodePoses>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let before = self.0.take();
+            SCENE.with(|s| *s.borrow_mut() = before);
+        }
+    }
+    let _restore = Restore(SCENE.with(|s| s.replace(scene.cloned())));
+    f()
+}
+
+/// Checks that a motion's `target` names one node of the current scene (where there is one).
+pub(super) fn check_target(target: &str) -> Result<(), String> {
+    SCENE.with(|s| match s.borrow().as_ref() {
+        Some(scene) => scene.lookup(target, "the target").map(|_| ()),
+        None => Ok(()),
+    })
 }
 
 /// What a node pose says where there is no scene to read it from.

@@ -10,7 +10,7 @@
 #   the curve (within the sag of its chords);
 # - a zero weight: the operator is cancelled, the message says why, and nothing changes;
 # - "interpolate" with times: the baked action passes through each empty (Blender's own
-#   matrix) at its time.
+#   matrix) at its time; and so for the object parented (with a parent inverse) at 29.97 fps.
 # Writes OUT (JSON: the figures) and WORK/blender_addon.svg (the curve through the empties, seen
 # from above); exits non-zero when a check fails.
 import json
@@ -217,6 +217,29 @@ for p in s.poses:
 figures["interpolate_keys"] = s.keys
 figures["interpolate_at_empties"] = worst
 check(worst <= s.tolerance_used * (1 + 1e-6), f"interpolate: {worst:.3e} from the empties at their times")
+
+# --- a parented object (a parent inverse, as Ctrl+P keeps one) at 29.97 fps --------------------
+scene.render.fps, scene.render.fps_base = 30, 1.001
+rig = bpy.data.objects.new("Rig", None)
+scene.collection.objects.link(rig)
+rig.location = (1.0, 2.0, 0.5)
+rig.rotation_euler = (0, 0, math.radians(30))
+bpy.context.view_layer.update()
+obj.animation_data_clear()
+obj.parent = rig
+obj.matrix_parent_inverse = rig.matrix_world.inverted()
+bpy.context.view_layer.update()
+r = operate(bpy.ops.ratmotion.bake)
+check(r == {"FINISHED"}, f"parented bake returned {r}: {s.last_error}")
+fps = scene.render.fps / scene.render.fps_base
+worst = 0.0
+for p in s.poses:
+    f = p.time * fps
+    scene.frame_set(int(math.floor(f)), subframe=f - math.floor(f))
+    for c in corners:
+        worst = max(worst, (obj.matrix_world @ c - p.empty.matrix_world @ c).length)
+figures["parented_at_empties"] = worst
+check(worst <= s.tolerance_used * (1 + 1e-6), f"parented, 29.97 fps: {worst:.3e} from the empties at their times")
 
 figures["failures"] = failures
 with open(out_path, "w") as f:

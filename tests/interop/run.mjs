@@ -260,6 +260,9 @@ try {
       record('blender add-on: interpolate', 'blender (at the empties)', 4, r.interpolate_at_empties, r.tolerance,
         `${r.interpolate_keys} keys`);
     }
+    if (r.parented_at_empties !== undefined) {
+      record('blender add-on: parented, 29.97 fps', 'blender (at the empties)', 4, r.parented_at_empties, r.tolerance);
+    }
     const refused = (r.zero_weight_message || '').includes('w = 0');
     if (refused) record('blender add-on: zero weight', 'blender (refused, unchanged)', 1, 0, 0, r.zero_weight_message.split(': ').slice(-2).join(': '));
     else fail('blender add-on: zero weight', 'blender', `message: ${r.zero_weight_message}`);
