@@ -123,9 +123,7 @@ fn held_scale(
     };
     let rest = crate::verify::rest_scale_of(graph, node);
     let (first, e) = crate::reduce::still::scale(*s, times, values);
-    let reach = geometry::content(graph, node, animated).map_or(3.0f64.sqrt(), |b| {
-        b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
-    });
+    let reach = geometry::unscaled_reach(graph, node, animated);
     let e =
         (e + (first - rest).abs().max_element()) * reach * geometry::stretch(graph, node, animated);
     (e <= 0.01 * tolerance).then_some(e)

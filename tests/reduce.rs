@@ -68,6 +68,18 @@ fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
     ok(&o)
 }
 
+/// `verify OUT --against IN --json --tolerance T`, as it exits.
+fn against_at(out: &Path, input: &Path, tolerance: &str) -> Output {
+    bin()
+        .arg("verify")
+        .arg(out)
+        .arg("--against")
+        .arg(input)
+        .args(["--json", "--tolerance", tolerance])
+        .output()
+        .unwrap()
+}
+
 fn against(out: &Path, input: &Path) -> Value {
     let o = bin()
         .arg("verify")
@@ -747,14 +759,7 @@ fn verify_against_bounds_a_changed_scale() {
     let (a, b) = (d.join("a.glb"), d.join("b.glb"));
     sampled_pulse(&a, 0.3);
     sampled_pulse(&b, 0.301);
-    let o = bin()
-        .arg("verify")
-        .arg(&b)
-        .arg("--against")
-        .arg(&a)
-        .args(["--json", "--tolerance", "1e-4"])
-        .output()
-        .unwrap();
+    let o = against_at(&b, &a, "1e-4");
     assert_eq!(
         o.status.code(),
         Some(1),
@@ -840,14 +845,7 @@ fn short_rotations_that_round_beyond_the_tolerance_stay_floats() {
             .any(|k| k.as_str().unwrap().contains("spin.rotation as floats")),
         "{a}"
     );
-    let o = bin()
-        .arg("verify")
-        .arg(&out)
-        .arg("--against")
-        .arg(&input)
-        .args(["--json", "--tolerance", "2e-5"])
-        .output()
-        .unwrap();
+    let o = against_at(&out, &input, "2e-5");
     assert_eq!(ok(&o)["outcome"], "within");
     assert!(played_distance(&input, &out, 2.0) <= 2e-5);
     let j = common::glb_parts(&out).0;
@@ -939,14 +937,7 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
     let r = reduce(&packed, &out, &["--tolerance", "3e-3"]);
     let a = &r["animations"][0];
     assert!(a["keys_after"].as_u64() < a["keys_before"].as_u64(), "{a}");
-    let o = bin()
-        .arg("verify")
-        .arg(&out)
-        .arg("--against")
-        .arg(&packed)
-        .args(["--json", "--tolerance", "3e-3"])
-        .output()
-        .unwrap();
+    let o = against_at(&out, &packed, "3e-3");
     assert_eq!(ok(&o)["outcome"], "within");
     // The decoded views are plain ones now; geometry stays compressed.
     let j = common::glb_parts(&out).0;
@@ -1112,13 +1103,6 @@ fn a_one_key_channel_below_moves_what_its_parent_is_measured_at() {
         played <= 0.05 && certified >= played * (1.0 - 1e-6),
         "{played} vs {certified}: {a}"
     );
-    let o = bin()
-        .arg("verify")
-        .arg(&out)
-        .arg("--against")
-        .arg(&input)
-        .args(["--json", "--tolerance", "0.05"])
-        .output()
-        .unwrap();
+    let o = against_at(&out, &input, "0.05");
     assert_eq!(ok(&o)["outcome"], "within");
 }

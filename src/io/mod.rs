@@ -127,19 +127,28 @@ impl Loaded {
     /// Decodes the `EXT_meshopt_compression` views that animation data reads (see
     /// [`meshopt`]) and rebuilds the view; returns how many were decoded.
     pub fn decode_animations(&mut self, file: &Path) -> Result<usize, InputError> {
-        let n = meshopt::decode_animation_views(&mut self.document).map_err(|message| {
-            InputError::Gltf {
-                file: file.to_path_buf(),
-                message,
-            }
-        })?;
+        let n = self.decode_keys(file)?;
         if n > 0 {
-            self.view = GltfView::from_checked(&self.document).map_err(|e| InputError::Gltf {
-                file: file.to_path_buf(),
-                message: e.to_string(),
-            })?;
+            self.rebuild_view(file)?;
         }
         Ok(n)
+    }
+
+    /// Decodes the views animation data reads, without rebuilding the view.
+    fn decode_keys(&mut self, file: &Path) -> Result<usize, InputError> {
+        meshopt::decode_animation_views(&mut self.document).map_err(|message| InputError::Gltf {
+            file: file.to_path_buf(),
+            message,
+        })
+    }
+
+    /// The view of the document as it is now (after decoding).
+    fn rebuild_view(&mut self, file: &Path) -> Result<(), InputError> {
+        self.view = GltfView::from_checked(&self.document).map_err(|e| InputError::Gltf {
+            file: file.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Ok(())
     }
 
     /// The node hierarchy at rest, with the mesh boxes; `file` names the document in errors.
@@ -162,15 +171,13 @@ impl Loaded {
             .map_err(|e| err(e.to_string()))
     }
 
-    /// Decodes every `EXT_meshopt_compression` view it can, geometry too, and rebuilds the
-    /// view: for reading only (verify), never for writing.
+    /// Decodes the views animation data reads (as [`Loaded::decode_animations`], an error
+    /// where one cannot be), then every other `EXT_meshopt_compression` view it can, geometry
+    /// too, and rebuilds the view: for reading only (verify), never for writing.
     pub fn decode_all(&mut self, file: &Path) -> Result<usize, InputError> {
-        let n = meshopt::decode_all_views(&mut self.document);
+        let n = self.decode_keys(file)? + meshopt::decode_all_views(&mut self.document);
         if n > 0 {
-            self.view = GltfView::from_checked(&self.document).map_err(|e| InputError::Gltf {
-                file: file.to_path_buf(),
-                message: e.to_string(),
-            })?;
+            self.rebuild_view(file)?;
         }
         Ok(n)
     }

@@ -114,7 +114,6 @@ pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobErr
             return Err(JobError::NotGltf { file: file.clone() });
         }
         // Nothing is written: geometry is decoded as well, for the bounds.
-        l.decode_animations(file)?;
         l.decode_all(file)?;
     }
     verify_against(

@@ -95,6 +95,15 @@ pub fn corners(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option
     Some(scaled(&b, &s_range).corners().to_vec())
 }
 
+/// How far from `node`'s origin, in its own frame before its scale, anything it moves reaches
+/// (for a node that draws nothing, the unit box's corner: `sqrt 3`): what a change of its
+/// scale by `ds` (component-wise) moves a point by at most `ds` times.
+pub fn unscaled_reach(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {
+    content(graph, node, animated).map_or(3.0f64.sqrt(), |b| {
+        b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
+    })
+}
+
 /// The corners at which `node`'s motion is measured: those of [`corners`], or for a node that
 /// draws nothing (a camera, a light, an empty) the corners of a unit box around its origin, so
 /// that its turn is bounded as well as its path.

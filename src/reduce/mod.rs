@@ -217,14 +217,14 @@ fn sampling(i: crate::io::SamplerInterpolation) -> Sampling {
     crate::verify::sampling_of(i)
 }
 
-/// The hull of a channel's reachable values (values, and for CUBICSPLINE the Bézier control
-/// points of each segment).
-pub(crate) fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
+/// The values a player can reach on a translation or scale channel: the keys, and for
+/// CUBICSPLINE the Bézier control points of each segment (which hold it).
+pub(crate) fn reachable(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Vec<DVec3> {
     match sampling {
-        Sampling::Step | Sampling::Linear => Aabb::around(v.iter().copied()),
+        Sampling::Step | Sampling::Linear => v.to_vec(),
         Sampling::Cubic => {
             let n = times.len();
-            let mut pts = Vec::new();
+            let mut pts = Vec::with_capacity(3 * n);
             for k in 0..n {
                 pts.push(v[3 * k + 1]);
                 if k + 1 < n {
@@ -233,9 +233,14 @@ pub(crate) fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aab
                     pts.push(v[3 * k + 4] - v[3 * k + 3] * (td / 3.0));
                 }
             }
-            Aabb::around(pts)
+            pts
         }
     }
+}
+
+/// The hull of a channel's reachable values ([`reachable`]).
+pub(crate) fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
+    Aabb::around(reachable(sampling, times, v))
 }
 
 /// A JSON index.

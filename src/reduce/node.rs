@@ -387,11 +387,7 @@ fn placed(
                 rotations = Rotations::Float;
             }
             Err(KeyError::TooMany(m)) if m == most => {
-                kept.push(format!(
-                    "{}.{} (new keys would not be smaller: its own are kept, exactly)",
-                    job.label,
-                    paths.iter().map(|p| p.name()).collect::<Vec<_>>().join("+")
-                ));
+                kept.push(not_smaller(job, paths));
                 return Ok(None);
             }
             Err(e @ KeyError::ShortRotations { .. }) if rotations == Rotations::Short => {
@@ -468,7 +464,24 @@ struct Taken {
     samplers: Vec<Data>,
 }
 
+/// What `kept` says of channels whose own keys stay.
+fn not_smaller(job: &NodeJob, paths: &[Path]) -> String {
+    format!(
+        "{}.{} (new keys would not be smaller: its own are kept, exactly)",
+        job.label,
+        paths.iter().map(|p| p.name()).collect::<Vec<_>>().join("+")
+    )
+}
+
 impl Taken {
+    /// The bytes re-keying `paths` frees beyond what the groups taken so far free (accessors
+    /// shared with them count once).
+    fn freed(&self, job: &NodeJob, ch: &NodeChannels, paths: &[Path]) -> usize {
+        let with: Vec<Path> = self.paths.iter().chain(paths).copied().collect();
+        old_bytes(job.view, job.animation, ch, &with)
+            - old_bytes(job.view, job.animation, ch, &self.paths)
+    }
+
     /// Takes `g` if it gains: at least a tenth fewer bytes written than it frees (counting
     /// the accessors it shares with the groups taken before it). Keys that are already as
     /// good stay exactly as they are, so passes over a re-keyed file do not add errors up.
@@ -478,16 +491,8 @@ impl Taken {
             .iter()
             .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
             .sum();
-        let with: Vec<Path> = self.paths.iter().chain(&g.paths).copied().collect();
-        let freed = old_bytes(job.view, job.animation, ch, &with)
-            - old_bytes(job.view, job.animation, ch, &self.paths);
-        if 10 * g.bytes_after > 9 * freed {
-            let what = g.paths.iter().map(|p| p.name()).collect::<Vec<_>>();
-            kept.push(format!(
-                "{}.{} (new keys would not be smaller: its own are kept, exactly)",
-                job.label,
-                what.join("+")
-            ));
+        if 10 * g.bytes_after > 9 * self.freed(job, ch, &g.paths) {
+            kept.push(not_smaller(job, &g.paths));
             return;
         }
         self.paths.extend(&g.paths);
@@ -514,8 +519,7 @@ pub(super) fn rekey_node(
         ..*job
     };
     let corners = geometry::measured_corners(graph, node, job.animated);
-    let reach_unscaled =
-        geometry::content(graph, node, job.animated).map_or(3.0f64.sqrt(), |b| reach(&b.corners()));
+    let reach_unscaled = geometry::unscaled_reach(graph, node, job.animated);
     let stretch = geometry::stretch(graph, node, job.animated);
     let tolerance = job.tolerance / (stretch.max(1e-300) * job.depth as f64);
     let mut taken = Taken::default();
@@ -546,9 +550,7 @@ pub(super) fn rekey_node(
         })
         .collect();
     let budget = tolerance - taken.certified;
-    let with: Vec<Path> = taken.paths.iter().chain(&moving).copied().collect();
-    let freed = old_bytes(job.view, job.animation, ch, &with)
-        - old_bytes(job.view, job.animation, ch, &taken.paths);
+    let freed = taken.freed(job, ch, &moving);
     if let Some(g) = placed(job, node, ch, &moving, (budget, freed), &corners, kept)? {
         taken.offer(g, job, ch, kept);
     }

@@ -6,28 +6,8 @@
 
 use glam::{DQuat, DVec3};
 
+use super::reachable;
 use crate::bound::channels::Sampling;
-
-/// The values a player can reach on a translation or scale channel: the keys, and for
-/// CUBICSPLINE the Bézier control points of each segment.
-fn reachable(sampling: Sampling, times: &[f64], values: &[DVec3]) -> Vec<DVec3> {
-    match sampling {
-        Sampling::Step | Sampling::Linear => values.to_vec(),
-        Sampling::Cubic => {
-            let n = times.len();
-            let mut pts = Vec::with_capacity(3 * n);
-            for k in 0..n {
-                pts.push(values[3 * k + 1]);
-                if k + 1 < n {
-                    let td = times[k + 1] - times[k];
-                    pts.push(values[3 * k + 1] + values[3 * k + 2] * (td / 3.0));
-                    pts.push(values[3 * k + 4] - values[3 * k + 3] * (td / 3.0));
-                }
-            }
-            pts
-        }
-    }
-}
 
 /// The first value of a channel (for CUBICSPLINE, of its first key).
 fn first<T: Copy>(sampling: Sampling, values: &[T]) -> T {

@@ -135,9 +135,7 @@ fn certified(
             scale_track(b, n).as_ref(),
             super::certified::rest_scale(graph, n),
         );
-        let reach = geometry::content(graph, n, &animated).map_or(3.0f64.sqrt(), |b| {
-            b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
-        });
+        let reach = geometry::unscaled_reach(graph, n, &animated);
         let v = (c.bound + gap * reach) * geometry::stretch(graph, n, &animated);
         if v > worst.0 {
             worst = (v, c.bound_time);

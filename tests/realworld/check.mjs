@@ -334,22 +334,26 @@ if (!fs.existsSync(bin)) { console.error(`check: no ratmotion binary at ${bin}`)
 fs.mkdirSync(path.join(work, 'out'), { recursive: true });
 const rows = [];
 const t0 = Date.now();
-for (const c of CASES) {
-  if (only && !c.input.includes(only)) continue;
-  c.inPath = path.join(work, c.input);
-  c.specPath = path.join(here, 'specs', `${c.spec}.json`);
-  for (const interp of INTERPOLATIONS) {
-    let row;
-    try {
-      row = await runCase(c, interp);
-    } catch (e) {
-      // The harness never dies on a case: whatever went wrong is that case's failure.
-      row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
+/** Runs `check(case, interp)` on every case (those `--only` names) in both interpolations. */
+async function runAll(cases, check, label) {
+  for (const c of cases) {
+    if (only && !c.input.includes(only)) continue;
+    c.inPath = path.join(work, c.input);
+    c.specPath = path.join(here, 'specs', `${c.spec}.json`);
+    for (const interp of INTERPOLATIONS) {
+      let row;
+      try {
+        row = await check(c, interp);
+      } catch (e) {
+        // The harness never dies on a case: whatever went wrong is that case's failure.
+        row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
+      }
+      rows.push(row);
+      process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} ${label}${c.input} ${c.spec} ${interp}\n`);
     }
-    rows.push(row);
-    process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} ${c.input} ${c.spec} ${interp}\n`);
   }
 }
+await runAll(CASES, runCase, '');
 
 // --- reduce: re-keying animations of these files -------------------------------------------------
 // Each input gets a dense 240 fps bake of its spec (the animation to re-key); `reduce` re-keys it
@@ -457,21 +461,7 @@ async function reduceCase(c, interp) {
   return row;
 }
 
-for (const c of REDUCE_CASES) {
-  if (only && !c.input.includes(only)) continue;
-  c.inPath = path.join(work, c.input);
-  c.specPath = path.join(here, 'specs', `${c.spec}.json`);
-  for (const interp of INTERPOLATIONS) {
-    let row;
-    try {
-      row = await reduceCase(c, interp);
-    } catch (e) {
-      row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
-    }
-    rows.push(row);
-    process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} reduce ${c.input} ${c.spec} ${interp}\n`);
-  }
-}
+await runAll(REDUCE_CASES, reduceCase, 'reduce ');
 
 const cols = [
   ['input kind', (r) => r.kind, 38],
