@@ -1106,3 +1106,36 @@ fn a_one_key_channel_below_moves_what_its_parent_is_measured_at() {
     let o = against_at(&out, &input, "0.05");
     assert_eq!(ok(&o)["outcome"], "within");
 }
+
+#[test]
+fn compressed_keys_that_claim_too_much_are_refused_before_decoding() {
+    // The gltfpack fixture with one compressed animation view claiming 10^12 elements, and
+    // one claiming a count that does not fill its view: exit 2, the view named, nothing written.
+    let d = dir("meshopt-bad");
+    let (json, bin_data) = common::glb_parts(&fixture("meshopt/fig5_dense60_gltfpack_cc.glb"));
+    let times = json["animations"][0]["samplers"][0]["input"]
+        .as_u64()
+        .unwrap() as usize;
+    let view = json["accessors"][times]["bufferView"].as_u64().unwrap() as usize;
+    for (k, count) in [(0, 1_000_000_000_000u64), (1, 7)] {
+        let mut j = json.clone();
+        j["bufferViews"][view]["extensions"]["EXT_meshopt_compression"]["count"] = json!(count);
+        let input = d.join(format!("bad{k}.glb"));
+        std::fs::write(&input, common::glb(&j, &bin_data)).unwrap();
+        let out = d.join(format!("out{k}.glb"));
+        let o = bin()
+            .arg("reduce")
+            .arg(&input)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains(&format!("bufferViews[{view}]")) && e.contains("byte"),
+            "{e}"
+        );
+        assert!(!out.exists());
+    }
+}

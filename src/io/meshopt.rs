@@ -14,6 +14,9 @@ use super::Document;
 
 const EXT: &str = "EXT_meshopt_compression";
 
+/// The most bytes one view is decoded into.
+const MAX_DECODED: usize = 1 << 30;
+
 /// An index in a JSON value.
 fn index(v: &Value) -> Option<usize> {
     v.as_u64().and_then(|x| usize::try_from(x).ok())
@@ -159,6 +162,18 @@ fn decode_view(doc: &mut Document, i: usize) -> Result<(), String> {
     }
     let (offset, length) = (index(&ext["byteOffset"]).unwrap_or(0), get("byteLength")?);
     let (stride, count) = (get("byteStride")?, get("count")?);
+    // The extension says the decoded data fills the view: `count * byteStride` bytes. That,
+    // and a ceiling, bound what is allocated before a byte is decoded.
+    let decoded = count
+        .checked_mul(stride)
+        .filter(|&n| n <= MAX_DECODED)
+        .ok_or_else(|| format!("{count} elements of {stride} bytes are more than ratmotion decodes ({MAX_DECODED} bytes)"))?;
+    let view_length = index(&doc.array("bufferViews")[i]["byteLength"]).unwrap_or(0);
+    if decoded != view_length {
+        return Err(format!(
+            "count * byteStride = {decoded} bytes, but the view's byteLength is {view_length}"
+        ));
+    }
     let encoded = offset
         .checked_add(length)
         .and_then(|end| doc.bin.get(offset..end))
