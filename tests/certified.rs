@@ -118,10 +118,7 @@ fn played_path(k0: &Key, k1: &Key, how: Play) -> PlayedPath {
             },
         ),
     };
-    PlayedPath {
-        pieces: vec![(t0, tr, rot)],
-        end: t1,
-    }
+    PlayedPath::new(vec![(t0, tr, rot)], t1)
 }
 
 const DENSE: usize = 10_000;

@@ -9,9 +9,11 @@
 //! and any segment whose bound exceeds the tolerance is split where the bound is largest
 //! until all pass. No key is dropped without that recheck.
 
-use glam::{DQuat, DVec3, DVec4};
+use glam::{DMat3, DQuat, DVec3, DVec4};
 
-use super::player::{play_segment, played_path, Interpolation, Player, Rotations, StoredKey};
+use super::player::{
+    play_segment, played_path, Interpolation, Player, Rotations, SegmentPlay, StoredKey,
+};
 use crate::bound::{certify, Certified, RigidPath};
 use crate::math::dual_quat::quat_to_vec4;
 use crate::motion::Side;
@@ -234,12 +236,35 @@ fn rotation_rate(state: &crate::bound::RigidState) -> DVec4 {
     quat_to_vec4(DQuat::from_xyzw(w.x, w.y, w.z, 0.0) * state.rotation) * 0.5
 }
 
+/// A key's rotation as it is stored.
+fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
+    match job.rotations {
+        Rotations::Float => f32_vec4(q),
+        Rotations::Short => short_rotation(q),
+    }
+}
+
 /// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
 /// `prev` (and tangents of the same sign).
 pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> StoredKey {
     // The value is the reference at the time as stored.
     let (a, b) = r.domain;
     let t = f32_of(t).clamp(a, b);
+    if job.interpolation == Interpolation::Linear {
+        // LINEAR keys have no tangents: the pose alone.
+        let (rotation, translation) = r.path.pose(t, Side::Before);
+        let mut q = quat_to_vec4(rotation);
+        if prev.is_some_and(|p| p.dot(q) < 0.0) {
+            q = -q;
+        }
+        return StoredKey {
+            time: f32_of(t),
+            translation: f32_vec3(translation),
+            rotation: stored_rotation(job, q),
+            in_tangent: (DVec3::ZERO, DVec4::ZERO),
+            out_tangent: (DVec3::ZERO, DVec4::ZERO),
+        };
+    }
     let before = r.path.state(t, Side::Before);
     let after = r.path.state(t, Side::After);
     let mut q = quat_to_vec4(before.rotation);
@@ -279,10 +304,7 @@ pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> Sto
     StoredKey {
         time: f32_of(t),
         translation: f32_vec3(before.translation),
-        rotation: match job.rotations {
-            Rotations::Float => f32_vec4(q),
-            Rotations::Short => short_rotation(q),
-        },
+        rotation: stored_rotation(job, q),
         in_tangent: (f32_vec3(tin.0), f32_vec4(tin.1)),
         out_tangent: (f32_vec3(tout.0), f32_vec4(tout.1)),
     }
@@ -312,11 +334,15 @@ fn error_at(
     times: impl Iterator<Item = f64>,
 ) -> (f64, f64) {
     let mut worst = (0.0f64, k0.time);
+    let play = SegmentPlay::new(k0, k1, job.interpolation, job.player);
     for t in times {
-        let exact = r.path.state(t, Side::After);
-        let (tr, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
+        let (exact_rotation, exact_translation) = r.path.pose(t, Side::After);
+        let (tr, rot) = play.at(t);
+        // The deviation of the corner `c` is `(R_exact - R_played) c + (d_exact - d_played)`.
+        let m = DMat3::from_quat(exact_rotation) - DMat3::from_quat(rot);
+        let d = exact_translation - tr;
         for &c in job.corners {
-            let e = (exact.rotation * c + exact.translation - (rot * c + tr)).length();
+            let e = (m * c + d).length();
             if e > worst.0 || e.is_nan() {
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
             }

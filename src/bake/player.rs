@@ -51,17 +51,109 @@ pub(crate) struct StoredKey {
     pub out_tangent: (DVec3, DVec4),
 }
 
-/// Spec slerp: `a = acos(|d|)`, `s = sign(d)`,
-/// `q = sin(a (1-u))/sin(a) q1 + s sin(a u)/sin(a) q2`, lerp when `a` is tiny.
-pub(crate) fn slerp_spec(q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
-    let d = q1.dot(q2);
-    let s = if d < 0.0 { -1.0 } else { 1.0 };
-    let a = d.abs().min(1.0).acos();
-    if a < 1e-6 {
-        return (q1 * (1.0 - u) + q2 * (s * u)).normalize();
+/// What the specification's slerp computes once per pair of keys: the angle `a = acos(|d|)`,
+/// `sin(a)` and the sign `s = sign(d)`, for
+/// `q = sin(a (1-u))/sin(a) q1 + s sin(a u)/sin(a) q2`, a lerp when `a` is tiny.
+#[derive(Clone, Copy, Debug)]
+struct SpecArc {
+    angle: f64,
+    sin: f64,
+    sign: f64,
+}
+
+impl SpecArc {
+    fn new(q1: DVec4, q2: DVec4) -> Self {
+        let d = q1.dot(q2);
+        let angle = d.abs().min(1.0).acos();
+        SpecArc {
+            angle,
+            sin: angle.sin(),
+            sign: if d < 0.0 { -1.0 } else { 1.0 },
+        }
     }
-    let sa = a.sin();
-    q1 * ((a * (1.0 - u)).sin() / sa) + q2 * (s * (a * u).sin() / sa)
+
+    fn at(&self, q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
+        let (a, s) = (self.angle, self.sign);
+        if a < 1e-6 {
+            return (q1 * (1.0 - u) + q2 * (s * u)).normalize();
+        }
+        q1 * ((a * (1.0 - u)).sin() / self.sin) + q2 * (s * (a * u).sin() / self.sin)
+    }
+}
+
+/// The playback of the segment between two stored keys, what does not depend on the time
+/// computed once (a segment is played at many times while keys are placed).
+pub(crate) struct SegmentPlay<'a> {
+    k0: &'a StoredKey,
+    k1: &'a StoredKey,
+    interpolation: Interpolation,
+    player: Player,
+    arc: Option<SpecArc>,
+}
+
+impl<'a> SegmentPlay<'a> {
+    /// The segment from `k0` to `k1`.
+    pub(crate) fn new(
+        k0: &'a StoredKey,
+        k1: &'a StoredKey,
+        interpolation: Interpolation,
+        player: Player,
+    ) -> Self {
+        let arc = (interpolation == Interpolation::Linear && player == Player::Gltf)
+            .then(|| SpecArc::new(k0.rotation, k1.rotation));
+        SegmentPlay {
+            k0,
+            k1,
+            interpolation,
+            player,
+            arc,
+        }
+    }
+
+    /// The translation and rotation played at time `t` (in `[k0.time, k1.time]`).
+    pub(crate) fn at(&self, t: f64) -> (DVec3, DQuat) {
+        let (k0, k1) = (self.k0, self.k1);
+        let td = k1.time - k0.time;
+        let u = ((t - k0.time) / td).clamp(0.0, 1.0);
+        let (tr, rot) = match self.interpolation {
+            Interpolation::Linear => {
+                let tr = k0.translation.lerp(k1.translation, u);
+                let rot = match (self.player, self.arc) {
+                    (Player::Gltf, Some(arc)) => arc.at(k0.rotation, k1.rotation, u),
+                    _ => {
+                        // Blender's importer flips neighbours to a positive dot, then each
+                        // component is its own F-curve: lerp, normalize.
+                        let q2 = if k0.rotation.dot(k1.rotation) < 0.0 {
+                            -k1.rotation
+                        } else {
+                            k1.rotation
+                        };
+                        k0.rotation.lerp(q2, u)
+                    }
+                };
+                (tr, rot)
+            }
+            Interpolation::Cubic => {
+                let (u2, u3) = (u * u, u * u * u);
+                let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+                let h10 = u3 - 2.0 * u2 + u;
+                let h01 = -2.0 * u3 + 3.0 * u2;
+                let h11 = u3 - u2;
+                let tr = k0.translation * h00
+                    + k0.out_tangent.0 * (td * h10)
+                    + k1.translation * h01
+                    + k1.in_tangent.0 * (td * h11);
+                let rot = k0.rotation * h00
+                    + k0.out_tangent.1 * (td * h10)
+                    + k1.rotation * h01
+                    + k1.in_tangent.1 * (td * h11);
+                (tr, rot)
+            }
+        };
+        let n = rot.length();
+        let rot = if n > 0.0 { rot / n } else { DVec4::W };
+        (tr, DQuat::from_vec4(rot))
+    }
 }
 
 /// The translation and rotation played between two keys at time `t` (in `[k0.time, k1.time]`).
@@ -72,46 +164,7 @@ pub(crate) fn play_segment(
     interpolation: Interpolation,
     player: Player,
 ) -> (DVec3, DQuat) {
-    let td = k1.time - k0.time;
-    let u = ((t - k0.time) / td).clamp(0.0, 1.0);
-    let (tr, rot) = match interpolation {
-        Interpolation::Linear => {
-            let tr = k0.translation.lerp(k1.translation, u);
-            let rot = match player {
-                Player::Gltf => slerp_spec(k0.rotation, k1.rotation, u),
-                Player::Blender => {
-                    // Blender's importer flips neighbours to a positive dot, then each
-                    // component is its own F-curve: lerp, normalize.
-                    let q2 = if k0.rotation.dot(k1.rotation) < 0.0 {
-                        -k1.rotation
-                    } else {
-                        k1.rotation
-                    };
-                    k0.rotation.lerp(q2, u)
-                }
-            };
-            (tr, rot)
-        }
-        Interpolation::Cubic => {
-            let (u2, u3) = (u * u, u * u * u);
-            let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
-            let h10 = u3 - 2.0 * u2 + u;
-            let h01 = -2.0 * u3 + 3.0 * u2;
-            let h11 = u3 - u2;
-            let tr = k0.translation * h00
-                + k0.out_tangent.0 * (td * h10)
-                + k1.translation * h01
-                + k1.in_tangent.0 * (td * h11);
-            let rot = k0.rotation * h00
-                + k0.out_tangent.1 * (td * h10)
-                + k1.rotation * h01
-                + k1.in_tangent.1 * (td * h11);
-            (tr, rot)
-        }
-    };
-    let n = rot.length();
-    let rot = if n > 0.0 { rot / n } else { DVec4::W };
-    (tr, DQuat::from_vec4(rot))
+    SegmentPlay::new(k0, k1, interpolation, player).at(t)
 }
 
 /// The segment between two stored keys as the certified bound sees it (the same playback as
@@ -165,15 +218,16 @@ pub(crate) fn played_path(
             )
         }
     };
-    PlayedPath {
-        pieces: vec![(t0, translation, rotation)],
-        end: t1,
-    }
+    PlayedPath::new(vec![(t0, translation, rotation)], t1)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn slerp_spec(q1: DVec4, q2: DVec4, u: f64) -> DVec4 {
+        SpecArc::new(q1, q2).at(q1, q2, u)
+    }
 
     fn angle_between(a: DQuat, b: DQuat) -> f64 {
         2.0 * a.dot(b).abs().min(1.0).acos()

@@ -172,5 +172,5 @@ pub fn channel_path(
             )
         })
         .collect();
-    PlayedPath { pieces, end: b }
+    PlayedPath::new(pieces, b)
 }

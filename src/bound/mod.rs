@@ -20,7 +20,7 @@ pub mod channels;
 mod exact;
 mod played;
 
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 
 pub use exact::ExactPath;
 pub use played::{PlayedPath, RotationSegment, TranslationSegment};
@@ -62,6 +62,11 @@ impl RigidState {
 pub trait RigidPath {
     /// The motion at `t`; at a time where it is not smooth, `side` says which limit.
     fn state(&self, t: f64, side: Side) -> RigidState;
+    /// The rotation and translation at `t`: [`Self::state`] without the velocities.
+    fn pose(&self, t: f64, side: Side) -> (DQuat, DVec3) {
+        let s = self.state(t, side);
+        (s.rotation, s.translation)
+    }
     /// Times strictly inside `(a, b)` where the motion is not smooth (pieces start).
     fn breaks(&self, a: f64, b: f64) -> Vec<f64>;
     /// An upper bound on `|d^2/dt^2 (R(t) y + d(t))|` over `[a, b]`, an interval without
@@ -175,9 +180,11 @@ fn certify_smooth(
     for i in 0..=SEED_SAMPLES {
         let t = s + (e - s) * i as f64 / SEED_SAMPLES as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
-        let (x, y) = (a.state(t, side), b.state(t, side));
+        let ((ra, da), (rb, db)) = (a.pose(t, side), b.pose(t, side));
+        // The deviation of `p` is `(R_a - R_b) p + (d_a - d_b)`.
+        let (m, d) = (DMat3::from_quat(ra) - DMat3::from_quat(rb), da - db);
         for &p in points {
-            seen = seen.max(nan_to_inf((x.point(p) - y.point(p)).length()));
+            seen = seen.max(nan_to_inf((m * p + d).length()));
         }
     }
     // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.

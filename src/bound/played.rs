@@ -119,6 +119,17 @@ impl TranslationSegment {
         }
     }
 
+    /// The value alone: [`Self::at`]'s first part.
+    fn value_at(&self, t: f64) -> DVec3 {
+        match *self {
+            TranslationSegment::Constant(p) => p,
+            TranslationSegment::Linear { t0, t1, p0, p1 } => p0.lerp(p1, param(t0, t1, t)),
+            TranslationSegment::Cubic { t0, t1, controls } => {
+                bernstein::eval(&controls, param(t0, t1, t))
+            }
+        }
+    }
+
     fn accel_bound(&self, a: f64, b: f64) -> f64 {
         match *self {
             TranslationSegment::Constant(_) | TranslationSegment::Linear { .. } => 0.0,
@@ -145,23 +156,52 @@ fn short_arc(q0: DQuat, q1: DQuat) -> (DQuat, DQuat) {
 /// Below this angle (radians, of the quaternion arc) the specification's slerp lerps.
 const SLERP_LERP: f64 = 1e-6;
 
+/// A slerp segment's constants: its keys normalized on the short arc, the angle between them
+/// and its sine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Arc {
+    a: DQuat,
+    b: DQuat,
+    angle: f64,
+    sin: f64,
+}
+
+impl Arc {
+    fn new(q0: DQuat, q1: DQuat) -> Self {
+        let (a, b) = short_arc(q0, q1);
+        let angle = a.dot(b).min(1.0).acos();
+        Arc {
+            a,
+            b,
+            angle,
+            sin: angle.sin(),
+        }
+    }
+}
+
 impl RotationSegment {
-    /// Rotation and its derivative (per second, component-wise).
-    fn at(&self, t: f64) -> (DQuat, DVec4) {
+    /// The constants of a slerp segment, computed once for a path played at many times.
+    fn arc(&self) -> Option<Arc> {
+        match *self {
+            RotationSegment::Slerp { q0, q1, .. } => Some(Arc::new(q0, q1)),
+            _ => None,
+        }
+    }
+
+    /// Rotation and its derivative (per second, component-wise); `arc` is [`Self::arc`].
+    fn at(&self, arc: Option<&Arc>, t: f64) -> (DQuat, DVec4) {
         match *self {
             RotationSegment::Constant(q) => (q.normalize(), DVec4::ZERO),
             RotationSegment::Slerp { t0, t1, q0, q1 } => {
-                let (a, b) = short_arc(q0, q1);
-                let angle = a.dot(b).min(1.0).acos();
+                let Arc { a, b, angle, sin } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
                 if angle < SLERP_LERP {
                     return nlerp_at(a, b, t0, t1, t);
                 }
                 let u = param(t0, t1, t);
-                let s = angle.sin();
                 let (va, vb) = (DVec4::from(a), DVec4::from(b));
-                let q = va * ((angle * (1.0 - u)).sin() / s) + vb * ((angle * u).sin() / s);
+                let q = va * ((angle * (1.0 - u)).sin() / sin) + vb * ((angle * u).sin() / sin);
                 let dq = (va * (-(angle * (1.0 - u)).cos()) + vb * (angle * u).cos())
-                    * (angle / s / (t1 - t0));
+                    * (angle / sin / (t1 - t0));
                 let n = q.length();
                 (DQuat::from_vec4(q / n), dq / n)
             }
@@ -172,6 +212,32 @@ impl RotationSegment {
             RotationSegment::Cubic { t0, t1, controls } => {
                 let (h, dh) = cubic_at(&controls, param(t0, t1, t));
                 normalized(h, dh / (t1 - t0))
+            }
+        }
+    }
+
+    /// The rotation alone: [`Self::at`]'s first part, computed the same way.
+    fn rotation_at(&self, arc: Option<&Arc>, t: f64) -> DQuat {
+        match *self {
+            RotationSegment::Constant(q) => q.normalize(),
+            RotationSegment::Slerp { t0, t1, q0, q1 } => {
+                let Arc { a, b, angle, sin } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
+                let u = param(t0, t1, t);
+                let (va, vb) = (DVec4::from(a), DVec4::from(b));
+                if angle < SLERP_LERP {
+                    return DQuat::from_vec4(va.lerp(vb, u) / va.lerp(vb, u).length());
+                }
+                let q = va * ((angle * (1.0 - u)).sin() / sin) + vb * ((angle * u).sin() / sin);
+                DQuat::from_vec4(q / q.length())
+            }
+            RotationSegment::Nlerp { t0, t1, q0, q1 } => {
+                let (a, b) = short_arc(q0, q1);
+                let h = DVec4::from(a).lerp(DVec4::from(b), param(t0, t1, t));
+                DQuat::from_vec4(h / h.length())
+            }
+            RotationSegment::Cubic { t0, t1, controls } => {
+                let h = bernstein::eval(&controls, param(t0, t1, t));
+                DQuat::from_vec4(h / h.length())
             }
         }
     }
@@ -246,23 +312,71 @@ fn nlerp_bounds(a: DQuat, b: DQuat, t0: f64, t1: f64, ta: f64, tb: f64) -> (f64,
     (psi1, (psi1.powi(4) + psi2 * psi2).sqrt())
 }
 
+/// A piece of a played path: its start, translation and rotation.
+pub type Piece = (f64, TranslationSegment, RotationSegment);
+
 /// The played motion over an interval: pieces `(start, translation, rotation)` in time order,
 /// each up to the next one's start (the last up to `end`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlayedPath {
     /// The pieces.
-    pub pieces: Vec<(f64, TranslationSegment, RotationSegment)>,
+    pub pieces: Vec<Piece>,
     /// The end of the last piece.
     pub end: f64,
+    /// Each piece's [`RotationSegment::arc`].
+    arcs: Vec<Option<Arc>>,
+    /// Each piece's start (searched on its own: the pieces are large).
+    starts: Vec<f64>,
 }
 
 impl PlayedPath {
-    fn piece(&self, t: f64, side: Side) -> &(f64, TranslationSegment, RotationSegment) {
+    /// The path of `pieces` (at least one, in time order) up to `end`.
+    pub fn new(pieces: Vec<Piece>, end: f64) -> Self {
+        let arcs = pieces.iter().map(|p| p.2.arc()).collect();
+        let starts = pieces.iter().map(|p| p.0).collect();
+        PlayedPath {
+            pieces,
+            end,
+            arcs,
+            starts,
+        }
+    }
+
+    fn index(&self, t: f64, side: Side) -> usize {
         let k = match side {
-            Side::After => self.pieces.partition_point(|p| p.0 <= t),
-            Side::Before => self.pieces.partition_point(|p| p.0 < t),
+            Side::After => self.count(t, |s| s <= t),
+            Side::Before => self.count(t, |s| s < t),
         };
-        &self.pieces[k.saturating_sub(1).min(self.pieces.len() - 1)]
+        k.saturating_sub(1).min(self.pieces.len() - 1)
+    }
+
+    /// How many starts satisfy `pred` (a prefix of them): first looked for near where `t`
+    /// would be if the pieces were of equal length (sampled animations), else by bisection.
+    fn count(&self, t: f64, pred: impl Fn(f64) -> bool) -> usize {
+        let n = self.starts.len();
+        let (s0, span) = (self.starts[0], self.end - self.starts[0]);
+        let mut g = if span > 0.0 {
+            // A guess, clamped to `[0, n]`: truncation is what is wanted.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let g = ((t - s0) / span * n as f64).clamp(0.0, n as f64) as usize;
+            g
+        } else {
+            0
+        };
+        for _ in 0..4 {
+            if g > 0 && !pred(self.starts[g - 1]) {
+                g -= 1;
+            } else if g < n && pred(self.starts[g]) {
+                g += 1;
+            } else {
+                return g;
+            }
+        }
+        self.starts.partition_point(|&s| pred(s))
+    }
+
+    fn piece(&self, t: f64, side: Side) -> &Piece {
+        &self.pieces[self.index(t, side)]
     }
 }
 
@@ -278,9 +392,10 @@ impl RigidPath for PlayedPath {
     }
 
     fn state(&self, t: f64, side: Side) -> RigidState {
-        let (_, tr, rot) = self.piece(t, side);
+        let k = self.index(t, side);
+        let (_, tr, rot) = &self.pieces[k];
         let (p, v) = tr.at(t);
-        let (q, dq) = rot.at(t);
+        let (q, dq) = rot.at(self.arcs[k].as_ref(), t);
         let w = DQuat::from_vec4(dq) * q.conjugate();
         RigidState {
             rotation: q,
@@ -288,6 +403,12 @@ impl RigidPath for PlayedPath {
             angular_velocity: 2.0 * DVec3::new(w.x, w.y, w.z),
             velocity: v,
         }
+    }
+
+    fn pose(&self, t: f64, side: Side) -> (DQuat, DVec3) {
+        let k = self.index(t, side);
+        let (_, tr, rot) = &self.pieces[k];
+        (rot.rotation_at(self.arcs[k].as_ref(), t), tr.value_at(t))
     }
 
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {

@@ -78,10 +78,7 @@ fn played_segments_have_their_velocities_and_bounds() {
     ];
     for t in tr {
         for r in rot {
-            let path = PlayedPath {
-                pieces: vec![(t0, t, r)],
-                end: t1,
-            };
+            let path = PlayedPath::new(vec![(t0, t, r)], t1);
             check_path(&path, t0, t1);
             // And on a sub-interval, where the bounds are tighter (and finite).
             check_path(&path, 0.9, 1.1);
@@ -145,7 +142,7 @@ fn the_bound_holds_between_samples_and_is_tight() {
             },
         ));
     }
-    let played = PlayedPath { pieces, end: 2.0 };
+    let played = PlayedPath::new(pieces, 2.0);
     let c = certify(&exact, &played, 0.0, 2.0, &points(), 0.0);
     // The deviation sampled much more finely, with glam's slerp.
     let mut dense = 0.0f64;
@@ -201,7 +198,7 @@ fn two_played_paths_are_bounded_too() {
                 )
             })
             .collect();
-        PlayedPath { pieces, end: 2.0 }
+        PlayedPath::new(pieces, 2.0)
     };
     let fine: Vec<f64> = (0..=8).map(|i| 0.25 * f64::from(i)).collect();
     let coarse = [0.0, 1.0, 2.0];
