@@ -158,8 +158,20 @@ fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey
     )
 }
 
-/// The normalized 16-bit rounding of a unit quaternion whose norm is closest to 1: of the 16
-/// ways to round its components down or up.
+/// How far the 16-bit rounding of a key ([`short_rotation`]) can move a point at distance
+/// `reach` from the origin. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`,
+/// its radial part `d_r` and the rest `d_p`; the point moves by at most the chord of the
+/// turn, `2 |d_p| reach`, plus the norm's `|n^2 - 1| reach <= (2 |d_r| + |d|^2) reach`, in all
+/// at most `(2 sqrt(2) |d| + |d|^2) reach`; the rounding chosen moves it no more than that.
+pub fn short_rounding(reach: f64) -> f64 {
+    let d = 2.0 / 65534.0;
+    (2.0 * std::f64::consts::SQRT_2 * d + d * d) * reach
+}
+
+/// The normalized 16-bit rounding of a unit quaternion that moves points least, of the 16
+/// ways to round its components down or up: a point at distance `r` moves by the chord of the
+/// turn between the rounded rotation and the exact one, `2 sin(a / 2) r`, plus `|n^2 - 1| r`
+/// for a player that does not normalize the rounded key of norm `n`.
 fn short_rotation(q: DVec4) -> DVec4 {
     let s = 32767.0;
     let v = q.to_array().map(|x| x * s);
@@ -174,7 +186,9 @@ fn short_rotation(q: DVec4) -> DVec4 {
             x.clamp(-s, s)
         });
         let r = DVec4::from_array(c) / s;
-        let off = (r.length_squared() - 1.0).abs() + 1e-3 * (r - q).length();
+        let n = r.length();
+        let d = (r.dot(q) / n).min(1.0);
+        let off = 2.0 * (1.0 - d * d).max(0.0).sqrt() + (n * n - 1.0).abs();
         if off < best.0 {
             best = (off, r);
         }
@@ -196,8 +210,7 @@ fn resolution_error(r: &Reference, job: &KeyJob, time: f64) -> KeyError {
         return KeyError::ShortRotations {
             tolerance,
             reach,
-            // Each component rounds by 1/65534 at most: the rotation by twice the norm of that.
-            rounding: 2.0 * reach * (4.0f64).sqrt() / 65534.0,
+            rounding: short_rounding(reach),
         };
     }
     let (a, b) = r.domain;
@@ -347,6 +360,14 @@ fn error_at(
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
             }
         }
+    }
+    if job.rotations == Rotations::Short && job.player == Player::Gltf {
+        // 16-bit keys lie off unit norm by up to about 1e-4, and a player that slerps them
+        // without normalizing scales by the norm squared: the final check adds that
+        // (`norm_excess`), so placement counts it too. Float keys' excess is at rounding level.
+        let excess = |k: &StoredKey| (k.rotation.length_squared() - 1.0).abs();
+        let far = job.corners.iter().map(|c| c.length()).fold(0.0, f64::max);
+        worst.0 += excess(k0).max(excess(k1)) * far;
     }
     worst
 }
@@ -695,4 +716,41 @@ fn finish(r: &Reference, job: &KeyJob, mut keys: Vec<StoredKey>) -> Result<Keys,
         }
     }
     Ok(keys_of(keys, worst))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Where a player that applies a stored key as it is (`q p q*`, not normalized) puts `p`.
+    fn applied(q: DVec4, p: DVec3) -> DVec3 {
+        let q = DQuat::from_xyzw(q.x, q.y, q.z, q.w);
+        let v = q * DQuat::from_xyzw(p.x, p.y, p.z, 0.0) * q.conjugate();
+        DVec3::new(v.x, v.y, v.z)
+    }
+
+    proptest! {
+        #[test]
+        fn short_rotations_are_16_bit_and_move_points_within_the_stated_rounding(
+            axis in prop::array::uniform3(-1.0f64..1.0),
+            angle in -3.2f64..3.2,
+            p in prop::array::uniform3(-5.0f64..5.0),
+        ) {
+            let axis = DVec3::from_array(axis);
+            prop_assume!(axis.length() > 1e-3);
+            let q = DQuat::from_axis_angle(axis.normalize(), angle);
+            let exact = DVec4::new(q.x, q.y, q.z, q.w);
+            let r = short_rotation(exact);
+            for x in r.to_array() {
+                let i = x * 32767.0;
+                prop_assert!((i - i.round()).abs() < 1e-9 && i.abs() <= 32767.0, "{x}");
+            }
+            // What the messages state, measured on the point as a player applies the key.
+            let p = DVec3::from_array(p);
+            let moved = (applied(r, p) - q * p).length();
+            let stated = short_rounding(p.length());
+            prop_assert!(moved <= stated * (1.0 + 1e-9) + 1e-15, "{moved} > {stated}");
+        }
+    }
 }

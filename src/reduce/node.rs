@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
-use crate::bake::keys::{place_keys, KeyError, KeyJob, Reference, Tangents};
+use crate::bake::keys::{place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents};
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
 };
@@ -312,8 +312,7 @@ fn rotations_for(
     tolerance: f64,
     kept: &mut Vec<String>,
 ) -> Rotations {
-    // Each 16-bit component rounds by 1/65534 at most: the rotation by twice the norm of that.
-    let rounding = 2.0 * reach(corners) * 2.0 / 65534.0;
+    let rounding = short_rounding(reach(corners));
     if job.opts.rotations == Rotations::Short && rounding > 0.9 * tolerance {
         kept.push(format!(
             "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
