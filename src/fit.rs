@@ -122,7 +122,7 @@ fn held_scale(
         return Some(0.0);
     };
     let rest = crate::verify::rest_scale_of(graph, node);
-    let (first, e) = crate::reduce::still::scale(*s, times, values);
+    let (first, e) = crate::reduce::still::scale(*s, times, values, None);
     let reach = geometry::unscaled_reach(graph, node, animated);
     let e =
         (e + (first - rest).abs().max_element()) * reach * geometry::stretch(graph, node, animated);

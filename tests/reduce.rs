@@ -674,7 +674,10 @@ fn a_second_pass_changes_nothing() {
 /// A Blender-style sampled export of `hand_made`'s scene: every channel keyed at 60 fps for
 /// 2 s, the base's translation and scale and the spin's translation held still, the spin
 /// turning and pulsing (its scale `1 + amp sin t`).
-fn sampled_pulse(path: &Path, amp: f64) {
+/// A node spinning with a pulsing scale under a parent, sampled at 60 fps, with channels held
+/// still: `held_at` the translation of the child (its rest value is `[3, 0, 0]`), and the
+/// parent's translation and scale at their rest values.
+fn sampled_pulse(path: &Path, amp: f64, held_at: [f32; 3]) {
     let times: Vec<f32> = (0..=120).map(|i| i as f32 / 60.0).collect();
     let rot: Vec<f32> = times
         .iter()
@@ -708,36 +711,49 @@ fn sampled_pulse(path: &Path, amp: f64) {
             (times.clone(), "SCALAR", true),
             (rot, "VEC4", false),
             (pulse, "VEC3", false),
-            (held([3.0, 0.0, 0.0]), "VEC3", false),
+            (held(held_at), "VEC3", false),
             (held([0.0, 1.0, 0.0]), "VEC3", false),
             (held([1.0, 1.0, 1.0]), "VEC3", false),
         ],
     );
 }
 
+/// The number of keys of each channel of the animation named, by (node, path); none for a
+/// channel that is gone.
+fn channel_keys(path: &Path, animation: &str) -> impl Fn(usize, &str) -> Option<usize> {
+    let s = read_only(path, Some(animation));
+    move |node: usize, p: &str| {
+        s.channels
+            .iter()
+            .find(|c| c.node == node && c.path == p)
+            .map(|c| c.times.len())
+    }
+}
+
 #[test]
-fn still_channels_become_two_keys_and_moving_scales_are_thinned() {
+fn still_channels_go_or_become_two_keys_and_moving_scales_are_thinned() {
     let d = dir("pulse");
     let input = d.join("pulse.glb");
-    sampled_pulse(&input, 0.05);
+    sampled_pulse(&input, 0.05, [3.0, 0.5, 0.0]);
     let out = d.join("out.glb");
     let r = check_round_trip(&input, &out, &[], 2.0);
     let a = &r["animations"][0];
     assert_eq!(a["keys_before"], 5 * 121, "{a}");
+    let keys = channel_keys(&out, "Spin");
+    // Held at the node's own values, moved by no other animation: the channels go, and the
+    // round trip above played the nodes at rest there.
+    assert_eq!(keys(0, "Translation"), None, "{a}");
+    assert_eq!(keys(0, "Scale"), None, "{a}");
+    // Held at another value: two keys of it.
+    assert_eq!(keys(1, "Translation"), Some(2), "{a}");
     let s = read(&out);
-    let keys = |node: usize, path: &str| {
-        s.channels
-            .iter()
-            .find(|c| c.node == node && c.path == path)
-            .map(|c| c.times.len())
-            .unwrap_or_else(|| panic!("{node}.{path} is gone: {a}"))
-    };
-    // Held still: two keys each, of the value they held.
-    assert_eq!(keys(0, "Translation"), 2);
-    assert_eq!(keys(0, "Scale"), 2);
-    assert_eq!(keys(1, "Translation"), 2);
+    let held = s
+        .channels
+        .iter()
+        .find(|c| c.node == 1 && c.path == "Translation");
+    assert_eq!(held.unwrap().values, vec![vec![3.0, 0.5, 0.0]; 2]);
     // Moving: fewer keys, not two.
-    let (rot, scale) = (keys(1, "Rotation"), keys(1, "Scale"));
+    let (rot, scale) = (keys(1, "Rotation").unwrap(), keys(1, "Scale").unwrap());
     assert!(rot > 2 && rot < 100, "rotation keys {rot}: {a}");
     assert!(scale > 2 && scale < 100, "scale keys {scale}: {a}");
     assert!(
@@ -751,14 +767,59 @@ fn still_channels_become_two_keys_and_moving_scales_are_thinned() {
 }
 
 #[test]
+fn a_still_channel_another_animation_moves_stays_as_two_keys() {
+    // The parent's translation is held at rest in `Spin`, but `Lift` moves it: without a
+    // channel in `Spin`, a player would leave it wherever `Lift` put it.
+    let d = dir("pulse-shared");
+    let one = d.join("one.glb");
+    sampled_pulse(&one, 0.05, [3.0, 0.0, 0.0]);
+    let (mut j, mut bin) = common::glb_parts(&one);
+    // `Lift`: times 0 and 1, translations (0, 1, 0) to (0, 3, 0).
+    let off = bin.len();
+    for x in [0.0f32, 1.0, 0.0, 1.0, 0.0, 0.0, 3.0, 0.0] {
+        bin.extend_from_slice(&x.to_le_bytes());
+    }
+    let views = j["bufferViews"].as_array().unwrap().len();
+    let accessors = j["accessors"].as_array().unwrap().len();
+    j["bufferViews"].as_array_mut().unwrap().extend([
+        json!({"buffer": 0, "byteOffset": off, "byteLength": 8}),
+        json!({"buffer": 0, "byteOffset": off + 8, "byteLength": 24}),
+    ]);
+    j["accessors"].as_array_mut().unwrap().extend([
+        json!({"bufferView": views, "componentType": 5126, "count": 2, "type": "SCALAR",
+            "min": [0.0], "max": [1.0]}),
+        json!({"bufferView": views + 1, "componentType": 5126, "count": 2, "type": "VEC3"}),
+    ]);
+    j["buffers"][0]["byteLength"] = json!(bin.len());
+    j["animations"].as_array_mut().unwrap().push(json!({
+        "name": "Lift",
+        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+        "samplers": [{"input": accessors, "output": accessors + 1, "interpolation": "LINEAR"}]
+    }));
+    let input = d.join("shared.glb");
+    std::fs::write(&input, common::glb(&j, &bin)).unwrap();
+    let out = d.join("out.glb");
+    let r = reduce(&input, &out, &["--animation", "Spin"]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let keys = channel_keys(&out, "Spin");
+    // Moved by `Lift`: kept as two keys in `Spin`. Moved by `Spin` alone: gone.
+    assert_eq!(keys(0, "Translation"), Some(2), "{r}");
+    assert_eq!(keys(0, "Scale"), None, "{r}");
+    assert_eq!(keys(1, "Translation"), None, "{r}");
+    assert_eq!(channel_keys(&out, "Lift")(0, "Translation"), Some(2), "{r}");
+    let v = against(&out, &input);
+    assert_eq!(v["outcome"], "within", "{v}");
+}
+
+#[test]
 fn verify_against_bounds_a_changed_scale() {
     // The same animation, once with the spin's scale pulsing by 0.3 and once by 0.3 + 1e-3:
     // near sin = 1 the x scale differs by 1e-3, moving the box's far corner (x = 2 in the
     // spin's frame) by about 2e-3.
     let d = dir("scale-gap");
     let (a, b) = (d.join("a.glb"), d.join("b.glb"));
-    sampled_pulse(&a, 0.3);
-    sampled_pulse(&b, 0.301);
+    sampled_pulse(&a, 0.3, [3.0, 0.0, 0.0]);
+    sampled_pulse(&b, 0.301, [3.0, 0.0, 0.0]);
     let o = against_at(&b, &a, "1e-4");
     assert_eq!(
         o.status.code(),
@@ -786,8 +847,8 @@ fn verify_against_bounds_a_changed_scale() {
 fn fit_takes_a_scale_held_at_rest_and_refuses_a_moving_one() {
     let d = dir("fit-held");
     let (held, pulsing) = (d.join("held.glb"), d.join("pulsing.glb"));
-    sampled_pulse(&held, 0.0);
-    sampled_pulse(&pulsing, 0.05);
+    sampled_pulse(&held, 0.0, [3.0, 0.0, 0.0]);
+    sampled_pulse(&pulsing, 0.05, [3.0, 0.0, 0.0]);
     let spec = d.join("spin.json");
     let fit = |input: &Path| {
         bin()
@@ -829,7 +890,7 @@ fn short_rotations_that_round_beyond_the_tolerance_stay_floats() {
     // beyond a tolerance of 2e-5, so that node's rotations stay floats, and it says so.
     let d = dir("short-floats");
     let input = d.join("in.glb");
-    sampled_pulse(&input, 0.0);
+    sampled_pulse(&input, 0.0, [3.0, 0.0, 0.0]);
     let out = d.join("out.glb");
     let r = reduce(
         &input,
@@ -1138,4 +1199,40 @@ fn compressed_keys_that_claim_too_much_are_refused_before_decoding() {
         );
         assert!(!out.exists());
     }
+}
+
+#[test]
+fn an_animation_held_at_rest_keeps_one_channel() {
+    // Every channel holds its node's own value: all but one go (an animation has a channel).
+    let d = dir("all-rest");
+    let input = d.join("rest.glb");
+    let times: Vec<f32> = (0..=30).map(|i| i as f32 / 30.0).collect();
+    let held = |v: [f32; 3]| -> Vec<f32> { times.iter().flat_map(|_| v).collect() };
+    hand_made(
+        &input,
+        json!([
+            {"sampler": 0, "target": {"node": 1, "path": "translation"}},
+            {"sampler": 1, "target": {"node": 0, "path": "translation"}},
+            {"sampler": 2, "target": {"node": 1, "path": "scale"}}
+        ]),
+        json!([
+            {"input": 1, "output": 2, "interpolation": "LINEAR"},
+            {"input": 1, "output": 3, "interpolation": "LINEAR"},
+            {"input": 1, "output": 4, "interpolation": "LINEAR"}
+        ]),
+        &[
+            (times.clone(), "SCALAR", true),
+            (held([3.0, 0.0, 0.0]), "VEC3", false),
+            (held([0.0, 1.0, 0.0]), "VEC3", false),
+            (held([1.0, 1.0, 1.0]), "VEC3", false),
+        ],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &[], 1.0);
+    let (j, _) = common::glb_parts(&out);
+    let channels = j["animations"][0]["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 1, "{r}");
+    assert_eq!(j["animations"][0]["samplers"].as_array().unwrap().len(), 1);
+    let a = &r["animations"][0];
+    assert!(a["keys_after"].as_u64() < Some(3 * 31), "{a}");
 }

@@ -27,7 +27,7 @@ use crate::bake::{Interpolation, OptionsError, Player, Rotations};
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::bound::PlayedPath;
 use crate::io::{ChannelError, ChannelValues, Document, GltfView};
-use crate::scene::{Aabb, SceneGraph};
+use crate::scene::{Aabb, Local, SceneGraph};
 use geometry::Animated;
 
 /// What to re-key and how.
@@ -489,25 +489,91 @@ fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
     (keys, bytes)
 }
 
-/// Points the re-keyed channels of animation `a` at their new samplers; returns the old
-/// samplers' indices.
-fn point_channels(doc: &mut Document, a: usize, new_samplers: Vec<(usize, Value)>) -> Vec<usize> {
+/// Each node's rest values for animation `a` ([`node::Rest`]): `None` for a node given by a
+/// matrix, and none at all where a channel of any animation targets a JSON pointer
+/// (`KHR_animation_pointer`), which may move anything.
+fn rests(view: &GltfView, doc: &Document, graph: &SceneGraph, a: usize) -> Vec<Option<node::Rest>> {
+    let pointer = doc.array("animations").iter().any(|an| {
+        an["channels"]
+            .as_array()
+            .is_some_and(|cs| cs.iter().any(|c| c["target"]["path"] == "pointer"))
+    });
+    if pointer {
+        return vec![None; graph.nodes.len()];
+    }
+    let elsewhere: std::collections::BTreeSet<(usize, &str)> = view
+        .animations
+        .iter()
+        .enumerate()
+        .filter(|&(b, _)| b != a)
+        .flat_map(|(_, an)| an.channels.iter().map(|c| (c.node, c.path.name())))
+        .collect();
+    let sole = |n: usize, p: &str| !elsewhere.contains(&(n, p));
+    (0..graph.nodes.len())
+        .map(|n| match graph.nodes[n].local {
+            Local::Trs { t, r, s } => Some(node::Rest {
+                translation: t,
+                rotation: r,
+                scale: s,
+                sole: [
+                    sole(n, "translation"),
+                    sole(n, "rotation"),
+                    sole(n, "scale"),
+                ],
+            }),
+            Local::Matrix(_) => None,
+        })
+        .collect()
+}
+
+/// Points the re-keyed channels of animation `a` at their new samplers and removes those that
+/// go (all but one, if none would be left: it keeps its keys); returns the old samplers'
+/// indices.
+fn point_channels(
+    doc: &mut Document,
+    a: usize,
+    new_samplers: Vec<(usize, Option<Value>)>,
+) -> Vec<usize> {
     let mut dropped = Vec::new();
     let anims = doc.array_mut("animations");
     let anim = anims[a].as_object_mut().expect("an animation object");
-    let samplers_len = anim
+    let count = anim
+        .get("channels")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let mut going: Vec<usize> = new_samplers
+        .iter()
+        .filter(|(_, s)| s.is_none())
+        .map(|(c, _)| *c)
+        .collect();
+    if going.len() >= count {
+        // An animation has at least one channel.
+        going.pop();
+    }
+    let mut next = anim
         .get("samplers")
         .and_then(Value::as_array)
         .map_or(0, Vec::len);
-    for (next, (c, sampler)) in (samplers_len..).zip(new_samplers) {
-        if let Some(old) = idx(&anim["channels"][c]["sampler"]) {
-            dropped.push(old);
-        }
+    for (c, sampler) in new_samplers {
+        let Some(sampler) = sampler else {
+            if going.contains(&c) {
+                dropped.extend(idx(&anim["channels"][c]["sampler"]));
+            }
+            continue;
+        };
+        dropped.extend(idx(&anim["channels"][c]["sampler"]));
         anim["channels"][c]["sampler"] = json!(next);
+        next += 1;
         anim.get_mut("samplers")
             .and_then(Value::as_array_mut)
             .expect("samplers")
             .push(sampler);
+    }
+    going.sort_unstable();
+    if let Some(cs) = anim.get_mut("channels").and_then(Value::as_array_mut) {
+        for &c in going.iter().rev() {
+            cs.remove(c);
+        }
     }
     dropped
 }
@@ -535,7 +601,9 @@ fn reduce_animation(
     };
     let depth = rekey.iter().map(|&n| above(n) + 1).max().unwrap_or(1);
     let (keys_before, bytes_before) = totals_before(view, doc, a);
+    let rests = rests(view, doc, graph, a);
     let job = node::NodeJob {
+        rests: &rests,
         view,
         graph,
         animated: &animated,

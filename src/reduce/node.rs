@@ -7,7 +7,7 @@
 //! channels' errors first, a quarter of the rest at most for a thinned scale, the remainder
 //! for the placed keys. Each group of channels is re-keyed only for a real gain.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
@@ -38,6 +38,14 @@ pub(super) struct NodeJob<'a> {
     pub(super) name: &'a str,
     /// The node's name, for messages.
     pub(super) label: String,
+    /// Each node's rest values, where its channels may go.
+    pub(super) rests: &'a [Option<Rest>],
+}
+
+impl NodeJob<'_> {
+    fn rest(&self, node: usize) -> Option<&Rest> {
+        self.rests.get(node).and_then(Option::as_ref)
+    }
 }
 
 /// One of a node's channels, by path.
@@ -67,6 +75,8 @@ pub(super) enum Data {
         values: Vec<f64>,
         kind: &'static str,
     },
+    /// No channel: channel `channel` goes, the node resting at its own value.
+    Dropped { channel: usize },
     /// Placed keys for the translation and rotation channels given, on one times accessor,
     /// the rotations stored as `rotations`.
     Placed {
@@ -78,13 +88,15 @@ pub(super) enum Data {
 }
 
 impl Data {
-    /// Writes the accessors; returns each channel's new sampler (channel index, sampler).
+    /// Writes the accessors; returns each channel's new sampler (channel index, sampler), no
+    /// sampler for a channel that goes.
     pub(super) fn write(
         self,
         doc: &mut Document,
         interpolation: Interpolation,
-    ) -> Vec<(usize, Value)> {
+    ) -> Vec<(usize, Option<Value>)> {
         match self {
+            Data::Dropped { channel } => vec![(channel, None)],
             Data::Linear {
                 channel,
                 times,
@@ -97,7 +109,7 @@ impl Data {
                 let output = doc.push_f32_accessor(&f32s(&values), kind, None, None);
                 vec![(
                     channel,
-                    json!({"input": input, "output": output, "interpolation": "LINEAR"}),
+                    Some(json!({"input": input, "output": output, "interpolation": "LINEAR"})),
                 )]
             }
             Data::Placed {
@@ -116,14 +128,14 @@ impl Data {
                     let o = write_translations(doc, &keys, interpolation);
                     out.push((
                         c,
-                        json!({"input": input, "output": o, "interpolation": interp}),
+                        Some(json!({"input": input, "output": o, "interpolation": interp})),
                     ));
                 }
                 if let Some(c) = rotation {
                     let o = write_rotations(doc, &keys, interpolation, rotations);
                     out.push((
                         c,
-                        json!({"input": input, "output": o, "interpolation": interp}),
+                        Some(json!({"input": input, "output": o, "interpolation": interp})),
                     ));
                 }
                 out
@@ -163,60 +175,119 @@ fn f32s(v: &[f64]) -> Vec<f32> {
     v.iter().map(|&x| x as f32).collect()
 }
 
-/// The channels held still: each its error, and as two keys of its first value at its own
+/// What a node rests at where none of its animations moves it: its own translation, rotation
+/// and scale, and whether each path (translation, rotation, scale) is moved by this animation
+/// alone (a channel of it can then go, the node resting at its own value).
+#[derive(Clone, Debug)]
+pub(super) struct Rest {
+    pub(super) translation: DVec3,
+    pub(super) rotation: DQuat,
+    pub(super) scale: DVec3,
+    pub(super) sole: [bool; 3],
+}
+
+/// A player reads the node's own values as f32 or f64: their relative difference.
+const REST_ROUNDING: f64 = f32::EPSILON as f64;
+
+/// The channels held still: each its error, and as no channel at all where it holds the
+/// node's own value (`rest`) within `limit`, else as two keys of its first value at its own
 /// first and last time.
 fn still_groups(
     ch: &NodeChannels,
     limit: f64,
-    reach_moved: f64,
-    reach_unscaled: f64,
+    (reach_moved, reach_unscaled): (f64, f64),
+    rest: Option<&Rest>,
 ) -> Vec<Group> {
     let mut out = Vec::new();
     let ends = |t: &[f64]| [t[0], t[t.len() - 1]];
-    if let Some((c, s, times, v)) = &ch.translation {
-        let (value, e) = still::translation(*s, times, v);
-        if *s != Sampling::Step && e <= limit {
-            let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
-            out.push((
-                Path::Translation,
-                *c,
-                e,
-                (ends(times).to_vec(), vals, "VEC3"),
-            ));
-        }
+    let sole = |k: usize| rest.filter(|r| r.sole[k]);
+    if let Some((c, s, times, v)) = ch.translation.as_ref().filter(|x| x.1 != Sampling::Step) {
+        let at_rest = sole(0).map(|r| {
+            let (_, e) = still::translation(*s, times, v, Some(r.translation));
+            e + REST_ROUNDING * r.translation.length()
+        });
+        let (value, e) = still::translation(*s, times, v, None);
+        out.extend(held(Path::Translation, *c, limit, at_rest, e, || {
+            (
+                ends(times).to_vec(),
+                [value, value].iter().flat_map(|x| x.to_array()).collect(),
+                "VEC3",
+            )
+        }));
     }
-    if let Some((c, s, times, v)) = &ch.rotation {
-        if let Some((value, angle)) = still::rotation(*s, v).filter(|_| *s != Sampling::Step) {
+    if let Some((c, s, times, v)) = ch.rotation.as_ref().filter(|x| x.1 != Sampling::Step) {
+        let at_rest = sole(1).and_then(|r| {
+            still::rotation(*s, v, Some(r.rotation))
+                .map(|(_, a)| still::turn_distance(a + 2.0 * REST_ROUNDING, reach_moved))
+        });
+        if let Some((value, angle)) = still::rotation(*s, v, None) {
             let e = still::turn_distance(angle, reach_moved);
-            if e <= limit {
-                let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
-                out.push((Path::Rotation, *c, e, (ends(times).to_vec(), vals, "VEC4")));
-            }
+            out.extend(held(Path::Rotation, *c, limit, at_rest, e, || {
+                (
+                    ends(times).to_vec(),
+                    [value, value].iter().flat_map(|x| x.to_array()).collect(),
+                    "VEC4",
+                )
+            }));
         }
     }
-    if let Some((c, s, times, v)) = &ch.scale {
-        let (value, e) = still::scale(*s, times, v);
-        let e = e * reach_unscaled;
-        if *s != Sampling::Step && e <= limit {
-            let vals: Vec<f64> = [value, value].iter().flat_map(|x| x.to_array()).collect();
-            out.push((Path::Scale, *c, e, (ends(times).to_vec(), vals, "VEC3")));
-        }
+    if let Some((c, s, times, v)) = ch.scale.as_ref().filter(|x| x.1 != Sampling::Step) {
+        let at_rest = sole(2).map(|r| {
+            let (_, e) = still::scale(*s, times, v, Some(r.scale));
+            (e + REST_ROUNDING * r.scale.abs().max_element()) * reach_unscaled
+        });
+        let (value, e) = still::scale(*s, times, v, None);
+        out.extend(held(
+            Path::Scale,
+            *c,
+            limit,
+            at_rest,
+            e * reach_unscaled,
+            || {
+                (
+                    ends(times).to_vec(),
+                    [value, value].iter().flat_map(|x| x.to_array()).collect(),
+                    "VEC3",
+                )
+            },
+        ));
     }
-    out.into_iter()
-        .map(|(path, channel, e, (times, values, kind))| Group {
-            paths: vec![path],
-            samplers: vec![Data::Linear {
-                channel,
-                times,
-                values,
-                kind,
-            }],
-            keys_after: 2,
-            bytes_after: 8 + 2 * if path == Path::Rotation { 16 } else { 12 },
-            sampled: e,
-            certified: e,
-        })
-        .collect()
+    out
+}
+
+/// A channel held still: dropped where it holds the node's own value within `limit`
+/// (`at_rest`, its error), else two keys (`keys`, with error `e`) where `e` is within `limit`.
+fn held(
+    path: Path,
+    channel: usize,
+    limit: f64,
+    at_rest: Option<f64>,
+    e: f64,
+    keys: impl FnOnce() -> (Vec<f64>, Vec<f64>, &'static str),
+) -> Option<Group> {
+    let group = |samplers, keys_after, bytes_after, e| Group {
+        paths: vec![path],
+        samplers,
+        keys_after,
+        bytes_after,
+        sampled: e,
+        certified: e,
+    };
+    if let Some(e) = at_rest.filter(|&e| e <= limit) {
+        return Some(group(vec![Data::Dropped { channel }], 0, 0, e));
+    }
+    if e > limit {
+        return None;
+    }
+    let (times, values, kind) = keys();
+    let bytes = 8 + 2 * if path == Path::Rotation { 16 } else { 12 };
+    let data = Data::Linear {
+        channel,
+        times,
+        values,
+        kind,
+    };
+    Some(group(vec![data], 2, bytes, e))
 }
 
 /// A moving LINEAR scale as a subset of its keys within `limit` (in the parent's frame).
@@ -522,7 +593,8 @@ pub(super) fn rekey_node(
     let stretch = geometry::stretch(graph, node, job.animated);
     let tolerance = job.tolerance / (stretch.max(1e-300) * job.depth as f64);
     let mut taken = Taken::default();
-    for g in still_groups(ch, STILL * tolerance, reach(&corners), reach_unscaled) {
+    let limit = STILL * tolerance;
+    for g in still_groups(ch, limit, (reach(&corners), reach_unscaled), job.rest(node)) {
         taken.offer(g, job, ch, kept);
     }
     let is_taken = |p: Path, t: &Taken| t.paths.contains(&p);

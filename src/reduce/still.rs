@@ -2,7 +2,8 @@
 //! value lies within a small distance of its first one plays as that constant, with the
 //! distance as an exact bound (the played values stay in the convex hull of what they are
 //! interpolated from). Exporters that sample every frame ("Always Sample Animations") write
-//! such channels for every bone; each becomes two keys.
+//! such channels for every bone; each becomes two keys, or no channel at all where it holds
+//! the node's own value and no other animation moves it (the node then rests at that value).
 
 use glam::{DQuat, DVec3};
 
@@ -17,10 +18,15 @@ fn first<T: Copy>(sampling: Sampling, values: &[T]) -> T {
     }
 }
 
-/// A translation channel's first value and the largest distance of any value it plays from
-/// it.
-pub fn translation(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec3, f64) {
-    let c = first(sampling, values);
+/// A translation channel's held value (`centre`, or its first value) and the largest
+/// distance of any value it plays from it.
+pub fn translation(
+    sampling: Sampling,
+    times: &[f64],
+    values: &[DVec3],
+    centre: Option<DVec3>,
+) -> (DVec3, f64) {
+    let c = centre.unwrap_or_else(|| first(sampling, values));
     let e = reachable(sampling, times, values)
         .iter()
         .map(|v| (*v - c).length())
@@ -28,10 +34,16 @@ pub fn translation(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec
     (c, e)
 }
 
-/// A scale channel's first value and the largest component-wise difference of any value it
-/// plays from it (a point `p` then moves by at most that times `|p|`).
-pub fn scale(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec3, f64) {
-    let c = first(sampling, values);
+/// A scale channel's held value (`centre`, or its first value) and the largest component-wise
+/// difference of any value it plays from it (a point `p` then moves by at most that times
+/// `|p|`).
+pub fn scale(
+    sampling: Sampling,
+    times: &[f64],
+    values: &[DVec3],
+    centre: Option<DVec3>,
+) -> (DVec3, f64) {
+    let c = centre.unwrap_or_else(|| first(sampling, values));
     let e = reachable(sampling, times, values)
         .iter()
         .map(|v| (*v - c).abs().max_element())
@@ -39,15 +51,20 @@ pub fn scale(sampling: Sampling, times: &[f64], values: &[DVec3]) -> (DVec3, f64
     (c, e)
 }
 
-/// A LINEAR or STEP rotation channel's first value and the largest angle (radians) between
-/// it and any value it plays; `None` for CUBICSPLINE (its normalized Hermite curve is not held
-/// by its keys' cap). Slerp and nlerp between two rotations within a cap of angle below 180
-/// degrees stay in it (the cap is geodesically convex in the quaternion sphere).
-pub fn rotation(sampling: Sampling, values: &[DQuat]) -> Option<(DQuat, f64)> {
+/// A LINEAR or STEP rotation channel's held value (`centre`, or its first value) and the
+/// largest angle (radians) between it and any value it plays; `None` for CUBICSPLINE (its
+/// normalized Hermite curve is not held by its keys' cap). Slerp and nlerp between two
+/// rotations within a cap of angle below 180 degrees stay in it (the cap is geodesically
+/// convex in the quaternion sphere).
+pub fn rotation(
+    sampling: Sampling,
+    values: &[DQuat],
+    centre: Option<DQuat>,
+) -> Option<(DQuat, f64)> {
     if sampling == Sampling::Cubic {
         return None;
     }
-    let c = values[0];
+    let c = centre.unwrap_or(values[0]);
     let cn = c.normalize();
     let mut angle = 0.0f64;
     for q in values {
@@ -73,7 +90,7 @@ mod tests {
         // at distance 2, moves it from the first key's image by less than the bound.
         let a = DQuat::from_rotation_z(0.3);
         let b = DQuat::from_rotation_z(0.32);
-        let (c, angle) = rotation(Sampling::Linear, &[a, b]).expect("still");
+        let (c, angle) = rotation(Sampling::Linear, &[a, b], None).expect("still");
         assert!((angle - 0.02).abs() < 1e-9, "{angle}");
         let p = DVec3::new(2.0, 0.0, 0.0);
         let bound = turn_distance(angle, p.length());
@@ -93,7 +110,7 @@ mod tests {
         let z = DVec3::ZERO;
         let x = DVec3::X;
         let values = [z, z, x * 3.0, z, z, z];
-        let (c, e) = translation(Sampling::Cubic, &[0.0, 1.0], &values);
+        let (c, e) = translation(Sampling::Cubic, &[0.0, 1.0], &values, None);
         assert_eq!(c, z);
         assert!((e - 1.0).abs() < 1e-12, "{e}");
         let curve_max = 4.0 / 9.0;
@@ -103,6 +120,6 @@ mod tests {
     #[test]
     fn cubic_rotations_are_never_still() {
         let q = DQuat::IDENTITY;
-        assert!(rotation(Sampling::Cubic, &[q, q, q, q, q, q]).is_none());
+        assert!(rotation(Sampling::Cubic, &[q, q, q, q, q, q], None).is_none());
     }
 }

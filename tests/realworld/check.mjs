@@ -366,6 +366,9 @@ const REDUCE_CASES = [
   { input: 'instancing.glb', spec: 'instanced', kind: 'reduce: instancing (12)' },
   { input: 'morph.glb', spec: 'whole', kind: 'reduce: Blender shape keys' },
   { input: 'hierarchy.glb', spec: 'whole', kind: 'reduce: fixture (camera, matrix, animation)' },
+  // Blender's own sampled export re-keyed as it is (no bake first): held channels at the
+  // bones' rest values go, as gltfpack drops them.
+  { input: 'rig_sampled.glb', spec: 'own', kind: 'reduce: Blender sampled rig (its own keys)', own: true },
   // The dense bake compressed by the tools themselves (EXT_meshopt_compression on the keys:
   // EXPONENTIAL translations, QUATERNION rotations), which reduce decodes; three.js decodes it
   // with its own meshopt decoder. 16-bit rotations take some of the default tolerance, so the
@@ -393,11 +396,11 @@ async function reduceCase(c, interp) {
   const stem = `${path.basename(c.input).replace(/\.[^.]+$/, '')}_${c.spec}`;
   const dense = path.join(work, 'out', `${stem}_dense240.glb`);
   const out = path.join(work, 'out', `${stem}${c.compress ? `_${c.compress}` : ''}_reduced_${interp}.glb`);
-  if (!fs.existsSync(dense)) {
+  if (!c.own && !fs.existsSync(dense)) {
     const b = run(['bake', c.inPath, '--motion', c.specPath, '-o', dense, '--dense', '--fps', '240', '--quiet']);
     if (b.status !== 0) { row.details.push(`dense bake: ${firstLine(b.stderr)}`); row.cells.bake = `${b.status}`; return row; }
   }
-  const input = c.compress ? compressed(dense, c.compress) : dense;
+  const input = c.own ? c.inPath : c.compress ? compressed(dense, c.compress) : dense;
   const given = c.tolerance ? ['--tolerance', c.tolerance] : [];
   const r = run(['reduce', input, '-o', out, '--interpolation', interp, '--json', ...given]);
   row.cells.bake = `${r.status}`;

@@ -30,6 +30,15 @@ if ! blender --background --factory-startup --python-exit-code 1 \
   exit 1
 fi
 grep '^blender_make:' "$log"
+# A rig animation as Blender exports it, sampled at every frame ("Always Sample Animations"):
+# the bones' held translations and scales are channels too (the benchmark's input, at 24 fps).
+if ! blender --background --factory-startup --python-exit-code 1 \
+    --python "$root/bench/blender_anim.py" -- "$work/rig_sampled.glb" 24 >>"$log" 2>&1; then
+  tail -n 40 "$log" >&2
+  echo "make_inputs: blender (sampled rig) failed (log: $log)" >&2
+  exit 1
+fi
+grep '^blender_anim:' "$log"
 
 echo "make_inputs: gltfpack $("$bin/gltfpack" -h 2>&1 | head -n 1 | awk '{print $2}')"
 "$bin/gltfpack" -i "$work/teapot.glb" -o "$work/teapot_gltfpack.glb"
