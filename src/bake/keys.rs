@@ -355,12 +355,14 @@ fn error_at(
         let m = DMat3::from_quat(exact_rotation) - DMat3::from_quat(rot);
         let d = exact_translation - tr;
         for &c in job.corners {
-            let e = (m * c + d).length();
+            // Squared, as lengths compare the same way: one square root at the end.
+            let e = (m * c + d).length_squared();
             if e > worst.0 || e.is_nan() {
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
             }
         }
     }
+    worst.0 = worst.0.sqrt();
     if job.rotations == Rotations::Short && job.player == Player::Gltf {
         // 16-bit keys lie off unit norm by up to about 1e-4, and a player that slerps them
         // without normalizing scales by the norm squared: the final check adds that

@@ -158,27 +158,32 @@ pub fn certify(
     out.bound_time = t0;
     out.sampled_time = t0;
     for w in ends.windows(2) {
-        out = out.max(certify_smooth(a, b, w[0], w[1], points, floor));
+        // The first estimate's samples spread over the smooth intervals by their length.
+        let share = (w[1] - w[0]) / (t1 - t0);
+        let seeds = (SEED_SAMPLES as f64 * share).ceil();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let seeds = (seeds as usize).clamp(MIN_SEED_SAMPLES, SEED_SAMPLES);
+        out = out.max(certify_smooth(a, b, (w[0], w[1]), seeds, points, floor));
     }
     out
 }
 
-/// [`certify`] on an interval where both paths are smooth: sampled with a first estimate of
-/// the largest deviation, then halved wherever the bound is not yet within 10% of the largest
+/// [`certify`] on an interval where both paths are smooth: sampled at `seeds` times for a
+/// first estimate of the largest deviation, then halved wherever the bound is not yet within 10% of the largest
 /// deviation sampled so far (or within `floor`); each half gets its own, tighter, acceleration
 /// bounds and its own samples.
 fn certify_smooth(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
-    s: f64,
-    e: f64,
+    (s, e): (f64, f64),
+    seeds: usize,
     points: &[DVec3],
     floor: f64,
 ) -> Certified {
     let mut seen = 0.0f64;
     // A first estimate of the largest deviation, so that refinement knows what tight means.
-    for i in 0..=SEED_SAMPLES {
-        let t = s + (e - s) * i as f64 / SEED_SAMPLES as f64;
+    for i in 0..=seeds {
+        let t = s + (e - s) * i as f64 / seeds as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
         let ((ra, da), (rb, db)) = (a.pose(t, side), b.pose(t, side));
         // The deviation of `p` is `(R_a - R_b) p + (d_a - d_b)`.
@@ -193,8 +198,10 @@ fn certify_smooth(
     refine(a, b, s, e, points, floor, MAX_HALVINGS, &mut seen)
 }
 
-/// Samples of the first estimate.
+/// Samples of the first estimate over a whole interval.
 const SEED_SAMPLES: usize = 64;
+/// And at least, on each smooth piece of it.
+const MIN_SEED_SAMPLES: usize = 8;
 /// How often an interval is halved at most.
 const MAX_HALVINGS: u32 = 10;
 

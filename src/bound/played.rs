@@ -156,26 +156,30 @@ fn short_arc(q0: DQuat, q1: DQuat) -> (DQuat, DQuat) {
 /// Below this angle (radians, of the quaternion arc) the specification's slerp lerps.
 const SLERP_LERP: f64 = 1e-6;
 
-/// A slerp segment's constants: its keys normalized on the short arc, the angle between them
-/// and its sine.
+/// A slerp segment's constants: its keys normalized on the short arc (`a`, `b`), the angle
+/// between them, and the unit `w` orthogonal to `a` in their plane, so that the slerp is
+/// `a cos(angle u) + w sin(angle u)` (one sine and cosine per time, no division).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Arc {
     a: DQuat,
     b: DQuat,
     angle: f64,
-    sin: f64,
+    w: DVec4,
 }
 
 impl Arc {
     fn new(q0: DQuat, q1: DQuat) -> Self {
         let (a, b) = short_arc(q0, q1);
         let angle = a.dot(b).min(1.0).acos();
-        Arc {
-            a,
-            b,
-            angle,
-            sin: angle.sin(),
-        }
+        let (va, vb) = (DVec4::from(a), DVec4::from(b));
+        // `b = a cos(angle) + w sin(angle)`; accurate for small angles too (the difference is
+        // of the order of the angle, its rounding of the order of f64's).
+        let w = if angle < SLERP_LERP {
+            DVec4::ZERO
+        } else {
+            (vb - va * angle.cos()) / angle.sin()
+        };
+        Arc { a, b, angle, w }
     }
 }
 
@@ -193,17 +197,15 @@ impl RotationSegment {
         match *self {
             RotationSegment::Constant(q) => (q.normalize(), DVec4::ZERO),
             RotationSegment::Slerp { t0, t1, q0, q1 } => {
-                let Arc { a, b, angle, sin } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
+                let Arc { a, b, angle, w } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
                 if angle < SLERP_LERP {
                     return nlerp_at(a, b, t0, t1, t);
                 }
-                let u = param(t0, t1, t);
-                let (va, vb) = (DVec4::from(a), DVec4::from(b));
-                let q = va * ((angle * (1.0 - u)).sin() / sin) + vb * ((angle * u).sin() / sin);
-                let dq = (va * (-(angle * (1.0 - u)).cos()) + vb * (angle * u).cos())
-                    * (angle / sin / (t1 - t0));
-                let n = q.length();
-                (DQuat::from_vec4(q / n), dq / n)
+                let (s, c) = (angle * param(t0, t1, t)).sin_cos();
+                let va = DVec4::from(a);
+                let q = va * c + w * s;
+                let dq = (w * c - va * s) * (angle / (t1 - t0));
+                (DQuat::from_vec4(q), dq)
             }
             RotationSegment::Nlerp { t0, t1, q0, q1 } => {
                 let (a, b) = short_arc(q0, q1);
@@ -221,14 +223,14 @@ impl RotationSegment {
         match *self {
             RotationSegment::Constant(q) => q.normalize(),
             RotationSegment::Slerp { t0, t1, q0, q1 } => {
-                let Arc { a, b, angle, sin } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
+                let Arc { a, b, angle, w } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
                 let u = param(t0, t1, t);
                 let (va, vb) = (DVec4::from(a), DVec4::from(b));
                 if angle < SLERP_LERP {
                     return DQuat::from_vec4(va.lerp(vb, u) / va.lerp(vb, u).length());
                 }
-                let q = va * ((angle * (1.0 - u)).sin() / sin) + vb * ((angle * u).sin() / sin);
-                DQuat::from_vec4(q / q.length())
+                let (s, c) = (angle * u).sin_cos();
+                DQuat::from_vec4(va * c + w * s)
             }
             RotationSegment::Nlerp { t0, t1, q0, q1 } => {
                 let (a, b) = short_arc(q0, q1);
@@ -243,13 +245,17 @@ impl RotationSegment {
     }
 
     /// Bounds of `|q'|` and `|q''|` over `[a, b]`, per second.
-    fn derivative_bounds(&self, a: f64, b: f64) -> (f64, f64) {
+    fn derivative_bounds(&self, arc: Option<&Arc>, a: f64, b: f64) -> (f64, f64) {
         let dt = b - a;
         match *self {
             RotationSegment::Constant(_) => (0.0, 0.0),
             RotationSegment::Slerp { t0, t1, q0, q1 } => {
-                let (qa, qb) = short_arc(q0, q1);
-                let angle = qa.dot(qb).min(1.0).acos();
+                let Arc {
+                    a: qa,
+                    b: qb,
+                    angle,
+                    ..
+                } = arc.copied().unwrap_or_else(|| Arc::new(q0, q1));
                 if angle < SLERP_LERP {
                     return nlerp_bounds(qa, qb, t0, t1, a, b);
                 }
@@ -416,8 +422,9 @@ impl RigidPath for PlayedPath {
     }
 
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
-        let (_, tr, rot) = self.piece(0.5 * (a + b), Side::After);
-        let (q1, q2) = rot.derivative_bounds(a, b);
+        let k = self.index(0.5 * (a + b), Side::After);
+        let (_, tr, rot) = &self.pieces[k];
+        let (q1, q2) = rot.derivative_bounds(self.arcs[k].as_ref(), a, b);
         let r = y.length();
         if r == 0.0 {
             return tr.accel_bound(a, b);
