@@ -672,11 +672,9 @@ fn a_second_pass_changes_nothing() {
 }
 
 /// A Blender-style sampled export of `hand_made`'s scene: every channel keyed at 60 fps for
-/// 2 s, the base's translation and scale and the spin's translation held still, the spin
-/// turning and pulsing (its scale `1 + amp sin t`).
-/// A node spinning with a pulsing scale under a parent, sampled at 60 fps, with channels held
-/// still: `held_at` the translation of the child (its rest value is `[3, 0, 0]`), and the
-/// parent's translation and scale at their rest values.
+/// 2 s, the base's translation and scale held still at their rest values and the spin's
+/// translation at `held_at` (its rest value is `[3, 0, 0]`), the spin turning and pulsing (its
+/// scale `1 + amp sin t`).
 fn sampled_pulse(path: &Path, amp: f64, held_at: [f32; 3]) {
     let times: Vec<f32> = (0..=120).map(|i| i as f32 / 60.0).collect();
     let rot: Vec<f32> = times
@@ -1233,6 +1231,58 @@ fn an_animation_held_at_rest_keeps_one_channel() {
     let channels = j["animations"][0]["channels"].as_array().unwrap();
     assert_eq!(channels.len(), 1, "{r}");
     assert_eq!(j["animations"][0]["samplers"].as_array().unwrap().len(), 1);
-    let a = &r["animations"][0];
-    assert!(a["keys_after"].as_u64() < Some(3 * 31), "{a}");
+    // The one that stays: two keys of its node's value, over the animation's whole time.
+    let s = read(&out);
+    let c = &s.channels[0];
+    assert_eq!(c.times, vec![0.0, 1.0], "{r}");
+    let rest = match c.path.as_str() {
+        "Translation" if c.node == 1 => vec![3.0, 0.0, 0.0],
+        "Translation" => vec![0.0, 1.0, 0.0],
+        _ => vec![1.0, 1.0, 1.0],
+    };
+    assert_eq!(c.values, vec![rest.clone(), rest], "{r}");
+    assert_eq!(r["animations"][0]["keys_after"], 2, "{r}");
+}
+
+#[test]
+fn a_still_channel_that_lasts_longest_stays_for_the_animation_s_length() {
+    // The spin lasts 1 s, the parent's translation (held at rest) 2 s: three.js plays the
+    // animation for 2 s, so a channel must still end there.
+    let d = dir("longest-rest");
+    let input = d.join("rest.glb");
+    let times: Vec<f32> = (0..=30).map(|i| i as f32 / 30.0).collect();
+    let long: Vec<f32> = (0..=60).map(|i| i as f32 / 30.0).collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(90.0 * f64::from(t)))
+        .collect();
+    let held: Vec<f32> = long.iter().flat_map(|_| [0.0f32, 1.0, 0.0]).collect();
+    hand_made(
+        &input,
+        json!([
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 0, "path": "translation"}}
+        ]),
+        json!([
+            {"input": 1, "output": 2, "interpolation": "LINEAR"},
+            {"input": 3, "output": 4, "interpolation": "LINEAR"}
+        ]),
+        &[
+            (times, "SCALAR", true),
+            (rot, "VEC4", false),
+            (long, "SCALAR", true),
+            (held, "VEC3", false),
+        ],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &[], 2.0);
+    let held = channel_keys(&out, "Spin")(0, "Translation");
+    assert_eq!(held, Some(2), "{r}");
+    let s = read(&out);
+    let end = s
+        .channels
+        .iter()
+        .flat_map(|c| c.times.iter().copied())
+        .fold(0.0, f64::max);
+    assert_eq!(end, 2.0, "{r}");
 }

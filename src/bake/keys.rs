@@ -14,7 +14,7 @@ use glam::{DMat3, DQuat, DVec3, DVec4};
 use super::player::{
     play_segment, played_path, Interpolation, Player, Rotations, SegmentPlay, StoredKey,
 };
-use crate::bound::{certify, Certified, RigidPath};
+use crate::bound::{certify, slerp_excess, Certified, RigidPath};
 use crate::math::dual_quat::quat_to_vec4;
 use crate::motion::Side;
 
@@ -159,19 +159,21 @@ fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey
 }
 
 /// How far the 16-bit rounding of a key ([`short_rotation`]) can move a point at distance
-/// `reach` from the origin. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`,
-/// its radial part `d_r` and the rest `d_p`; the point moves by at most the chord of the
-/// turn, `2 |d_p| reach`, plus the norm's `|n^2 - 1| reach <= (2 |d_r| + |d|^2) reach`, in all
-/// at most `(2 sqrt(2) |d| + |d|^2) reach`; the rounding chosen moves it no more than that.
+/// `reach` from the origin, as a player that builds its matrix from the key as stored draws
+/// it. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`, its radial part
+/// `d_r` and the rest `d_p`; its norm `n` has `n^2 - 1 = 2 d_r + |d|^2`. The point moves by at
+/// most the chord of the turn, `2 (|d_p| / n) reach <= (2 |d_p| + 4 |d|^2) reach`, plus what
+/// the norm does, `2 |n^2 - 1| reach <= (4 |d_r| + 2 |d|^2) reach` ([`slerp_excess`]), in all
+/// at most `(2 sqrt(5) |d| + 6 |d|^2) reach`; the rounding chosen moves it no more than that.
 pub fn short_rounding(reach: f64) -> f64 {
     let d = 2.0 / 65534.0;
-    (2.0 * std::f64::consts::SQRT_2 * d + d * d) * reach
+    (2.0 * 5f64.sqrt() * d + 6.0 * d * d) * reach
 }
 
 /// The normalized 16-bit rounding of a unit quaternion that moves points least, of the 16
 /// ways to round its components down or up: a point at distance `r` moves by the chord of the
-/// turn between the rounded rotation and the exact one, `2 sin(a / 2) r`, plus `|n^2 - 1| r`
-/// for a player that does not normalize the rounded key of norm `n`.
+/// turn between the rounded rotation and the exact one, `2 sin(a / 2) r`, plus `2 |n^2 - 1| r`
+/// for a player that does not normalize the rounded key of norm `n` ([`short_rounding`]).
 fn short_rotation(q: DVec4) -> DVec4 {
     let s = 32767.0;
     let v = q.to_array().map(|x| x * s);
@@ -188,7 +190,7 @@ fn short_rotation(q: DVec4) -> DVec4 {
         let r = DVec4::from_array(c) / s;
         let n = r.length();
         let d = (r.dot(q) / n).min(1.0);
-        let off = 2.0 * (1.0 - d * d).max(0.0).sqrt() + (n * n - 1.0).abs();
+        let off = 2.0 * (1.0 - d * d).max(0.0).sqrt() + 2.0 * (n * n - 1.0).abs();
         if off < best.0 {
             best = (off, r);
         }
@@ -364,12 +366,11 @@ fn error_at(
     }
     worst.0 = worst.0.sqrt();
     if job.rotations == Rotations::Short && job.player == Player::Gltf {
-        // 16-bit keys lie off unit norm by up to about 1e-4, and a player that slerps them
-        // without normalizing scales by the norm squared: the final check adds that
-        // (`norm_excess`), so placement counts it too. Float keys' excess is at rounding level.
-        let excess = |k: &StoredKey| (k.rotation.length_squared() - 1.0).abs();
+        // 16-bit keys lie off unit norm by up to about 1e-4, which a player that slerps them
+        // as stored shows: the final check adds that (`norm_excess`), so placement counts it
+        // too. Float keys' excess is at rounding level.
         let far = job.corners.iter().map(|c| c.length()).fold(0.0, f64::max);
-        worst.0 += excess(k0).max(excess(k1)) * far;
+        worst.0 += slerp_excess(k0.rotation, k1.rotation) * far;
     }
     worst
 }
@@ -725,14 +726,68 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Where a player that applies a stored key as it is (`q p q*`, not normalized) puts `p`.
-    fn applied(q: DVec4, p: DVec3) -> DVec3 {
-        let q = DQuat::from_xyzw(q.x, q.y, q.z, q.w);
+    /// Where players that use a stored key as it is (not normalized) put `p`: three.js builds
+    /// the matrix from it by `Matrix4.compose`'s formula, written out here; others apply
+    /// `q p q*`.
+    fn applied(q: DVec4, p: DVec3) -> [DVec3; 2] {
+        let (x, y, z, w) = (q.x, q.y, q.z, q.w);
+        let (x2, y2, z2) = (x + x, y + y, z + z);
+        let (xx, xy, xz) = (x * x2, x * y2, x * z2);
+        let (yy, yz, zz) = (y * y2, y * z2, z * z2);
+        let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+        let compose = DVec3::new(
+            (1.0 - (yy + zz)) * p.x + (xy - wz) * p.y + (xz + wy) * p.z,
+            (xy + wz) * p.x + (1.0 - (xx + zz)) * p.y + (yz - wx) * p.z,
+            (xz - wy) * p.x + (yz + wx) * p.y + (1.0 - (xx + yy)) * p.z,
+        );
+        let q = DQuat::from_xyzw(x, y, z, w);
         let v = q * DQuat::from_xyzw(p.x, p.y, p.z, 0.0) * q.conjugate();
-        DVec3::new(v.x, v.y, v.z)
+        [compose, DVec3::new(v.x, v.y, v.z)]
+    }
+
+    /// three.js's `Quaternion.slerpFlat` of two stored keys, as its source writes it.
+    fn three_slerp(q0: DVec4, q1: DVec4, t: f64) -> DVec4 {
+        let (mut s, mut t) = (1.0 - t, t);
+        let cos = q0.dot(q1);
+        let dir = if cos >= 0.0 { 1.0 } else { -1.0 };
+        let sqr_sin = 1.0 - cos * cos;
+        if sqr_sin > f64::EPSILON {
+            let sin = sqr_sin.sqrt();
+            let len = sin.atan2(cos * dir);
+            s = (s * len).sin() / sin;
+            t = (t * len).sin() / sin;
+        }
+        let q = q0 * s + q1 * (t * dir);
+        if s == 1.0 - t {
+            q / q.length()
+        } else {
+            q
+        }
     }
 
     proptest! {
+        #[test]
+        fn keys_off_unit_norm_play_within_their_stated_excess(
+            axis in prop::array::uniform3(-1.0f64..1.0),
+            angle in -3.0f64..3.0,
+            step in 0.0f64..1.5,
+            off in prop::array::uniform4(-1e-4f64..1e-4),
+            p in prop::array::uniform3(-5.0f64..5.0),
+            u in 0.0f64..1.0,
+        ) {
+            let axis = DVec3::from_array(axis);
+            prop_assume!(axis.length() > 1e-3);
+            let a = DQuat::from_axis_angle(axis.normalize(), angle);
+            let b = DQuat::from_axis_angle(axis.normalize().any_orthonormal_vector(), step) * a;
+            let (q0, q1) = (DVec4::from(a), DVec4::from(b) + DVec4::from_array(off));
+            // What three.js draws, against the slerp of the normalized keys (glam's).
+            let drawn = applied(three_slerp(q0, q1, u), DVec3::from_array(p))[0];
+            let exact = a.slerp(DQuat::from_vec4(q1.normalize()), u) * DVec3::from_array(p);
+            let bound = slerp_excess(q0, q1) * DVec3::from_array(p).length();
+            let moved = (drawn - exact).length();
+            prop_assert!(moved <= bound * (1.0 + 1e-6) + 1e-12, "{moved} > {bound}");
+        }
+
         #[test]
         fn short_rotations_are_16_bit_and_move_points_within_the_stated_rounding(
             axis in prop::array::uniform3(-1.0f64..1.0),
@@ -750,9 +805,11 @@ mod tests {
             }
             // What the messages state, measured on the point as a player applies the key.
             let p = DVec3::from_array(p);
-            let moved = (applied(r, p) - q * p).length();
             let stated = short_rounding(p.length());
-            prop_assert!(moved <= stated * (1.0 + 1e-9) + 1e-15, "{moved} > {stated}");
+            for drawn in applied(r, p) {
+                let moved = (drawn - q * p).length();
+                prop_assert!(moved <= stated * (1.0 + 1e-9) + 1e-15, "{moved} > {stated}");
+            }
         }
     }
 }

@@ -23,7 +23,7 @@ mod played;
 use glam::{DMat3, DQuat, DVec3};
 
 pub use exact::ExactPath;
-pub use played::{PlayedPath, RotationSegment, TranslationSegment};
+pub use played::{slerp_excess, PlayedPath, RotationSegment, TranslationSegment};
 
 use crate::motion::Side;
 
@@ -73,8 +73,8 @@ pub trait RigidPath {
     /// breaks; `+inf` when none can be given.
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64;
     /// How much farther than its unit-quaternion rotation a player may put the point `y` on
-    /// `[a, b]`, as a fraction of `|y|`: a player that slerps keys without normalizing them
-    /// turns by a quaternion of norm `n`, which scales by `n^2` (`max |n^2 - 1|` of the keys).
+    /// `[a, b]`, as a fraction of `|y|`: a player that slerps keys off unit norm without
+    /// normalizing them ([`played::slerp_excess`]).
     fn norm_excess(&self, _a: f64, _b: f64) -> f64 {
         0.0
     }

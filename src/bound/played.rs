@@ -318,6 +318,41 @@ fn nlerp_bounds(a: DQuat, b: DQuat, t0: f64, t1: f64, ta: f64, tb: f64) -> (f64,
     (psi1, (psi1.powi(4) + psi2 * psi2).sqrt())
 }
 
+/// How much farther than the normalized slerp of two keys `q0`, `q1` (norms `n0`, `n1`) a
+/// player that slerps them as stored may put a point, as a fraction of its distance from the
+/// origin:
+/// - the norm. The played quaternion's squared norm `N^2` stays within `max |n^2 - 1|` of 1
+///   (its weights `s`, `t` have `s^2 + t^2 <= 1`). A player that builds the matrix from it
+///   (three.js's `compose`, glam's `from_quat`) draws `N^2 R p + (1 - N^2) p`, off by
+///   `|N^2 - 1| |R p - p| <= 2 sin(phi / 2) |N^2 - 1| |p|` for a turn by `phi`, where
+///   `sin(phi / 2)` is the length of the vector part, largest where `|w|` is least along the
+///   arc (0 where `w` changes sign, else at an end); one that applies `q p q*` scales by
+///   `N^2`, off by `|N^2 - 1| |p|`;
+/// - the timing. The angle is taken from the stored keys' dot `n0 n1 cos a`, not from the
+///   normalized keys' `cos a`, and the keys' weights are off by their norms. The played
+///   direction is `psi = atan2(r sin a, 1 + r cos a)` along the arc, with `r` the ratio of the
+///   weights; `|d psi / d ln r| <= tan(a / 2) / 2`, and `ln r` is off by `|ln(n1 / n0)|` plus
+///   at most `0.41 (pi / 2) |n0 n1 - 1|` (from `h = ln sin(u x) - ln sin((1 - u) x)`, whose
+///   derivative is at most `0.41 x` for `x <= pi / 2`, over `x^2 / 2` moved by at most
+///   `pi / 2` times `cos` is). The turn is twice `psi`.
+pub fn slerp_excess(q0: DVec4, q1: DVec4) -> f64 {
+    let (n0, n1) = (q0.length(), q1.length());
+    let norm = (n0 * n0 - 1.0).abs().max((n1 * n1 - 1.0).abs());
+    let dot = q0.dot(q1);
+    let (w0, w1) = (q0.w / n0, if dot < 0.0 { -q1.w } else { q1.w } / n1);
+    let vector = if w0 * w1 <= 0.0 {
+        1.0
+    } else {
+        (1.0 - w0.abs().min(w1.abs()).powi(2)).max(0.0).sqrt()
+    };
+    let norm = norm * (2.0 * vector).max(1.0);
+    let cos = (dot / (n0 * n1)).abs().min(1.0);
+    // tan(a / 2) from cos a.
+    let tan_half = ((1.0 - cos) / (1.0 + cos)).sqrt();
+    let timing = tan_half * ((n1 / n0).ln().abs() + 0.65 * (n0 * n1 - 1.0).abs());
+    norm + timing
+}
+
 /// A piece of a played path: its start, translation and rotation.
 pub type Piece = (f64, TranslationSegment, RotationSegment);
 
@@ -325,10 +360,10 @@ pub type Piece = (f64, TranslationSegment, RotationSegment);
 /// each up to the next one's start (the last up to `end`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlayedPath {
-    /// The pieces.
-    pub pieces: Vec<Piece>,
+    /// The pieces (private: the caches below are made from them).
+    pieces: Vec<Piece>,
     /// The end of the last piece.
-    pub end: f64,
+    end: f64,
     /// Each piece's [`RotationSegment::arc`].
     arcs: Vec<Option<Arc>>,
     /// Each piece's start (searched on its own: the pieces are large).
@@ -336,6 +371,16 @@ pub struct PlayedPath {
 }
 
 impl PlayedPath {
+    /// The pieces.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// The end of the last piece.
+    pub fn end(&self) -> f64 {
+        self.end
+    }
+
     /// The path of `pieces` (at least one, in time order) up to `end`.
     pub fn new(pieces: Vec<Piece>, end: f64) -> Self {
         let arcs = pieces.iter().map(|p| p.2.arc()).collect();
@@ -390,9 +435,9 @@ impl RigidPath for PlayedPath {
     fn norm_excess(&self, a: f64, b: f64) -> f64 {
         let (_, _, rot) = self.piece(0.5 * (a + b), Side::After);
         match rot {
-            RotationSegment::Slerp { q0, q1, .. } => (q0.length_squared() - 1.0)
-                .abs()
-                .max((q1.length_squared() - 1.0).abs()),
+            RotationSegment::Slerp { q0, q1, .. } => {
+                slerp_excess(DVec4::from(*q0), DVec4::from(*q1))
+            }
             _ => 0.0,
         }
     }

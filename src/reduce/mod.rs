@@ -489,6 +489,9 @@ fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
     (keys, bytes)
 }
 
+/// f32's relative precision.
+const REST_NORM: f64 = f32::EPSILON as f64;
+
 /// Each node's rest values for animation `a` ([`node::Rest`]): `None` for a node given by a
 /// matrix, and none at all where a channel of any animation targets a JSON pointer
 /// (`KHR_animation_pointer`), which may move anything.
@@ -509,6 +512,17 @@ fn rests(view: &GltfView, doc: &Document, graph: &SceneGraph, a: usize) -> Vec<O
         .flat_map(|(_, an)| an.channels.iter().map(|c| (c.node, c.path.name())))
         .collect();
     let sole = |n: usize, p: &str| !elsewhere.contains(&(n, p));
+    // A player uses the node's rotation as the file writes it, which is read normalized here:
+    // a rotation channel goes only where that is unit to f32's precision.
+    let unit = |n: usize| {
+        doc.array("nodes")
+            .get(n)
+            .and_then(|j| j["rotation"].as_array())
+            .is_none_or(|q| {
+                let n2: f64 = q.iter().filter_map(Value::as_f64).map(|x| x * x).sum();
+                (n2 - 1.0).abs() <= 4.0 * REST_NORM
+            })
+    };
     (0..graph.nodes.len())
         .map(|n| match graph.nodes[n].local {
             Local::Trs { t, r, s } => Some(node::Rest {
@@ -517,7 +531,7 @@ fn rests(view: &GltfView, doc: &Document, graph: &SceneGraph, a: usize) -> Vec<O
                 scale: s,
                 sole: [
                     sole(n, "translation"),
-                    sole(n, "rotation"),
+                    sole(n, "rotation") && unit(n),
                     sole(n, "scale"),
                 ],
             }),
@@ -526,41 +540,83 @@ fn rests(view: &GltfView, doc: &Document, graph: &SceneGraph, a: usize) -> Vec<O
         .collect()
 }
 
+/// The first and last time of a sampler's input (its accessor's `min` and `max`, which the
+/// specification requires).
+fn input_range(doc: &Document, sampler: &Value) -> Option<(f64, f64)> {
+    let acc = idx(&sampler["input"]).and_then(|i| doc.array("accessors").get(i))?;
+    Some((acc["min"][0].as_f64()?, acc["max"][0].as_f64()?))
+}
+
+/// Which of the channels that may go (`goes`, with their two-key stand-ins) must stay as
+/// those, so that the animation keeps a channel and its first and last time (a player such
+/// as three.js takes an animation's duration from its channels): `stay` is what the other
+/// channels will play. Without every range known, all of them stay.
+fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)]) -> Vec<usize> {
+    let ranges: Option<Vec<(f64, f64)>> = stay.iter().map(|s| input_range(doc, s)).collect();
+    let going: Option<Vec<(f64, f64)>> = goes.iter().map(|g| input_range(doc, &g.1)).collect();
+    let (Some(ranges), Some(going)) = (ranges, going) else {
+        return goes.iter().map(|g| g.0).collect();
+    };
+    let all = ranges.iter().chain(&going);
+    let lo = all.clone().map(|r| r.0).fold(f64::INFINITY, f64::min);
+    let hi = all.map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+    let mut kept = Vec::new();
+    let reaches = |r: &(f64, f64), end: bool| if end { r.1 >= hi } else { r.0 <= lo };
+    for end in [false, true] {
+        let covered = ranges.iter().any(|r| reaches(r, end))
+            || kept.iter().any(|&k: &usize| reaches(&going[k], end));
+        if !covered {
+            if let Some(k) = (0..going.len()).find(|&k| reaches(&going[k], end)) {
+                kept.push(k);
+            }
+        }
+    }
+    if ranges.is_empty() && kept.is_empty() && !goes.is_empty() {
+        kept.push(0);
+    }
+    kept.into_iter().map(|k| goes[k].0).collect()
+}
+
 /// Points the re-keyed channels of animation `a` at their new samplers and removes those that
-/// go (all but one, if none would be left: it keeps its keys); returns the old samplers'
+/// go, but for those [`must_stay`] names, which play their two keys; returns the old samplers'
 /// indices.
 fn point_channels(
     doc: &mut Document,
     a: usize,
-    new_samplers: Vec<(usize, Option<Value>)>,
+    new_samplers: Vec<(usize, node::Sampler)>,
 ) -> Vec<usize> {
+    let anim = &doc.array("animations")[a];
+    let samplers = anim["samplers"].as_array().cloned().unwrap_or_default();
+    let channels = anim["channels"].as_array().cloned().unwrap_or_default();
+    let mut to: Vec<Option<Value>> = vec![None; channels.len()];
+    let mut goes: Vec<(usize, Value)> = Vec::new();
+    for (c, s) in new_samplers {
+        match s {
+            node::Sampler::To(v) => to[c] = Some(v),
+            node::Sampler::Goes(v) => goes.push((c, v)),
+        }
+    }
+    let stay: Vec<Value> = (0..channels.len())
+        .filter(|&c| !goes.iter().any(|g| g.0 == c))
+        .filter_map(|c| {
+            to[c]
+                .clone()
+                .or_else(|| idx(&channels[c]["sampler"]).and_then(|s| samplers.get(s).cloned()))
+        })
+        .collect();
+    for c in must_stay(doc, &stay, &goes) {
+        let k = goes
+            .iter()
+            .position(|g| g.0 == c)
+            .expect("a channel that may go");
+        to[c] = Some(goes.remove(k).1);
+    }
     let mut dropped = Vec::new();
     let anims = doc.array_mut("animations");
     let anim = anims[a].as_object_mut().expect("an animation object");
-    let count = anim
-        .get("channels")
-        .and_then(Value::as_array)
-        .map_or(0, Vec::len);
-    let mut going: Vec<usize> = new_samplers
-        .iter()
-        .filter(|(_, s)| s.is_none())
-        .map(|(c, _)| *c)
-        .collect();
-    if going.len() >= count {
-        // An animation has at least one channel.
-        going.pop();
-    }
-    let mut next = anim
-        .get("samplers")
-        .and_then(Value::as_array)
-        .map_or(0, Vec::len);
-    for (c, sampler) in new_samplers {
-        let Some(sampler) = sampler else {
-            if going.contains(&c) {
-                dropped.extend(idx(&anim["channels"][c]["sampler"]));
-            }
-            continue;
-        };
+    let mut next = samplers.len();
+    for (c, sampler) in to.into_iter().enumerate() {
+        let Some(sampler) = sampler else { continue };
         dropped.extend(idx(&anim["channels"][c]["sampler"]));
         anim["channels"][c]["sampler"] = json!(next);
         next += 1;
@@ -568,6 +624,10 @@ fn point_channels(
             .and_then(Value::as_array_mut)
             .expect("samplers")
             .push(sampler);
+    }
+    let mut going: Vec<usize> = goes.iter().map(|g| g.0).collect();
+    for &c in &going {
+        dropped.extend(idx(&anim["channels"][c]["sampler"]));
     }
     going.sort_unstable();
     if let Some(cs) = anim.get_mut("channels").and_then(Value::as_array_mut) {

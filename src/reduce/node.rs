@@ -75,8 +75,14 @@ pub(super) enum Data {
         values: Vec<f64>,
         kind: &'static str,
     },
-    /// No channel: channel `channel` goes, the node resting at its own value.
-    Dropped { channel: usize },
+    /// No channel: channel `channel` goes, the node resting at its own value; `rest` is two
+    /// keys of that value at the channel's ends (`times`, `values`, `kind`, as for
+    /// [`Data::Linear`]), written in its place where the animation needs it (its first or last
+    /// time, or a channel at all).
+    Dropped {
+        channel: usize,
+        rest: (Vec<f64>, Vec<f64>, &'static str),
+    },
     /// Placed keys for the translation and rotation channels given, on one times accessor,
     /// the rotations stored as `rotations`.
     Placed {
@@ -88,30 +94,23 @@ pub(super) enum Data {
 }
 
 impl Data {
-    /// Writes the accessors; returns each channel's new sampler (channel index, sampler), no
-    /// sampler for a channel that goes.
+    /// Writes the accessors; returns each channel's new sampler (channel index, sampler).
     pub(super) fn write(
         self,
         doc: &mut Document,
         interpolation: Interpolation,
-    ) -> Vec<(usize, Option<Value>)> {
+    ) -> Vec<(usize, Sampler)> {
         match self {
-            Data::Dropped { channel } => vec![(channel, None)],
+            Data::Dropped {
+                channel,
+                rest: (times, values, kind),
+            } => vec![(channel, Sampler::Goes(linear(doc, &times, &values, kind)))],
             Data::Linear {
                 channel,
                 times,
                 values,
                 kind,
-            } => {
-                let t = f32s(&times);
-                let range = (vec![t[0]], vec![t[t.len() - 1]]);
-                let input = doc.push_f32_accessor(&t, "SCALAR", Some(range), None);
-                let output = doc.push_f32_accessor(&f32s(&values), kind, None, None);
-                vec![(
-                    channel,
-                    Some(json!({"input": input, "output": output, "interpolation": "LINEAR"})),
-                )]
-            }
+            } => vec![(channel, Sampler::To(linear(doc, &times, &values, kind)))],
             Data::Placed {
                 keys,
                 translation,
@@ -128,20 +127,37 @@ impl Data {
                     let o = write_translations(doc, &keys, interpolation);
                     out.push((
                         c,
-                        Some(json!({"input": input, "output": o, "interpolation": interp})),
+                        Sampler::To(json!({"input": input, "output": o, "interpolation": interp})),
                     ));
                 }
                 if let Some(c) = rotation {
                     let o = write_rotations(doc, &keys, interpolation, rotations);
                     out.push((
                         c,
-                        Some(json!({"input": input, "output": o, "interpolation": interp})),
+                        Sampler::To(json!({"input": input, "output": o, "interpolation": interp})),
                     ));
                 }
                 out
             }
         }
     }
+}
+
+/// A LINEAR sampler of `values` (`kind` wide) at `times`, its accessors written.
+fn linear(doc: &mut Document, times: &[f64], values: &[f64], kind: &str) -> Value {
+    let t = f32s(times);
+    let range = (vec![t[0]], vec![t[t.len() - 1]]);
+    let input = doc.push_f32_accessor(&t, "SCALAR", Some(range), None);
+    let output = doc.push_f32_accessor(&f32s(values), kind, None, None);
+    json!({"input": input, "output": output, "interpolation": "LINEAR"})
+}
+
+/// What becomes of a channel.
+pub(super) enum Sampler {
+    /// It plays this sampler.
+    To(Value),
+    /// It goes; where it cannot, it plays this one (two keys of the node's own value).
+    Goes(Value),
 }
 
 /// Channels re-keyed together: their new keys, their number and bytes, and the error they
@@ -204,7 +220,8 @@ fn still_groups(
     if let Some((c, s, times, v)) = ch.translation.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(0).map(|r| {
             let (_, e) = still::translation(*s, times, v, Some(r.translation));
-            e + REST_ROUNDING * r.translation.length()
+            let e = e + REST_ROUNDING * r.translation.length();
+            (e, r.translation.to_array().to_vec())
         });
         let (value, e) = still::translation(*s, times, v, None);
         out.extend(held(Path::Translation, *c, limit, at_rest, e, || {
@@ -217,8 +234,10 @@ fn still_groups(
     }
     if let Some((c, s, times, v)) = ch.rotation.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(1).and_then(|r| {
-            still::rotation(*s, v, Some(r.rotation))
-                .map(|(_, a)| still::turn_distance(a + 2.0 * REST_ROUNDING, reach_moved))
+            still::rotation(*s, v, Some(r.rotation)).map(|(_, a)| {
+                let e = still::turn_distance(a + 2.0 * REST_ROUNDING, reach_moved);
+                (e, r.rotation.to_array().to_vec())
+            })
         });
         if let Some((value, angle)) = still::rotation(*s, v, None) {
             let e = still::turn_distance(angle, reach_moved);
@@ -234,7 +253,8 @@ fn still_groups(
     if let Some((c, s, times, v)) = ch.scale.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(2).map(|r| {
             let (_, e) = still::scale(*s, times, v, Some(r.scale));
-            (e + REST_ROUNDING * r.scale.abs().max_element()) * reach_unscaled
+            let e = (e + REST_ROUNDING * r.scale.abs().max_element()) * reach_unscaled;
+            (e, r.scale.to_array().to_vec())
         });
         let (value, e) = still::scale(*s, times, v, None);
         out.extend(held(
@@ -256,12 +276,13 @@ fn still_groups(
 }
 
 /// A channel held still: dropped where it holds the node's own value within `limit`
-/// (`at_rest`, its error), else two keys (`keys`, with error `e`) where `e` is within `limit`.
+/// (`at_rest`: its error and that value), else two keys (`keys`, with error `e`) where `e` is
+/// within `limit`.
 fn held(
     path: Path,
     channel: usize,
     limit: f64,
-    at_rest: Option<f64>,
+    at_rest: Option<(f64, Vec<f64>)>,
     e: f64,
     keys: impl FnOnce() -> (Vec<f64>, Vec<f64>, &'static str),
 ) -> Option<Group> {
@@ -273,8 +294,11 @@ fn held(
         sampled: e,
         certified: e,
     };
-    if let Some(e) = at_rest.filter(|&e| e <= limit) {
-        return Some(group(vec![Data::Dropped { channel }], 0, 0, e));
+    if let Some((e, rest)) = at_rest.filter(|x| x.0 <= limit) {
+        let (times, _, kind) = keys();
+        let values = [rest.clone(), rest].concat();
+        let rest = (times, values, kind);
+        return Some(group(vec![Data::Dropped { channel, rest }], 0, 0, e));
     }
     if e > limit {
         return None;
