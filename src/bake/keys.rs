@@ -747,6 +747,12 @@ mod tests {
 
     /// three.js's `Quaternion.slerpFlat` of two stored keys, as its source writes it.
     fn three_slerp(q0: DVec4, q1: DVec4, t: f64) -> DVec4 {
+        if t == 0.0 || q0 == q1 {
+            return q0;
+        }
+        if t == 1.0 {
+            return q1;
+        }
         let (mut s, mut t) = (1.0 - t, t);
         let cos = q0.dot(q1);
         let dir = if cos >= 0.0 { 1.0 } else { -1.0 };
@@ -769,9 +775,11 @@ mod tests {
         #[test]
         fn keys_off_unit_norm_play_within_their_stated_excess(
             axis in prop::array::uniform3(-1.0f64..1.0),
-            angle in -3.0f64..3.0,
-            step in 0.0f64..1.5,
-            off in prop::array::uniform4(-1e-4f64..1e-4),
+            angle in -3.2f64..3.2,
+            step in 0.0f64..6.3,
+            off0 in prop::array::uniform4(-1e-4f64..1e-4),
+            off1 in prop::array::uniform4(-1e-4f64..1e-4),
+            flip in any::<bool>(),
             p in prop::array::uniform3(-5.0f64..5.0),
             u in 0.0f64..1.0,
         ) {
@@ -779,13 +787,19 @@ mod tests {
             prop_assume!(axis.length() > 1e-3);
             let a = DQuat::from_axis_angle(axis.normalize(), angle);
             let b = DQuat::from_axis_angle(axis.normalize().any_orthonormal_vector(), step) * a;
-            let (q0, q1) = (DVec4::from(a), DVec4::from(b) + DVec4::from_array(off));
-            // What three.js draws, against the slerp of the normalized keys (glam's).
-            let drawn = applied(three_slerp(q0, q1, u), DVec3::from_array(p))[0];
-            let exact = a.slerp(DQuat::from_vec4(q1.normalize()), u) * DVec3::from_array(p);
-            let bound = slerp_excess(q0, q1) * DVec3::from_array(p).length();
-            let moved = (drawn - exact).length();
-            prop_assert!(moved <= bound * (1.0 + 1e-6) + 1e-12, "{moved} > {bound}");
+            let b = if flip { -b } else { b };
+            let q0 = DVec4::from(a) + DVec4::from_array(off0);
+            let q1 = DVec4::from(b) + DVec4::from_array(off1);
+            // What three.js draws (and a `q p q*` player), against the slerp of the normalized
+            // keys on the short arc (glam's).
+            let p = DVec3::from_array(p);
+            let (a, b) = (DQuat::from_vec4(q0.normalize()), DQuat::from_vec4(q1.normalize()));
+            let exact = a.slerp(b, u) * p;
+            let bound = slerp_excess(q0, q1) * p.length();
+            for drawn in applied(three_slerp(q0, q1, u), p) {
+                let moved = (drawn - exact).length();
+                prop_assert!(moved <= bound * (1.0 + 1e-6) + 1e-12, "{moved} > {bound}");
+            }
         }
 
         #[test]

@@ -514,20 +514,22 @@ fn rests(view: &GltfView, doc: &Document, graph: &SceneGraph, a: usize) -> Vec<O
     let sole = |n: usize, p: &str| !elsewhere.contains(&(n, p));
     // A player uses the node's rotation as the file writes it, which is read normalized here:
     // a rotation channel goes only where that is unit to f32's precision.
-    let unit = |n: usize| {
+    let norm = |n: usize| {
         doc.array("nodes")
             .get(n)
             .and_then(|j| j["rotation"].as_array())
-            .is_none_or(|q| {
+            .map_or(0.0, |q| {
                 let n2: f64 = q.iter().filter_map(Value::as_f64).map(|x| x * x).sum();
-                (n2 - 1.0).abs() <= 4.0 * REST_NORM
+                (n2 - 1.0).abs()
             })
     };
+    let unit = |n: usize| norm(n) <= 4.0 * REST_NORM;
     (0..graph.nodes.len())
         .map(|n| match graph.nodes[n].local {
             Local::Trs { t, r, s } => Some(node::Rest {
                 translation: t,
                 rotation: r,
+                rotation_norm: norm(n),
                 scale: s,
                 sole: [
                     sole(n, "translation"),
@@ -562,6 +564,13 @@ fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)]) -> Vec<usi
     let hi = all.map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
     let mut kept = Vec::new();
     let reaches = |r: &(f64, f64), end: bool| if end { r.1 >= hi } else { r.0 <= lo };
+    let open = |end: bool| !ranges.iter().any(|r| reaches(r, end));
+    if open(false) && open(true) {
+        // One channel for both ends where one reaches them.
+        kept.extend(
+            (0..going.len()).find(|&k| reaches(&going[k], false) && reaches(&going[k], true)),
+        );
+    }
     for end in [false, true] {
         let covered = ranges.iter().any(|r| reaches(r, end))
             || kept.iter().any(|&k: &usize| reaches(&going[k], end));
@@ -579,12 +588,12 @@ fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)]) -> Vec<usi
 
 /// Points the re-keyed channels of animation `a` at their new samplers and removes those that
 /// go, but for those [`must_stay`] names, which play their two keys; returns the old samplers'
-/// indices.
+/// indices and the nodes of the channels that stayed so.
 fn point_channels(
     doc: &mut Document,
     a: usize,
     new_samplers: Vec<(usize, node::Sampler)>,
-) -> Vec<usize> {
+) -> (Vec<usize>, Vec<usize>) {
     let anim = &doc.array("animations")[a];
     let samplers = anim["samplers"].as_array().cloned().unwrap_or_default();
     let channels = anim["channels"].as_array().cloned().unwrap_or_default();
@@ -604,12 +613,14 @@ fn point_channels(
                 .or_else(|| idx(&channels[c]["sampler"]).and_then(|s| samplers.get(s).cloned()))
         })
         .collect();
+    let mut stood_in = Vec::new();
     for c in must_stay(doc, &stay, &goes) {
         let k = goes
             .iter()
             .position(|g| g.0 == c)
             .expect("a channel that may go");
         to[c] = Some(goes.remove(k).1);
+        stood_in.extend(idx(&channels[c]["target"]["node"]));
     }
     let mut dropped = Vec::new();
     let anims = doc.array_mut("animations");
@@ -635,7 +646,7 @@ fn point_channels(
             cs.remove(c);
         }
     }
-    dropped
+    (dropped, stood_in)
 }
 
 /// Re-keys one animation in `doc`; returns its report and the samplers it no longer uses.
@@ -694,7 +705,13 @@ fn reduce_animation(
             }
         }
     }
-    let dropped = point_channels(doc, a, new_samplers);
+    let (dropped, stood_in) = point_channels(doc, a, new_samplers);
+    for n in stood_in {
+        // Its two keys, counted as the node's.
+        if let Some(r) = nodes.iter_mut().find(|r| r.node == n) {
+            r.keys_after += 2;
+        }
+    }
     let (keys_after, bytes_after) = sampler_totals(doc, a, &dropped);
     Ok((
         AnimationReport {

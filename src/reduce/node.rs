@@ -198,6 +198,9 @@ fn f32s(v: &[f64]) -> Vec<f32> {
 pub(super) struct Rest {
     pub(super) translation: DVec3,
     pub(super) rotation: DQuat,
+    /// `|n^2 - 1|` of the rotation as the file writes it (a player draws that: twice it at
+    /// most, times the distance, [`crate::bound::slerp_excess`]).
+    pub(super) rotation_norm: f64,
     pub(super) scale: DVec3,
     pub(super) sole: [bool; 3],
 }
@@ -235,7 +238,8 @@ fn still_groups(
     if let Some((c, s, times, v)) = ch.rotation.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(1).and_then(|r| {
             still::rotation(*s, v, Some(r.rotation)).map(|(_, a)| {
-                let e = still::turn_distance(a + 2.0 * REST_ROUNDING, reach_moved);
+                let e = still::turn_distance(a + 2.0 * REST_ROUNDING, reach_moved)
+                    + 2.0 * r.rotation_norm * reach_moved;
                 (e, r.rotation.to_array().to_vec())
             })
         });
