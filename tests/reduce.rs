@@ -1244,7 +1244,10 @@ fn an_animation_held_at_rest_keeps_one_channel() {
     assert_eq!(r["animations"][0]["keys_after"], 2, "{r}");
     // And the nodes' lines count them.
     let nodes = r["animations"][0]["nodes"].as_array().unwrap();
-    let per_node: u64 = nodes.iter().map(|n| n["keys_after"].as_u64().unwrap()).sum();
+    let per_node: u64 = nodes
+        .iter()
+        .map(|n| n["keys_after"].as_u64().unwrap())
+        .sum();
     assert_eq!(per_node, 2, "{r}");
 }
 

@@ -403,8 +403,10 @@ fn moving(job: &NodeJob, node: usize, ch: &NodeChannels, paths: &[Path]) -> Movi
     }
 }
 
-/// How rotations are stored for a placement: floats where 16-bit rounding alone would take
-/// nine tenths of `tolerance` at the corners (said in `kept`).
+/// How rotations are stored for a placement: floats where the worst case of 16-bit rounding
+/// is more than twice `tolerance` at the corners (said in `kept`). Below that, the rounding
+/// each key gets (the best of 16, mostly far below the worst case) may fit: placement tries,
+/// and falls back to floats where it does not.
 fn rotations_for(
     job: &NodeJob,
     corners: &[DVec3],
@@ -412,10 +414,10 @@ fn rotations_for(
     kept: &mut Vec<String>,
 ) -> Rotations {
     let rounding = short_rounding(reach(corners));
-    if job.opts.rotations == Rotations::Short && rounding > 0.9 * tolerance {
+    if job.opts.rotations == Rotations::Short && rounding > 2.0 * tolerance {
         kept.push(format!(
             "{}.rotation as floats (16-bit rotations turn points up to {:.3e} from the origin by \
-             up to {rounding:.1e} through their rounding alone, more than nine tenths of the \
+             up to {rounding:.1e} through their rounding alone, more than twice the \
              tolerance {tolerance:.3e} here)",
             job.label,
             reach(corners)
