@@ -1293,3 +1293,47 @@ fn a_still_channel_that_lasts_longest_stays_for_the_animation_s_length() {
         .fold(0.0, f64::max);
     assert_eq!(end, 2.0, "{r}");
 }
+
+#[test]
+fn a_turning_node_gets_keys_that_straddle_its_rotation() {
+    // A rotation alone (no translation written), sampled at 240 fps with a varying rate: the
+    // new keys are turned off the input's rotations by half the sag beside them, and the
+    // round trip (played here by the glTF rules) stays within the tolerance.
+    let d = dir("turned");
+    let input = d.join("spin.glb");
+    let times: Vec<f32> = (0..=480).map(|i| i as f32 / 240.0).collect();
+    let angle = |t: f64| 120.0 * t + 40.0 * (2.0 * t).sin();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(angle(f64::from(t))))
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &[], 2.0);
+    let (s, before) = (read(&out), read(&input));
+    let c = s.channels.iter().find(|c| c.path == "Rotation").unwrap();
+    let original = before
+        .channels
+        .iter()
+        .find(|c| c.path == "Rotation")
+        .unwrap();
+    assert!(c.times.len() > 4 && c.times.len() < 481 / 3, "{r}");
+    // Keys off the input's own playback at their times (which plain keys meet to f32's
+    // rounding, about 1e-7).
+    let quat = |v: &[f64]| DQuat::from_array([v[0], v[1], v[2], v[3]]).normalize();
+    let off = c
+        .times
+        .iter()
+        .zip(&c.values)
+        .map(|(&t, v)| {
+            let played = quat(&play(original, t));
+            2.0 * quat(v).dot(played).abs().min(1.0).acos()
+        })
+        .fold(0.0, f64::max);
+    assert!(off > 1e-5, "no key is turned: {off} ({r})");
+}

@@ -504,25 +504,33 @@ fn greedy_at_candidates(
 /// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
 /// [`place_keys`]. For LINEAR keys, where that keeps at most a third of the candidates, placements
 /// are also tried whose segments are placed for a wider tolerance ([`SHIFT_WIDEN`]) and whose
-/// keys' translations are then moved off the reference by half the sag of the segments beside
-/// them (a chord between two points of a curve lies on one side of it; moved by half its sag,
-/// it straddles it); whichever has the fewest keys after the final check is kept. Every one is
-/// certified against the keys as stored.
+/// keys are then moved off the reference by half the sag of the segments beside them (a chord
+/// between two points of a curve lies on one side of it; moved by half its sag, it straddles
+/// it): their translations (where they are written), their rotations (turned by half the turn
+/// between the played and the reference rotation), or both; whichever has the fewest keys
+/// after the final check is kept. Every one is certified against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     let plain = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN)?;
     let plain = finish(r, job, plain)?;
     if job.interpolation != Interpolation::Linear
-        || !job.writes_translation
         || plain.keys.len() < 4
         || 3 * plain.keys.len() > r.candidates.len()
     {
         return Ok(plain);
     }
     let mut best = plain;
-    for widen in SHIFT_WIDEN {
-        if let Ok(s) = shifted_at_candidates(r, job, widen) {
-            if s.keys.len() < best.keys.len() {
-                best = s;
+    // Turned keys, and where the translation is written, moved keys with or without turning.
+    let turns: &[bool] = if job.writes_translation {
+        &[false, true]
+    } else {
+        &[true]
+    };
+    for &turn in turns {
+        for widen in SHIFT_WIDEN {
+            if let Ok(s) = shifted_at_candidates(r, job, (widen, turn)) {
+                if s.keys.len() < best.keys.len() {
+                    best = s;
+                }
             }
         }
     }
@@ -549,19 +557,54 @@ fn sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DVec3 {
     }
 }
 
-fn shifted_at_candidates(r: &Reference, job: &KeyJob, widen: f64) -> Result<Keys, KeyError> {
+/// Half the turn from the played segment's rotation to the reference's at its middle (the
+/// turn that, given to both keys, best evens the rotation's deviation out, nearly).
+fn turn_sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DQuat {
+    let t = 0.5 * (k0.time + k1.time);
+    let (exact, _) = r.path.pose(t, Side::After);
+    let (_, rot) = play_segment(k0, k1, t, job.interpolation, job.player);
+    let d = exact * rot.inverse();
+    let d = if d.w < 0.0 { -d } else { d };
+    DQuat::IDENTITY.slerp(d.normalize(), 0.5)
+}
+
+/// A placement for `widen` times the tolerance, its keys then moved to straddle the reference
+/// (see [`place_at_candidates`]): turned by half the turn sag of the segments beside them
+/// (`turn`), then, where the translation is written, moved by half their sag.
+fn shifted_at_candidates(
+    r: &Reference,
+    job: &KeyJob,
+    (widen, turn): (f64, bool),
+) -> Result<Keys, KeyError> {
     let mut keys = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen)?;
-
-    let sags: Vec<DVec3> = keys.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect();
-
     let n = keys.len();
-    for (i, k) in keys.iter_mut().enumerate() {
-        let beside = match i {
-            0 => sags[0],
-            _ if i == n - 1 => sags[n - 2],
-            _ => 0.5 * (sags[i - 1] + sags[i]),
-        };
-        k.translation = f32_vec3(k.translation + 0.5 * beside);
+    if turn {
+        let turns: Vec<DQuat> = keys
+            .windows(2)
+            .map(|w| turn_sag(r, job, &w[0], &w[1]))
+            .collect();
+        for (i, k) in keys.iter_mut().enumerate() {
+            let beside = match i {
+                0 => turns[0],
+                _ if i == n - 1 => turns[n - 2],
+                _ => turns[i - 1].slerp(turns[i], 0.5),
+            };
+            let q = quat_to_vec4(beside * DQuat::from_vec4(k.rotation).normalize());
+            // The sign the key had, which continues its neighbours'.
+            let q = if q.dot(k.rotation) < 0.0 { -q } else { q };
+            k.rotation = stored_rotation(job, q);
+        }
+    }
+    if job.writes_translation {
+        let sags: Vec<DVec3> = keys.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect();
+        for (i, k) in keys.iter_mut().enumerate() {
+            let beside = match i {
+                0 => sags[0],
+                _ if i == n - 1 => sags[n - 2],
+                _ => 0.5 * (sags[i - 1] + sags[i]),
+            };
+            k.translation = f32_vec3(k.translation + 0.5 * beside);
+        }
     }
     finish(r, job, keys)
 }
