@@ -2,27 +2,17 @@
 //! scene's nodes (fixtures/empties.gltf), against the same spec written out by hand from the
 //! fixture's own numbers, and the refusals.
 
+mod common;
+use common::{bin, fixture};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use glam::{DMat4, DQuat, DVec3};
 use serde_json::{json, Value};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-}
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(name)
-}
-
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ratmotion-nodes-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_dir("nodes", name)
 }
 
 fn run(args: &[&str]) -> Output {

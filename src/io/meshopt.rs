@@ -117,26 +117,18 @@ fn decode(
 ) -> Result<Vec<u8>, String> {
     let e = |x: meshopt::Error| x.to_string();
     match (mode, stride) {
-        ("TRIANGLES", 2) => Ok(meshopt::decode_index_buffer::<u16>(encoded, count)
-            .map_err(e)?
-            .iter()
-            .flat_map(|x| x.to_ne_bytes())
-            .collect()),
-        ("TRIANGLES", 4) => Ok(meshopt::decode_index_buffer::<u32>(encoded, count)
-            .map_err(e)?
-            .iter()
-            .flat_map(|x| x.to_ne_bytes())
-            .collect()),
-        ("INDICES", 2) => Ok(meshopt::decode_index_sequence::<u16>(encoded, count)
-            .map_err(e)?
-            .iter()
-            .flat_map(|x| x.to_ne_bytes())
-            .collect()),
-        ("INDICES", 4) => Ok(meshopt::decode_index_sequence::<u32>(encoded, count)
-            .map_err(e)?
-            .iter()
-            .flat_map(|x| x.to_ne_bytes())
-            .collect()),
+        ("TRIANGLES", 2) => meshopt::decode_index_buffer::<u16>(encoded, count)
+            .map(|v| v.iter().flat_map(|x| x.to_ne_bytes()).collect())
+            .map_err(e),
+        ("TRIANGLES", 4) => meshopt::decode_index_buffer::<u32>(encoded, count)
+            .map(|v| v.iter().flat_map(|x| x.to_ne_bytes()).collect())
+            .map_err(e),
+        ("INDICES", 2) => meshopt::decode_index_sequence::<u16>(encoded, count)
+            .map(|v| v.iter().flat_map(|x| x.to_ne_bytes()).collect())
+            .map_err(e),
+        ("INDICES", 4) => meshopt::decode_index_sequence::<u32>(encoded, count)
+            .map(|v| v.iter().flat_map(|x| x.to_ne_bytes()).collect())
+            .map_err(e),
         ("ATTRIBUTES", 4) => words::<1>(encoded, count, filter),
         ("ATTRIBUTES", 8) => words::<2>(encoded, count, filter),
         ("ATTRIBUTES", 12) => words::<3>(encoded, count, filter),

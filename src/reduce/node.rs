@@ -21,7 +21,7 @@ use crate::bound::PlayedPath;
 use crate::io::{Document, GltfView};
 use crate::scene::SceneGraph;
 
-/// A channel held still within this fraction of the node's tolerance becomes two keys.
+/// A channel held still within this fraction of the node's tolerance goes, or becomes two keys.
 const STILL: f64 = 0.01;
 /// A thinned scale takes at most this fraction of what the still channels leave.
 const SCALE_SHARE: f64 = 0.25;
@@ -218,7 +218,6 @@ fn still_groups(
     rest: Option<&Rest>,
 ) -> Vec<Group> {
     let mut out = Vec::new();
-    let ends = |t: &[f64]| [t[0], t[t.len() - 1]];
     let sole = |k: usize| rest.filter(|r| r.sole[k]);
     if let Some((c, s, times, v)) = ch.translation.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(0).map(|r| {
@@ -227,13 +226,8 @@ fn still_groups(
             (e, r.translation.to_array().to_vec())
         });
         let (value, e) = still::translation(*s, times, v, None);
-        out.extend(held(Path::Translation, *c, limit, at_rest, e, || {
-            (
-                ends(times).to_vec(),
-                [value, value].iter().flat_map(|x| x.to_array()).collect(),
-                "VEC3",
-            )
-        }));
+        let first = (e, value.to_array().to_vec());
+        out.extend(held((Path::Translation, *c), times, limit, at_rest, first));
     }
     if let Some((c, s, times, v)) = ch.rotation.as_ref().filter(|x| x.1 != Sampling::Step) {
         let at_rest = sole(1).and_then(|r| {
@@ -244,14 +238,11 @@ fn still_groups(
             })
         });
         if let Some((value, angle)) = still::rotation(*s, v, None) {
-            let e = still::turn_distance(angle, reach_moved);
-            out.extend(held(Path::Rotation, *c, limit, at_rest, e, || {
-                (
-                    ends(times).to_vec(),
-                    [value, value].iter().flat_map(|x| x.to_array()).collect(),
-                    "VEC4",
-                )
-            }));
+            let first = (
+                still::turn_distance(angle, reach_moved),
+                value.to_array().to_vec(),
+            );
+            out.extend(held((Path::Rotation, *c), times, limit, at_rest, first));
         }
     }
     if let Some((c, s, times, v)) = ch.scale.as_ref().filter(|x| x.1 != Sampling::Step) {
@@ -261,34 +252,21 @@ fn still_groups(
             (e, r.scale.to_array().to_vec())
         });
         let (value, e) = still::scale(*s, times, v, None);
-        out.extend(held(
-            Path::Scale,
-            *c,
-            limit,
-            at_rest,
-            e * reach_unscaled,
-            || {
-                (
-                    ends(times).to_vec(),
-                    [value, value].iter().flat_map(|x| x.to_array()).collect(),
-                    "VEC3",
-                )
-            },
-        ));
+        let first = (e * reach_unscaled, value.to_array().to_vec());
+        out.extend(held((Path::Scale, *c), times, limit, at_rest, first));
     }
     out
 }
 
-/// A channel held still: dropped where it holds the node's own value within `limit`
-/// (`at_rest`: its error and that value), else two keys (`keys`, with error `e`) where `e` is
-/// within `limit`.
+/// A channel held still over `times`: dropped where it holds the node's own value within
+/// `limit` (`at_rest`: its error and that value), else two keys of its first value at its
+/// first and last time where that is within `limit` (`first`: its error and that value).
 fn held(
-    path: Path,
-    channel: usize,
+    (path, channel): (Path, usize),
+    times: &[f64],
     limit: f64,
     at_rest: Option<(f64, Vec<f64>)>,
-    e: f64,
-    keys: impl FnOnce() -> (Vec<f64>, Vec<f64>, &'static str),
+    first: (f64, Vec<f64>),
 ) -> Option<Group> {
     let group = |samplers, keys_after, bytes_after, e| Group {
         paths: vec![path],
@@ -298,21 +276,25 @@ fn held(
         sampled: e,
         certified: e,
     };
-    if let Some((e, rest)) = at_rest.filter(|x| x.0 <= limit) {
-        let (times, _, kind) = keys();
-        let values = [rest.clone(), rest].concat();
-        let rest = (times, values, kind);
+    let ends = vec![times[0], times[times.len() - 1]];
+    let kind = if path == Path::Rotation {
+        "VEC4"
+    } else {
+        "VEC3"
+    };
+    if let Some((e, value)) = at_rest.filter(|x| x.0 <= limit) {
+        let rest = (ends, [value.clone(), value].concat(), kind);
         return Some(group(vec![Data::Dropped { channel, rest }], 0, 0, e));
     }
+    let (e, value) = first;
     if e > limit {
         return None;
     }
-    let (times, values, kind) = keys();
     let bytes = 8 + 2 * if path == Path::Rotation { 16 } else { 12 };
     let data = Data::Linear {
         channel,
-        times,
-        values,
+        times: ends,
+        values: [value.clone(), value].concat(),
         kind,
     };
     Some(group(vec![data], 2, bytes, e))

@@ -26,10 +26,22 @@ pub fn translation(
     values: &[DVec3],
     centre: Option<DVec3>,
 ) -> (DVec3, f64) {
+    farthest(sampling, times, values, centre, |d| d.length())
+}
+
+/// The held value (`centre`, or the first value) and the largest `distance` of the
+/// difference of any value played from it.
+fn farthest(
+    sampling: Sampling,
+    times: &[f64],
+    values: &[DVec3],
+    centre: Option<DVec3>,
+    distance: impl Fn(DVec3) -> f64,
+) -> (DVec3, f64) {
     let c = centre.unwrap_or_else(|| first(sampling, values));
     let e = reachable(sampling, times, values)
         .iter()
-        .map(|v| (*v - c).length())
+        .map(|v| distance(*v - c))
         .fold(0.0, f64::max);
     (c, e)
 }
@@ -43,12 +55,7 @@ pub fn scale(
     values: &[DVec3],
     centre: Option<DVec3>,
 ) -> (DVec3, f64) {
-    let c = centre.unwrap_or_else(|| first(sampling, values));
-    let e = reachable(sampling, times, values)
-        .iter()
-        .map(|v| (*v - c).abs().max_element())
-        .fold(0.0, f64::max);
-    (c, e)
+    farthest(sampling, times, values, centre, |d| d.abs().max_element())
 }
 
 /// A LINEAR or STEP rotation channel's held value (`centre`, or its first value) and the

@@ -199,3 +199,23 @@ pub fn glb_parts(path: &std::path::Path) -> (serde_json::Value, Vec<u8>) {
     let bin = bytes.get(20 + len + 8..).unwrap_or(&[]).to_vec();
     (json, bin)
 }
+
+/// The binary under test.
+pub fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ratmotion"))
+}
+
+/// A file of `fixtures/`.
+pub fn fixture(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(name)
+}
+
+/// A fresh, empty temporary folder for one test: `ratmotion-{suite}-{pid}-{name}`.
+pub fn temp_dir(suite: &str, name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("ratmotion-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
