@@ -155,7 +155,8 @@ pub struct VerifyArgs {
     /// With --against: compare only this animation (by name); may be given several times.
     #[arg(long = "animation", requires = "against")]
     pub animations: Vec<String>,
-    /// Tolerance in scene units [default: as `bake`'s].
+    /// Tolerance in scene units [default: as `bake`'s; with `--against`, 1e-4 of the
+    /// bounding-box diagonal of the compared file's scene at rest].
     #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Whose playback to check.

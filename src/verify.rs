@@ -67,6 +67,29 @@ pub enum VerifyError {
     /// A channel whose data cannot be read.
     #[error(transparent)]
     Channel(#[from] ChannelError),
+    /// `--against`: the two files do not hold the same node tree.
+    #[error(
+        "the files hold other nodes: {what}; `verify --against` compares two files of one scene \
+         node by node (re-keyed, resampled or otherwise changed in their keys only)"
+    )]
+    OtherTree {
+        /// What differs.
+        what: String,
+    },
+    /// `--against`: the file compared with has no animations.
+    #[error("the file it is compared with has no animations: nothing to compare")]
+    AgainstNothing,
+    /// `--against`: a channel of the file compared with cannot be played as the reference.
+    #[error("animation `{animation}`: {problem}: it cannot be played as the reference")]
+    AgainstUnplayable {
+        /// The animation's name.
+        animation: String,
+        /// Why.
+        problem: String,
+    },
+    /// `--against`: an error in the file compared with, not in the one verified.
+    #[error(transparent)]
+    Against(Box<VerifyError>),
 }
 
 #[derive(Clone, Debug)]
@@ -307,9 +330,14 @@ fn check_same_nodes(
     let expected = n_in + usize::from(new_root);
     if n_out != expected {
         return Err(VerifyError::OtherInput {
-            what: format!(
-                "the input has {n_in} nodes, so its bake has {expected}, but the file has {n_out}"
-            ),
+            what: if new_root {
+                format!(
+                    "the input has {n_in} nodes, so its bake has {expected}, but the file has \
+                     {n_out}"
+                )
+            } else {
+                format!("the input has {n_in} nodes, the file {n_out}")
+            },
         });
     }
     for (i, (a, b)) in input.nodes.iter().zip(&output.nodes).enumerate() {

@@ -567,6 +567,19 @@ fn fit_refuses_what_it_cannot_fit() {
         assert!(e.contains(says), "{e}");
         assert!(!out.exists());
     }
+    // The spec is JSON: another extension is refused before anything is read.
+    let glb = d.join("spec.glb");
+    let o = bin()
+        .arg("fit")
+        .arg(&input)
+        .args(["--node", "spin", "-o"])
+        .arg(&glb)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("spec.glb: the output must end in .json"), "{e}");
+    assert!(!glb.exists());
 }
 
 #[test]
@@ -657,6 +670,24 @@ fn a_second_pass_changes_nothing() {
     let v = against(&twice, &dense);
     assert_eq!(v["outcome"], "within", "{v}");
     assert!(played_distance(&dense, &twice, 3.0) <= r1["tolerance"].as_f64().unwrap());
+    // With 16-bit rotations too; what stays is said once, as it is: no fall back to floats.
+    let short = ["--rotations", "short"];
+    let once = d.join("once_short.glb");
+    let r1 = reduce(&dense, &once, &short);
+    let twice = d.join("twice_short.glb");
+    let r2 = reduce(&once, &twice, &short);
+    assert_eq!(
+        r2["animations"][0]["keys_after"],
+        r1["animations"][0]["keys_after"]
+    );
+    let kept: Vec<&str> = r2["animations"][0]["kept"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k.as_str().unwrap())
+        .collect();
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    assert!(kept[0].contains("its own are kept, exactly"), "{kept:?}");
 }
 
 /// A Blender-style sampled export of `hand_made`'s scene: every channel keyed at 60 fps for
@@ -1324,4 +1355,156 @@ fn a_turning_node_gets_keys_that_straddle_its_rotation() {
         })
         .fold(0.0, f64::max);
     assert!(off > 1e-5, "no key is turned: {off} ({r})");
+}
+
+/// `fixtures/hierarchy.gltf` with `edit` applied to its JSON, beside a copy of its buffer.
+fn edited_hierarchy(d: &Path, name: &str, edit: impl Fn(&mut Value)) -> PathBuf {
+    let mut j: Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("hierarchy.gltf")).unwrap()).unwrap();
+    edit(&mut j);
+    for f in ["hierarchy.bin", "hierarchy.png"] {
+        std::fs::copy(fixture(f), d.join(f)).unwrap();
+    }
+    let p = d.join(format!("{name}.gltf"));
+    std::fs::write(&p, serde_json::to_string(&j).unwrap()).unwrap();
+    p
+}
+
+#[test]
+fn malformed_channels_are_refused_by_every_command_with_their_place() {
+    let d = dir("malformed");
+    let good = fixture("hierarchy.gltf");
+    let motion = fixture("paper/fig5.json");
+    let output = |j: &Value| {
+        j["animations"][0]["samplers"][0]["output"]
+            .as_u64()
+            .unwrap() as usize
+    };
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "path",
+            Box::new(|j| j["animations"][0]["channels"][0]["target"]["path"] = json!("foo")),
+            "animations[0].channels[0].target.path: \"foo\" is not one of",
+        ),
+        (
+            "pointer",
+            Box::new(|j| j["animations"][0]["channels"][0]["target"]["path"] = json!("pointer")),
+            "animations[0].channels[0].target.path: \"pointer\" (KHR_animation_pointer)",
+        ),
+        (
+            "node",
+            Box::new(|j| j["animations"][0]["channels"][0]["target"]["node"] = json!(99)),
+            "animations[0].channels[0].target.node: 99 is not a node index (the file has 5 nodes)",
+        ),
+        (
+            "count",
+            Box::new(move |j| {
+                let a = output(j);
+                j["accessors"][a]["count"] = json!(2);
+            }),
+            "animations[0].channels[0]: the sampler output has 2 values for 3 key times (LINEAR \
+             needs 3)",
+        ),
+        (
+            "cubic",
+            Box::new(|j| {
+                j["animations"][0]["samplers"][0]["interpolation"] = json!("CUBICSPLINE");
+            }),
+            "animations[0].channels[0]: the sampler output has 3 values for 3 key times \
+             (CUBICSPLINE needs 9)",
+        ),
+    ];
+    for (name, edit, says) in cases {
+        let bad = edited_hierarchy(&d, name, edit);
+        let out = d.join(format!("{name}_out.glb"));
+        let spec = d.join(format!("{name}_out.json"));
+        let runs: Vec<Vec<&std::ffi::OsStr>> = vec![
+            vec!["info".as_ref(), bad.as_ref()],
+            vec!["reduce".as_ref(), bad.as_ref(), "-o".as_ref(), out.as_ref()],
+            vec![
+                "fit".as_ref(),
+                bad.as_ref(),
+                "--node".as_ref(),
+                "Eye".as_ref(),
+                "-o".as_ref(),
+                spec.as_ref(),
+            ],
+            vec![
+                "verify".as_ref(),
+                good.as_ref(),
+                "--against".as_ref(),
+                bad.as_ref(),
+            ],
+            vec![
+                "verify".as_ref(),
+                bad.as_ref(),
+                "--against".as_ref(),
+                good.as_ref(),
+            ],
+            vec![
+                "bake".as_ref(),
+                bad.as_ref(),
+                "--motion".as_ref(),
+                motion.as_ref(),
+                "-o".as_ref(),
+                out.as_ref(),
+            ],
+        ];
+        for args in runs {
+            let o = bin().args(&args).output().unwrap();
+            let e = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{name} {args:?}: {e}");
+            assert!(e.contains(&format!("{name}.gltf")), "{name} {args:?}: {e}");
+            assert!(e.contains(says), "{name} {args:?}: {e}");
+            assert_eq!(e.trim().lines().count(), 1, "{name} {args:?}: {e}");
+            assert!(!out.exists() && !spec.exists(), "{name} {args:?}");
+        }
+    }
+}
+
+#[test]
+fn verify_against_refuses_a_file_without_animations_and_another_node_tree() {
+    let d = dir("against_nothing");
+    let good = fixture("hierarchy.gltf");
+    let still = edited_hierarchy(&d, "still", |j| {
+        j.as_object_mut().unwrap().remove("animations");
+    });
+    let fewer = edited_hierarchy(&d, "fewer", |j| {
+        // Another tree: the last node (`Eye`, a child of `Hand`) goes with its channel.
+        j["nodes"].as_array_mut().unwrap().pop();
+        for n in j["nodes"].as_array_mut().unwrap() {
+            if let Some(c) = n.get_mut("children").and_then(Value::as_array_mut) {
+                c.retain(|x| x != 4);
+            }
+        }
+        j["animations"][0]["channels"][0]["target"]["node"] = json!(0);
+        for s in j["scenes"].as_array_mut().unwrap() {
+            s["nodes"].as_array_mut().unwrap().retain(|x| x != 4);
+        }
+    });
+    for (args, file, says) in [
+        (
+            vec![&good, &still],
+            &still,
+            "no animations: nothing to compare",
+        ),
+        (
+            vec![&fewer, &good],
+            &fewer,
+            "the input has 5 nodes, the file 4",
+        ),
+    ] {
+        let o = bin()
+            .arg("verify")
+            .arg(args[0])
+            .arg("--against")
+            .arg(args[1])
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(&*file.to_string_lossy()), "{e}");
+        assert!(e.contains(says), "{e}");
+    }
 }

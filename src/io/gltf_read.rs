@@ -175,6 +175,8 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
     // gltf-json 1.4.1 indexes the POSITION accessor without a bounds check while validating
     // (a panic on a bad index, found by fuzzing): check it first.
     check_position_indices(&root, file)?;
+    // Nor does it check a channel's target: its node and path are read unchecked.
+    check_animation_targets(&root, file)?;
     // The gltf crate checks structure and indices of the document as written, before its
     // buffers are consolidated and its image files moved into buffer views.
     GltfView::check(&root).map_err(|e| gltf_err(e.to_string()))?;
@@ -245,6 +247,61 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
                         comp.map_or("?".to_string(), |c| c.to_string())
                     ),
                 });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every animation channel's target names a node of the file and one of the four paths the
+/// core spec has (gltf-json 1.4.1 validates neither, and its reader unwraps both).
+fn check_animation_targets(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
+    let nodes = root
+        .get("nodes")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let err = |message: String| InputError::Gltf {
+        file: file.to_path_buf(),
+        message: format!("invalid glTF: {message}"),
+    };
+    let animations = root.get("animations").and_then(Value::as_array);
+    for (a, animation) in animations.into_iter().flatten().enumerate() {
+        let channels = animation.get("channels").and_then(Value::as_array);
+        for (c, channel) in channels.into_iter().flatten().enumerate() {
+            let at = format!("animations[{a}].channels[{c}].target");
+            let Some(target) = channel.get("target") else {
+                continue; // a missing target is the gltf crate's to report
+            };
+            match target.get("path").and_then(Value::as_str) {
+                Some("translation" | "rotation" | "scale" | "weights") => {}
+                Some("pointer") => {
+                    return Err(err(format!(
+                        "{at}.path: \"pointer\" (KHR_animation_pointer): ratmotion reads node \
+                         animations only (translation, rotation, scale, weights)"
+                    )))
+                }
+                _ => {
+                    return Err(err(match target.get("path") {
+                        None => format!("{at}.path is missing"),
+                        Some(p) => format!(
+                            "{at}.path: {p} is not one of \"translation\", \"rotation\", \
+                             \"scale\", \"weights\""
+                        ),
+                    }))
+                }
+            }
+            let node = target.get("node");
+            let ok = node
+                .and_then(Value::as_u64)
+                .and_then(|v| usize::try_from(v).ok())
+                .is_some_and(|v| v < nodes);
+            if !ok {
+                return Err(err(match node {
+                    None => format!("{at}.node is missing"),
+                    Some(n) => {
+                        format!("{at}.node: {n} is not a node index (the file has {nodes} nodes)")
+                    }
+                }));
             }
         }
     }

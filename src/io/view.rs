@@ -249,6 +249,26 @@ pub enum ChannelError {
         /// Channel index.
         channel: usize,
     },
+    /// An output accessor whose count does not fit the input's (glTF: as many values as key
+    /// times, three times as many for CUBICSPLINE; times the morph target count for weights).
+    #[error(
+        "animations[{animation}].channels[{channel}]: the sampler output has {outputs} values \
+         for {times} key times ({interpolation} needs {needs})"
+    )]
+    Count {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+        /// Values in the output accessor.
+        outputs: usize,
+        /// Key times in the input accessor.
+        times: usize,
+        /// The sampler's interpolation.
+        interpolation: &'static str,
+        /// What it needs, in words.
+        needs: String,
+    },
     /// Animation data compressed with an extension ratmotion does not decode.
     #[error(
         "animations[{animation}].channels[{channel}]: EXT_meshopt_compression: the keys are \
@@ -523,8 +543,43 @@ impl GltfView {
                 ChannelValues::Weights(w.into_f32().map(f64::from).collect())
             }
         };
+        check_count(info, times.len(), values.len(), (animation, channel))?;
         Ok(ChannelData { times, values })
     }
+}
+
+/// The output count glTF requires of a channel with `times` key times: as many values
+/// (three per key for CUBICSPLINE), a multiple of that for morph weights.
+fn check_count(
+    info: &ChannelInfo,
+    times: usize,
+    outputs: usize,
+    (animation, channel): (usize, usize),
+) -> Result<(), ChannelError> {
+    let per = if info.interpolation == SamplerInterpolation::CubicSpline {
+        3
+    } else {
+        1
+    };
+    let (ok, needs) = if info.path == Path::Weights {
+        (
+            times > 0 && outputs % (per * times) == 0 && outputs > 0,
+            format!("a positive multiple of {}", per * times),
+        )
+    } else {
+        (outputs == per * times, format!("{}", per * times))
+    };
+    if ok {
+        return Ok(());
+    }
+    Err(ChannelError::Count {
+        animation,
+        channel,
+        outputs,
+        times,
+        interpolation: info.interpolation.name(),
+        needs,
+    })
 }
 
 fn deserialize(

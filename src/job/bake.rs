@@ -171,6 +171,7 @@ pub fn run_bake(
         r => r,
     };
     let loaded = io::load(&job.input)?;
+    check_kept_channels(&loaded, &job.input)?;
     let spec = super::spec_in_input(spec, &job.spec, &loaded, &job.input)?;
     let placements = placements(&spec, loaded.source, &job.spec)?;
     let graph = loaded.scene_graph(&job.input)?;
@@ -222,6 +223,27 @@ pub fn run_bake(
         files: written.files,
         warnings,
     })
+}
+
+/// The input's own animations pass through as they are: one whose outputs do not fit its
+/// inputs (counts, accessor types) would make the output invalid too, so it is refused here.
+/// Keys compressed with `EXT_meshopt_compression` are not read: they pass through unread.
+fn check_kept_channels(loaded: &io::Loaded, file: &Path) -> Result<(), JobError> {
+    use crate::io::ChannelError;
+    let view = &loaded.view;
+    for (a, an) in view.animations.iter().enumerate() {
+        for c in 0..an.channels.len() {
+            if let Err(e @ (ChannelError::Count { .. } | ChannelError::Kind { .. })) =
+                view.channel_data(&loaded.document.bin, a, c)
+            {
+                return Err(JobError::Verify {
+                    file: file.to_path_buf(),
+                    source: e.into(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A warning for each driven node that another animation of the input also drives on

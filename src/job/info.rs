@@ -17,7 +17,9 @@ pub struct InfoJob {
 
 /// Nodes, animations, channels, key counts, interpolation and duration of a glTF file.
 pub fn info(path: &Path) -> Result<Value, JobError> {
-    let loaded = io::load(path)?;
+    let mut loaded = io::load(path)?;
+    // Keys compressed with EXT_meshopt_compression are counted as decoded.
+    loaded.decode_animations(path)?;
     let view = &loaded.view;
     let listed = view.node_names_children();
     let nodes: Vec<Value> = listed
@@ -39,8 +41,11 @@ pub fn info(path: &Path) -> Result<Value, JobError> {
         for (c, ch) in anim.channels.iter().enumerate() {
             let times = view
                 .channel_data(bin, a, c)
-                .map(|d| d.times)
-                .unwrap_or_default();
+                .map_err(|source| JobError::Verify {
+                    file: path.to_path_buf(),
+                    source: source.into(),
+                })?
+                .times;
             channels.push(json!({
                 "node": ch.node,
                 "node_name": listed.get(ch.node).and_then(|n| n.0.as_deref()),

@@ -180,6 +180,17 @@ impl TryFrom<crate::cli::FitArgs> for FitJob {
         if !(1..=7).contains(&a.degree) {
             return Err(UsageError::Degree(a.degree));
         }
+        // A motion spec is JSON (`-`: standard output).
+        let json = a
+            .output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if !json && a.output.as_os_str() != "-" {
+            return Err(UsageError::Extension {
+                path: a.output,
+                expected: ".json (a motion spec), or - for standard output",
+            });
+        }
         Ok(FitJob {
             input: a.input,
             output: a.output,

@@ -129,12 +129,15 @@ pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobErr
         job.tolerance.map(Tolerance::get),
         job.player,
     )
-    .map_err(|source| JobError::Verify {
-        file: match source {
-            crate::verify::VerifyError::AgainstNoAnimation { .. } => job.against.clone(),
-            _ => job.output.clone(),
+    .map_err(|source| match source {
+        crate::verify::VerifyError::Against(source) => JobError::Verify {
+            file: job.against.clone(),
+            source: *source,
         },
-        source,
+        source => JobError::Verify {
+            file: job.output.clone(),
+            source,
+        },
     })
 }
 

@@ -443,6 +443,9 @@ fn placed(
         job.opts.rotations
     };
     let rotation_bytes = |r: Rotations| if r == Rotations::Short { 8 } else { 16 };
+    // What `kept` said before: a fall back to float rotations is not said where the input's
+    // own keys stay after all.
+    let mark = kept.len();
     let keys = loop {
         let per_key = 4
             + usize::from(has_t) * per * 12
@@ -469,6 +472,7 @@ fn placed(
                 rotations = Rotations::Float;
             }
             Err(KeyError::TooMany(m)) if m == most => {
+                kept.truncate(mark);
                 kept.push(not_smaller(job, paths));
                 return Ok(None);
             }

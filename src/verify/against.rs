@@ -154,9 +154,19 @@ pub fn verify_against(
     tolerance: Option<f64>,
     player: Player,
 ) -> Result<VerifyReport, VerifyError> {
-    let in_graph = input.view.scene_graph(input.bin)?;
+    let against = |e: VerifyError| VerifyError::Against(Box::new(e));
+    let in_graph = input
+        .view
+        .scene_graph(input.bin)
+        .map_err(|e| against(e.into()))?;
+    if input.view.animations.is_empty() {
+        return Err(against(VerifyError::AgainstNothing));
+    }
     let out_graph = output.view.scene_graph(output.bin)?;
-    check_same_nodes(&in_graph, &out_graph, false, &[])?;
+    check_same_nodes(&in_graph, &out_graph, false, &[]).map_err(|e| match e {
+        VerifyError::OtherInput { what } => VerifyError::OtherTree { what },
+        e => e,
+    })?;
     let tolerance =
         tolerance.unwrap_or_else(|| crate::reduce::scene_tolerance(&in_graph).unwrap_or(1e-4));
     let name_of = |v: &crate::io::GltfView, i: usize| {
@@ -167,13 +177,13 @@ pub fn verify_against(
     };
     for want in animations {
         if !(0..input.view.animations.len()).any(|i| &name_of(input.view, i) == want) {
-            return Err(VerifyError::AgainstNoAnimation {
+            return Err(against(VerifyError::AgainstNoAnimation {
                 name: want.clone(),
                 available: (0..input.view.animations.len())
                     .map(|i| format!("`{}`", name_of(input.view, i)))
                     .collect::<Vec<_>>()
                     .join(", "),
-            });
+            }));
         }
     }
     let mut problems = Vec::new();
@@ -190,7 +200,19 @@ pub fn verify_against(
         let j = (0..output.view.animations.len())
             .find(|&j| name_of(output.view, j) == name)
             .ok_or_else(|| VerifyError::NoAnimation(name.clone()))?;
-        let a = channels(input, i, &mut Vec::new())?;
+        // The reference must play: its inputs' bounds and strides are the validator's to
+        // report, but keys that do not increase have no playback.
+        let mut unplayable = Vec::new();
+        let a = channels(input, i, &mut unplayable).map_err(against)?;
+        if let Some(p) = unplayable
+            .into_iter()
+            .find(|p| p.contains("no keys") || p.contains("does not increase"))
+        {
+            return Err(against(VerifyError::AgainstUnplayable {
+                animation: name,
+                problem: p,
+            }));
+        }
         let b = channels(output, j, &mut problems)?;
         for c in &b {
             report_channels.push((
