@@ -124,7 +124,9 @@ def against(out, inp):
         v = json.loads(r.stdout)
         return v["max_error"], v["certified_error"], v["tolerance"], v["outcome"]
     except Exception:
-        return math.inf, math.inf, math.nan, f"verify exit {r.returncode}: {r.stderr.strip()[:80]}"
+        # The message without its prefix and file name, up to the first `;`.
+        why = r.stderr.strip().removeprefix("ratmotion: error: ").removeprefix(f"{out}: ").split(";")[0]
+        return math.inf, math.inf, math.nan, f"verify exit {r.returncode}: {why}"
 
 
 inputs = []
@@ -174,14 +176,33 @@ for name, inp in inputs:
         out = work / f"{inp.stem}_reduce_{tag}.glb"
         r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet", *extra])
         record(f"ratmotion reduce {interp}{' --rotations short' if extra else ''}", out, dt, r.returncode == 0)
-    passing = None
-    for hz in rates:
+    def gltfpack_at(hz, label=None):
         out = work / f"{inp.stem}_gltfpack_{hz}.glb"
         r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", str(hz)])
-        record(f"gltfpack -af {hz}", out, dt, r.returncode == 0)
-        if results[-1][6] == "within" or (results[-1][3] <= results[-1][5]):
+        record(label or f"gltfpack -af {hz}", out, dt, r.returncode == 0)
+        # Passing: the sampled maximum within the tolerance (gltfpack's own 16-bit keys are off
+        # unit norm, so its certified bound may be a little above: `unproven` passes too).
+        return results[-1][6] == "within" or results[-1][3] <= results[-1][5]
+
+    passing = None
+    failed = 0
+    for hz in rates:
+        if gltfpack_at(hz):
             passing = hz
             break
+        failed = hz
+    # The grid's passing rate may be well above the lowest one: every integer rate between the
+    # last failing one and it is tried upward, and the first that passes is gltfpack's lowest.
+    lowest = None
+    if passing is not None:
+        lowest = len(results) - 1
+        for hz in range(failed + 1, passing):
+            if gltfpack_at(hz):
+                passing = hz
+                lowest = len(results) - 1
+                break
+            results.pop()
+        results[lowest] = (results[lowest][0] + " (lowest passing integer rate)", *results[lowest][1:])
     out = work / f"{inp.stem}_gltfpack_default.glb"
     r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km"])
     record("gltfpack (default 30 Hz)", out, dt, r.returncode == 0)
@@ -196,7 +217,7 @@ for name, inp in inputs:
                    "--join", "false", "--instance", "false", "--simplify", "false", "--palette", "false",
                    "--texture-compress", "false", "--prune", "false", "--weld", "false"])
     record("gltf-transform optimize", out, dt, r.returncode == 0)
-    rows.append((name, k0, b0, results, passing))
+    rows.append((name, k0, b0, results, passing, lowest))
     print(name, k0, b0, passing, flush=True)
     for x in results:
         print("   ", x, flush=True)
@@ -205,8 +226,11 @@ lines = ["# Re-keying existing animations (issue #13)", "",
          "Side by side in one run. Errors by `ratmotion verify OUT --against IN`: the sampled maximum "
          "and the certified bound, in scene units, against the tolerance (1e-4 of the scene's diagonal). "
          "gltfpack runs with `-noq -kn -km` (no quantization, nodes and materials kept) so that only the "
-         "animation changes; `-af` rates are tried upward until one meets the tolerance.", ""]
-for name, k0, b0, results, passing in rows:
+         "animation changes; `-af` rates of the grid " + ", ".join(map(str, rates)) + " are tried upward "
+         "until one meets the tolerance (its sampled maximum within it), then every integer rate between "
+         "the last failing one and it, upward: the first that passes is gltfpack's lowest passing rate "
+         "(the grid's failing rates are shown, the integer rates that fail are not).", ""]
+for name, k0, b0, results, passing, lowest in rows:
     lines += [f"## {name}: {k0} keys, {b0} bytes of animation data", "",
               "| tool | keys | bytes | sampled error | certified | tolerance | verify | time (s) |",
               "|---|---|---|---|---|---|---|---|"]
@@ -215,5 +239,33 @@ for name, k0, b0, results, passing in rows:
     lines.append("")
     lines.append(f"Lowest passing gltfpack rate: {passing if passing else 'none tried'}.")
     lines.append("")
+
+# The issue's targets as ratios to gltfpack's lowest passing rate: LINEAR keys (at most 0.5 in
+# total), CUBICSPLINE keys (at most 0.1), bytes with 16-bit rotations (at most 0.5), and on the
+# long input the wall time (at most 5x).
+lines += ["## Against gltfpack's lowest passing rate", "",
+          "Ratios of ratmotion's figure to gltfpack's at its lowest passing integer `-af` rate, per input "
+          "with such a rate and in total over them (targets: LINEAR keys 0.5, CUBICSPLINE keys 0.1, "
+          "bytes with `--rotations short` 0.5, wall time on the long input 5).", "",
+          "| input | gltfpack rate | LINEAR keys | CUBICSPLINE keys | `--rotations short` bytes | time, LINEAR |",
+          "|---|---|---|---|---|---|"]
+sums = [0, 0, 0, 0, 0, 0]
+for name, k0, b0, results, passing, lowest in rows:
+    if lowest is None:
+        lines.append(f"| {name} | none passes | | | | |")
+        continue
+    by = {x[0]: x for x in results}
+    lin, short, cub = (by["ratmotion reduce linear"], by["ratmotion reduce linear --rotations short"],
+                       by["ratmotion reduce cubic"])
+    g = results[lowest]
+    if None in (lin[1], short[2], cub[1], g[1]):
+        lines.append(f"| {name} | {passing} | a run failed | | | |")
+        continue
+    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2], 0])]
+    lines.append(f"| {name} | {passing} | {lin[1] / g[1]:.2f} | {cub[1] / g[1]:.3f} | {short[2] / g[2]:.2f} | "
+                 f"{lin[7] / max(g[7], 1e-9):.1f}x |")
+if sums[3]:
+    lines.append(f"| in total | | {sums[0] / sums[3]:.2f} | {sums[1] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | |")
+lines.append("")
 (work.parent / "REDUCE.smoke.md" if smoke else here / "REDUCE.md").write_text("\n".join(lines))
 print("\n".join(lines))

@@ -6,7 +6,6 @@
 //! this module.
 
 use glam::{DMat4, DQuat, DVec3};
-use serde::Deserialize;
 
 use super::Document;
 use crate::scene::{Local, Node, SceneError, SceneGraph};
@@ -585,8 +584,16 @@ fn check_count(
 fn deserialize(
     json: &serde_json::Map<String, serde_json::Value>,
 ) -> Result<gltf::json::Root, ViewError> {
-    gltf::json::Root::deserialize(json)
-        .map_err(|e| ViewError(format!("not a valid glTF 2.0 document: {e}")))
+    // The field a wrong type is at, as a JSON path.
+    serde_path_to_error::deserialize(json).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path.is_empty() || path == "." {
+            ViewError(format!("not a valid glTF 2.0 document: {inner}"))
+        } else {
+            ViewError(format!("not a valid glTF 2.0 document: {path}: {inner}"))
+        }
+    })
 }
 
 /// The gltf crate's validation, less what this crate handles itself: required extensions
