@@ -249,7 +249,7 @@ lines += ["## Against gltfpack's lowest passing rate", "",
           "bytes with `--rotations short` 0.5, wall time on the long input 5).", "",
           "| input | gltfpack rate | LINEAR keys | CUBICSPLINE keys | `--rotations short` bytes | time, LINEAR |",
           "|---|---|---|---|---|---|"]
-sums = [0, 0, 0, 0, 0, 0]
+sums = [0, 0, 0, 0, 0]  # LINEAR keys, CUBICSPLINE keys, 16-bit bytes; gltfpack's keys, bytes
 for name, k0, b0, results, passing, lowest in rows:
     if lowest is None:
         lines.append(f"| {name} | none passes | | | | |")
@@ -261,7 +261,7 @@ for name, k0, b0, results, passing, lowest in rows:
     if None in (lin[1], short[2], cub[1], g[1]):
         lines.append(f"| {name} | {passing} | a run failed | | | |")
         continue
-    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2], 0])]
+    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2]])]
     lines.append(f"| {name} | {passing} | {lin[1] / g[1]:.2f} | {cub[1] / g[1]:.3f} | {short[2] / g[2]:.2f} | "
                  f"{lin[7] / max(g[7], 1e-9):.1f}x |")
 if sums[3]:

@@ -431,16 +431,25 @@ fn sample_times(played: &[Channel]) -> Vec<f64> {
     times.into_iter().map(f64::from_bits).collect()
 }
 
+/// [`check_input`]'s problems that leave a channel without playback.
+const NO_KEYS: &str = "a sampler has no keys";
+const NOT_INCREASING: &str = "a sampler input does not increase strictly";
+
+/// Whether a problem of [`check_input`] leaves its channel without playback.
+fn unplayable(problem: &str) -> bool {
+    problem == NO_KEYS || problem == NOT_INCREASING
+}
+
 /// Validator rules on a sampler's input: strictly increasing, `>= 0`, exact f32 `min`/`max`.
 fn check_input(input: &AccessorInfo, times: &[f64], problems: &mut Vec<String>) {
     if times.is_empty() {
-        problems.push("a sampler has no keys".into());
+        problems.push(NO_KEYS.into());
     }
     if times.first().is_some_and(|&t| t < 0.0) {
         problems.push("a sampler input is negative".into());
     }
     if times.windows(2).any(|w| w[1] <= w[0]) {
-        problems.push("a sampler input does not increase strictly".into());
+        problems.push(NOT_INCREASING.into());
     }
     let min = input.min.as_ref().and_then(|v| v.first().copied());
     let max = input.max.as_ref().and_then(|v| v.first().copied());

@@ -554,12 +554,18 @@ fn fit_refuses_what_it_cannot_fit() {
         ],
     );
     let out = d.join("spec.json");
-    for (node, says) in [("spin", "scale"), ("nope", "`spin`")] {
+    // The spec is JSON: another extension is refused before anything is read.
+    let glb = d.join("spec.glb");
+    for (node, out, says) in [
+        ("spin", &out, "scale"),
+        ("nope", &out, "`spin`"),
+        ("spin", &glb, "spec.glb: the output must end in .json"),
+    ] {
         let o = bin()
             .arg("fit")
             .arg(&input)
             .args(["--node", node, "-o"])
-            .arg(&out)
+            .arg(out)
             .output()
             .unwrap();
         let e = String::from_utf8_lossy(&o.stderr);
@@ -567,19 +573,6 @@ fn fit_refuses_what_it_cannot_fit() {
         assert!(e.contains(says), "{e}");
         assert!(!out.exists());
     }
-    // The spec is JSON: another extension is refused before anything is read.
-    let glb = d.join("spec.glb");
-    let o = bin()
-        .arg("fit")
-        .arg(&input)
-        .args(["--node", "spin", "-o"])
-        .arg(&glb)
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(e.contains("spec.glb: the output must end in .json"), "{e}");
-    assert!(!glb.exists());
 }
 
 #[test]

@@ -460,6 +460,34 @@ impl GltfView {
         input && output
     }
 
+    /// Whether channel `channel` of animation `animation` has the accessor types and counts
+    /// glTF requires ([`ChannelError::Kind`], [`ChannelError::Count`]), from the accessors'
+    /// declarations alone; an empty accessor is read as no keys, and passes.
+    ///
+    /// # Panics
+    /// When the indices are out of range.
+    pub fn check_channel(&self, animation: usize, channel: usize) -> Result<(), ChannelError> {
+        let info = &self.animations[animation].channels[channel];
+        if self.empty(info) {
+            return Ok(());
+        }
+        if !self.readable(info) {
+            return Err(ChannelError::Kind { animation, channel });
+        }
+        let (times, outputs) = (
+            self.accessors[info.input].count,
+            self.accessors[info.output].count,
+        );
+        check_count(info, times, outputs, (animation, channel))
+    }
+
+    /// Whether either of a channel's accessors has nothing to read (the gltf crate's readers
+    /// subtract one from the count).
+    fn empty(&self, info: &ChannelInfo) -> bool {
+        let empty = |i: usize| self.accessors[i].count == 0 || self.accessors[i].sparse_empty;
+        empty(info.input) || empty(info.output)
+    }
+
     /// The key times and values of channel `channel` of animation `animation`.
     ///
     /// # Panics
@@ -474,8 +502,7 @@ impl GltfView {
         let anim = self.gltf.animations().nth(animation).expect("an animation");
         let ch = anim.channels().nth(channel).expect("a channel");
         let info = &self.animations[animation].channels[channel];
-        let empty = |i: usize| self.accessors[i].count == 0 || self.accessors[i].sparse_empty;
-        if empty(info.input) || empty(info.output) {
+        if self.empty(info) {
             // The gltf crate's readers subtract one from the count: an empty accessor is read
             // here as no keys (which verify reports), never handed to them.
             let values = match info.path {
@@ -489,9 +516,7 @@ impl GltfView {
                 values,
             });
         }
-        if !self.readable(info) {
-            return Err(ChannelError::Kind { animation, channel });
-        }
+        self.check_channel(animation, channel)?;
         let compressed = |i: usize| {
             self.gltf
                 .accessors()
@@ -542,7 +567,6 @@ impl GltfView {
                 ChannelValues::Weights(w.into_f32().map(f64::from).collect())
             }
         };
-        check_count(info, times.len(), values.len(), (animation, channel))?;
         Ok(ChannelData { times, values })
     }
 }

@@ -225,22 +225,18 @@ pub fn run_bake(
     })
 }
 
-/// The input's own animations pass through as they are: one whose outputs do not fit its
-/// inputs (counts, accessor types) would make the output invalid too, so it is refused here.
-/// Keys compressed with `EXT_meshopt_compression` are not read: they pass through unread.
+/// The input's own animations pass through as they are: one whose accessors do not fit its
+/// channels (types, counts) would make the output invalid too, so it is refused here. Only the
+/// accessors' declarations are read, so compressed keys pass through unread.
 fn check_kept_channels(loaded: &io::Loaded, file: &Path) -> Result<(), JobError> {
-    use crate::io::ChannelError;
     let view = &loaded.view;
     for (a, an) in view.animations.iter().enumerate() {
         for c in 0..an.channels.len() {
-            if let Err(e @ (ChannelError::Count { .. } | ChannelError::Kind { .. })) =
-                view.channel_data(&loaded.document.bin, a, c)
-            {
-                return Err(JobError::Verify {
+            view.check_channel(a, c)
+                .map_err(|source| JobError::Verify {
                     file: file.to_path_buf(),
-                    source: e.into(),
-                });
-            }
+                    source: source.into(),
+                })?;
         }
     }
     Ok(())

@@ -9,8 +9,8 @@ use glam::DVec3;
 
 use super::certified::{linear_rotation, rest, sampling, tracks};
 use super::{
-    check_input, check_same_nodes, checked_channel, mesh_nodes, played_worlds, sample_times, Baked,
-    Channel, Outcome, VerifyError, VerifyReport, Worst,
+    check_input, check_same_nodes, checked_channel, mesh_nodes, played_worlds, sample_times,
+    unplayable, Baked, Channel, Outcome, VerifyError, VerifyReport, Worst,
 };
 use crate::bake::Player;
 use crate::bound::certify;
@@ -202,12 +202,9 @@ pub fn verify_against(
             .ok_or_else(|| VerifyError::NoAnimation(name.clone()))?;
         // The reference must play: its inputs' bounds and strides are the validator's to
         // report, but keys that do not increase have no playback.
-        let mut unplayable = Vec::new();
-        let a = channels(input, i, &mut unplayable).map_err(against)?;
-        if let Some(p) = unplayable
-            .into_iter()
-            .find(|p| p.contains("no keys") || p.contains("does not increase"))
-        {
+        let mut problems_of_a = Vec::new();
+        let a = channels(input, i, &mut problems_of_a).map_err(against)?;
+        if let Some(p) = problems_of_a.into_iter().find(|p| unplayable(p)) {
             return Err(against(VerifyError::AgainstUnplayable {
                 animation: name,
                 problem: p,
