@@ -1501,3 +1501,53 @@ fn verify_against_refuses_a_file_without_animations_and_another_node_tree() {
         assert!(e.contains(says), "{e}");
     }
 }
+
+#[test]
+fn keys_too_dense_to_thin_on_the_input_are_halved_by_straddling() {
+    // A translation round a circle keyed at 30 fps: each key lies 1.5 tolerances off the chord
+    // of its neighbours, so no subset of the input's own keys plays within the tolerance (any
+    // dropped key is missed by that much), and keys on its playback keep most of them (130 of
+    // 181 before straddling was tried here). Keys moved off the circle by half the sag
+    // straddle it: about every other key goes (88), and the round trip stays within.
+    let d = dir("straddled_circle");
+    let input = d.join("circle.glb");
+    let (fps, omega) = (30.0f64, std::f64::consts::PI);
+    let times: Vec<f32> = (0..=180).map(|i| (f64::from(i) / fps) as f32).collect();
+    let tr: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| {
+            let a = omega * f64::from(t);
+            [a.cos() as f32, a.sin() as f32, 0.0]
+        })
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times.clone(), "SCALAR", true), (tr.clone(), "VEC3", false)],
+    );
+    let p = |i: usize| DVec3::new(f64::from(tr[3 * i]), f64::from(tr[3 * i + 1]), 0.0);
+    let depth = (1..times.len() - 1)
+        .map(|i| (p(i) - 0.5 * (p(i - 1) + p(i + 1))).length())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = depth / 1.5;
+    let out = d.join("out.glb");
+    let tol = format!("{tolerance:e}");
+    let r = reduce(&input, &out, &["--tolerance", &tol]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = ok(&against_at(&out, &input, &tol));
+    assert_eq!(v["outcome"], "within", "{v}");
+    let e = played_distance(&input, &out, 6.0);
+    assert!(
+        e <= tolerance * (1.0 + 1e-6),
+        "played {e} beyond {tolerance}: {r}"
+    );
+    let c = read(&out);
+    let c = c.channels.iter().find(|c| c.path == "Translation").unwrap();
+    assert!(
+        c.times.len() * 10 < times.len() * 6,
+        "{} keys of {}: {r}",
+        c.times.len(),
+        times.len()
+    );
+}

@@ -50,9 +50,13 @@ const SEARCH_SAMPLES: usize = 24;
 const CANDIDATE_MARGIN: f64 = 0.97;
 /// Samples per piece between candidates (the deviation is smooth there).
 const PIECE_SAMPLES: usize = 6;
-/// How much wider than the tolerance the segments of the shifted LINEAR placements are placed
-/// (each tried; on the paper's motions the best is 1.3 to 1.5).
-const SHIFT_WIDEN: [f64; 2] = [1.3, 1.5];
+/// How much wider than the tolerance the segments of the straddled LINEAR placements are
+/// placed, in the order tried (straddling halves a segment's deviation at best): on the
+/// paper's motions the best is 1.9, on denser keys of faster motions 1.7; narrower ones, tried
+/// after these, never had fewer keys on the benchmark's inputs.
+const SHIFT_WIDEN: [f64; 2] = [1.9, 1.7];
+/// The same with 16-bit rotations, whose rounding leaves straddling less room.
+const SHIFT_WIDEN_SHORT: [f64; 2] = [1.5, 1.3];
 /// Halvings of the gap between two candidates where a segment may end between them.
 const REFINE_HALVINGS: usize = 4;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
@@ -348,6 +352,46 @@ fn error_at(
     k1: &StoredKey,
     times: impl Iterator<Item = f64>,
 ) -> (f64, f64) {
+    let excess = norm_excess(job, k0, k1);
+    let (worst, t) = squared_error_at(r, job, k0, k1, times, f64::INFINITY);
+    (worst.sqrt() + excess, t)
+}
+
+/// Whether the deviation over the corners between the exact motion and the played segment
+/// stays within `limit` at `times` ([`error_at`]), stopping at the first time beyond.
+fn within_at(
+    r: &Reference,
+    job: &KeyJob,
+    (k0, k1): (&StoredKey, &StoredKey),
+    times: impl Iterator<Item = f64>,
+    limit: f64,
+) -> bool {
+    let room = limit - norm_excess(job, k0, k1);
+    room >= 0.0 && squared_error_at(r, job, k0, k1, times, room * room).0 <= room * room
+}
+
+/// What 16-bit keys' departure from unit norm adds to a segment's deviation where a player
+/// slerps them as stored: they lie off it by up to about 1e-4, and the final check adds that
+/// (`norm_excess`), so placement counts it too. Float keys' excess is at rounding level.
+fn norm_excess(job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> f64 {
+    if job.rotations == Rotations::Short && job.player == Player::Gltf {
+        let far = job.corners.iter().map(|c| c.length()).fold(0.0, f64::max);
+        slerp_excess(k0.rotation, k1.rotation) * far
+    } else {
+        0.0
+    }
+}
+
+/// The largest squared deviation over the corners at `times` and the time where it is, or
+/// the first one beyond `stop` (squared) and its time.
+fn squared_error_at(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    k1: &StoredKey,
+    times: impl Iterator<Item = f64>,
+    stop: f64,
+) -> (f64, f64) {
     let mut worst = (0.0f64, k0.time);
     let play = SegmentPlay::new(k0, k1, job.interpolation, job.player);
     for t in times {
@@ -363,14 +407,9 @@ fn error_at(
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
             }
         }
-    }
-    worst.0 = worst.0.sqrt();
-    if job.rotations == Rotations::Short && job.player == Player::Gltf {
-        // 16-bit keys lie off unit norm by up to about 1e-4, which a player that slerps them
-        // as stored shows: the final check adds that (`norm_excess`), so placement counts it
-        // too. Float keys' excess is at rounding level.
-        let far = job.corners.iter().map(|c| c.length()).fold(0.0, f64::max);
-        worst.0 += slerp_excess(k0.rotation, k1.rotation) * far;
+        if worst.0 > stop {
+            break;
+        }
     }
     worst
 }
@@ -422,7 +461,7 @@ fn feasible_after(
     let samples = (PIECE_SAMPLES * (j - i)).clamp(PIECE_SAMPLES, SEARCH_SAMPLES);
     let even = (0..=samples).map(|m| t0 + (t1 - t0) * (m as f64) / (samples as f64));
     let times = c[i + 1..j].iter().copied().chain(even);
-    (error_at(r, job, k0, &k1, times).0 <= limit).then_some(k1)
+    within_at(r, job, (k0, &k1), times, limit).then_some(k1)
 }
 
 /// Keys placed only at the reference's candidates: each segment as long as it can be with its
@@ -502,39 +541,60 @@ fn greedy_at_candidates(
 }
 
 /// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
-/// [`place_keys`]. For LINEAR keys, where that keeps at most a third of the candidates, placements
-/// are also tried whose segments are placed for a wider tolerance ([`SHIFT_WIDEN`]) and whose
-/// keys are then moved off the reference by half the sag of the segments beside them (a chord
-/// between two points of a curve lies on one side of it; moved by half its sag, it straddles
-/// it): their translations (where they are written), their rotations (turned by half the turn
-/// between the played and the reference rotation), or both; whichever has the fewest keys
-/// after the final check is kept. Every one is certified against the keys as stored.
+/// [`place_keys`]. For LINEAR keys, placements are tried first whose segments are placed for a
+/// wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations; widest
+/// first, until one does no better than the one before) and whose keys are then moved off the reference to straddle it
+/// ([`straddled`]); the fewest keys after the final check are kept. The plain placement (for
+/// the tolerance itself, keys on the reference) is tried where none of those passes, where
+/// the widest has under four keys (a motion that is nearly straight), and with 16-bit
+/// rotations. Where the widest
+/// placement's segments already need more keys than are worth placing ([`KeyJob::most`]),
+/// narrower ones would need more: placement stops there. Every placement kept is certified
+/// against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
-    let plain = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN)?;
-    let plain = finish(r, job, plain)?;
-    if job.interpolation != Interpolation::Linear
-        || plain.keys.len() < 4
-        || 3 * plain.keys.len() > r.candidates.len()
-    {
-        return Ok(plain);
+    let greedy =
+        |widen: f64| greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen);
+    let plain = || greedy(1.0).and_then(|keys| finish(r, job, keys));
+    if job.interpolation != Interpolation::Linear {
+        return plain();
     }
-    let mut best = plain;
-    // Turned keys, and where the translation is written, moved keys with or without turning.
-    let turns: &[bool] = if job.writes_translation {
-        &[false, true]
-    } else {
-        &[true]
+    let widens = match job.rotations {
+        Rotations::Float => SHIFT_WIDEN,
+        Rotations::Short => SHIFT_WIDEN_SHORT,
     };
-    for &turn in turns {
-        for widen in SHIFT_WIDEN {
-            if let Ok(s) = shifted_at_candidates(r, job, (widen, turn)) {
-                if s.keys.len() < best.keys.len() {
-                    best = s;
+    let mut best: Option<Keys> = None;
+    let mut before = usize::MAX;
+    for (i, widen) in widens.into_iter().enumerate() {
+        let count = match greedy(widen) {
+            Err(e @ KeyError::TooMany(_)) if i == 0 => return Err(e),
+            Err(_) => break,
+            Ok(keys) if keys.len() < 4 => break,
+            Ok(keys) => match straddled(r, job, keys) {
+                Ok(s) => {
+                    let n = s.keys.len();
+                    if best.as_ref().is_none_or(|b| n < b.keys.len()) {
+                        best = Some(s);
+                    }
+                    n
                 }
-            }
+                Err(_) => usize::MAX,
+            },
+        };
+        if i > 0 && count >= before {
+            break;
         }
+        before = count;
     }
-    Ok(best)
+    match best {
+        // 16-bit rotations' rounding leaves straddling so little room that keys on the input
+        // are sometimes fewer.
+        Some(b) if job.rotations == Rotations::Short => Ok(match plain() {
+            Ok(p) if p.keys.len() < b.keys.len() => p,
+            _ => b,
+        }),
+        Some(b) => Ok(b),
+        None => plain(),
+    }
 }
 
 /// The centre of the box of the corners' deviations of the reference from the played segment
@@ -568,45 +628,82 @@ fn turn_sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DQua
     DQuat::IDENTITY.slerp(d.normalize(), 0.5)
 }
 
-/// A placement for `widen` times the tolerance, its keys then moved to straddle the reference
-/// (see [`place_at_candidates`]): turned by half the turn sag of the segments beside them
-/// (`turn`), then, where the translation is written, moved by half their sag.
-fn shifted_at_candidates(
-    r: &Reference,
-    job: &KeyJob,
-    (widen, turn): (f64, bool),
-) -> Result<Keys, KeyError> {
-    let mut keys = greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen)?;
+/// Keys of the reference moved off it to straddle it, then checked by [`finish`]: a chord
+/// between two points of a curve lies on one side of it, and moved by half its sag it
+/// straddles it. Each key's rotation is turned by half the turn sag ([`turn_sag`]) of the
+/// segments beside it, then, where the translation is written, moved by half their sag
+/// ([`sag`]). A key that would then lie beyond the tolerance at its own time (16-bit rounding
+/// adds to the move) is moved half as far, or not at all, so that splitting a segment next to
+/// it can bring the segment within.
+fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
     let n = keys.len();
-    if turn {
-        let turns: Vec<DQuat> = keys
-            .windows(2)
-            .map(|w| turn_sag(r, job, &w[0], &w[1]))
+    let beside = |i: usize, n: usize| match i {
+        0 => (0, 0),
+        _ if i == n - 1 => (n - 2, n - 2),
+        _ => (i - 1, i),
+    };
+    let turns: Vec<DQuat> = keys
+        .windows(2)
+        .map(|w| turn_sag(r, job, &w[0], &w[1]))
+        .collect();
+    let turn = |i: usize| {
+        let (a, b) = beside(i, n);
+        turns[a].slerp(turns[b], 0.5)
+    };
+    let turned = |k: &StoredKey, turn: DQuat| {
+        let q = quat_to_vec4(turn * DQuat::from_vec4(k.rotation).normalize());
+        // The sign the key had, which continues its neighbours'.
+        let q = if q.dot(k.rotation) < 0.0 { -q } else { q };
+        StoredKey {
+            rotation: stored_rotation(job, q),
+            ..*k
+        }
+    };
+    let sags: Vec<DVec3> = if job.writes_translation {
+        let all: Vec<StoredKey> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| turned(k, turn(i)))
             .collect();
-        for (i, k) in keys.iter_mut().enumerate() {
-            let beside = match i {
-                0 => turns[0],
-                _ if i == n - 1 => turns[n - 2],
-                _ => turns[i - 1].slerp(turns[i], 0.5),
-            };
-            let q = quat_to_vec4(beside * DQuat::from_vec4(k.rotation).normalize());
-            // The sign the key had, which continues its neighbours'.
-            let q = if q.dot(k.rotation) < 0.0 { -q } else { q };
-            k.rotation = stored_rotation(job, q);
-        }
-    }
-    if job.writes_translation {
-        let sags: Vec<DVec3> = keys.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect();
-        for (i, k) in keys.iter_mut().enumerate() {
-            let beside = match i {
-                0 => sags[0],
-                _ if i == n - 1 => sags[n - 2],
-                _ => 0.5 * (sags[i - 1] + sags[i]),
-            };
-            k.translation = f32_vec3(k.translation + 0.5 * beside);
-        }
-    }
-    finish(r, job, keys)
+        all.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect()
+    } else {
+        vec![DVec3::ZERO; n - 1]
+    };
+    // Beyond the tolerance a key fails the check; with 16-bit rotations, whose rounding the
+    // check adds near the key as well, a little within.
+    let limit = match job.rotations {
+        Rotations::Float => job.tolerance,
+        Rotations::Short => job.tolerance * CANDIDATE_MARGIN,
+    };
+    let moved: Vec<StoredKey> = keys
+        .iter()
+        .enumerate()
+        .map(|(i, k)| {
+            let (a, b) = beside(i, n);
+            let sag = 0.5 * (sags[a] + sags[b]);
+            for share in [1.0, 0.5] {
+                let mut m = turned(k, DQuat::IDENTITY.slerp(turn(i), share));
+                if job.writes_translation {
+                    m.translation = f32_vec3(k.translation + 0.5 * share * sag);
+                }
+                if key_deviation(r, job, &m) <= limit {
+                    return m;
+                }
+            }
+            *k
+        })
+        .collect();
+    finish(r, job, moved)
+}
+
+/// How far a key as played lies from the reference at its own time, over the corners, with
+/// what its departure from unit norm adds ([`norm_excess`]).
+fn key_deviation(r: &Reference, job: &KeyJob, k: &StoredKey) -> f64 {
+    let after = StoredKey {
+        time: k.time + 1.0,
+        ..*k
+    };
+    error_at(r, job, k, &after, std::iter::once(k.time)).0
 }
 
 /// Places keys on `[start, end]` with keys forced at `breaks` (times where the motion is
