@@ -1551,3 +1551,71 @@ fn keys_too_dense_to_thin_on_the_input_are_halved_by_straddling() {
         times.len()
     );
 }
+
+#[test]
+fn a_rotation_too_fast_to_thin_is_rounded_to_16_bit_on_its_own_times() {
+    // A rotation swinging 1.5 rad at 1.7 Hz keyed at 30 fps (each key far off its neighbours'
+    // chord, so none can go) beside a translation along a straight line on the same times
+    // accessor. Placed together, both would keep every key. With `--rotations short` the
+    // rotation keeps its keys, rounded to 16-bit, on the input's own times accessor, and the
+    // translation, placed alone, needs two.
+    let d = dir("rounded_on_own_times");
+    let input = d.join("swing.glb");
+    let times: Vec<f32> = (0..=120).map(|i| i as f32 / 30.0).collect();
+    let omega = 2.0 * std::f64::consts::PI * 1.7;
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
+        .collect();
+    let tr: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| [3.0 + 0.5 * t, 0.25 * t, 0.0])
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
+               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (tr, "VEC3", false), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &["--rotations", "short"], 4.0);
+    let a = &r["animations"][0];
+    // 121 times, translations and rotations as floats; then the times, the rotations as
+    // 16-bit, and two translation keys with their times.
+    assert_eq!(a["bytes_before"], 121 * (4 + 12 + 16), "{r}");
+    assert_eq!(a["bytes_after"], 121 * (4 + 8) + 2 * (4 + 12), "{r}");
+    assert_eq!(a["keys_after"], 121 + 2, "{r}");
+    let j = common::glb_parts(&out).0;
+    let anim = &j["animations"][0];
+    let sampler_of = |path: &str| {
+        let c = anim["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["target"]["path"] == path)
+            .unwrap();
+        anim["samplers"][c["sampler"].as_u64().unwrap() as usize].clone()
+    };
+    let q = sampler_of("rotation");
+    let values = &j["accessors"][q["output"].as_u64().unwrap() as usize];
+    assert_eq!(values["componentType"], 5122);
+    assert_eq!(values["normalized"], true);
+    assert_eq!(values["count"], 121);
+    // The rotation's times are the input's, bit for bit.
+    let (ji, bi) = common::glb_parts(&input);
+    let (jo, bo) = common::glb_parts(&out);
+    let floats = |j: &Value, b: &[u8], acc: u64| -> Vec<u32> {
+        let a = &j["accessors"][acc as usize];
+        let v = &j["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+        let off = (v["byteOffset"].as_u64().unwrap_or(0) + a["byteOffset"].as_u64().unwrap_or(0))
+            as usize;
+        (0..a["count"].as_u64().unwrap() as usize)
+            .map(|i| u32::from_le_bytes(b[off + 4 * i..off + 4 * i + 4].try_into().unwrap()))
+            .collect()
+    };
+    assert_eq!(floats(&jo, &bo, q["input"].as_u64().unwrap()), floats(&ji, &bi, 1));
+    let said = a["kept"].to_string();
+    assert!(!said.contains("spin.rotation"), "{said}");
+}

@@ -12,7 +12,9 @@ use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
-use crate::bake::keys::{place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents};
+use crate::bake::keys::{
+    keys_at, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents,
+};
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
 };
@@ -83,10 +85,12 @@ pub(super) enum Data {
         channel: usize,
         rest: (Vec<f64>, Vec<f64>, &'static str),
     },
-    /// Placed keys for the translation and rotation channels given, on one times accessor,
-    /// the rotations stored as `rotations`.
+    /// Placed keys for the translation and rotation channels given, on one times accessor
+    /// (`times`, an accessor of the input that holds the keys' times, or a new one), the
+    /// rotations stored as `rotations`.
     Placed {
         keys: Vec<StoredKey>,
+        times: Option<usize>,
         translation: Option<usize>,
         rotation: Option<usize>,
         rotations: Rotations,
@@ -113,6 +117,7 @@ impl Data {
             } => vec![(channel, Sampler::To(linear(doc, &times, &values, kind)))],
             Data::Placed {
                 keys,
+                times,
                 translation,
                 rotation,
                 rotations,
@@ -121,7 +126,7 @@ impl Data {
                     Interpolation::Linear => "LINEAR",
                     Interpolation::Cubic => "CUBICSPLINE",
                 };
-                let input = write_times(doc, &keys);
+                let input = times.unwrap_or_else(|| write_times(doc, &keys));
                 let mut out = Vec::new();
                 if let Some(c) = translation {
                     let o = write_translations(doc, &keys, interpolation);
@@ -500,6 +505,7 @@ fn placed(
         paths: paths.to_vec(),
         samplers: vec![Data::Placed {
             keys: keys.keys,
+            times: None,
             translation,
             rotation,
             rotations,
@@ -509,6 +515,68 @@ fn placed(
         sampled: keys.max_error,
         certified: keys.certified_error,
     }))
+}
+
+/// With 16-bit rotations, a LINEAR rotation at its own key times, rounded to 16-bit where the
+/// rounding fits `tolerance`: the input's keys, certified as placed keys are, on the input's
+/// own times accessor (which then stays, and is counted in the bytes where re-keying would
+/// free it). `None` where the rounding does not fit.
+fn requantized(
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    tolerance: f64,
+    corners: &[DVec3],
+) -> Option<Group> {
+    let (c, sampling, times, _) = ch.rotation.as_ref()?;
+    if *sampling != Sampling::Linear || job.opts.interpolation != Interpolation::Linear {
+        return None;
+    }
+    let m = moving(job, node, ch, &[Path::Rotation]);
+    let r = Reference {
+        candidates: &m.candidates,
+        path: &m.path,
+        domain: m.domain,
+        tangents: m.tangents,
+    };
+    let key_job = KeyJob {
+        corners,
+        tolerance,
+        interpolation: Interpolation::Linear,
+        player: job.opts.player,
+        rotations: Rotations::Short,
+        most: times.len(),
+        writes_translation: false,
+    };
+    let keys = keys_at(&r, &key_job, times);
+    // NaN (nothing certified) fails as well as a bound beyond.
+    if keys.certified_error.is_nan() || keys.certified_error > tolerance {
+        return None;
+    }
+    let n = keys.keys.len();
+    let info = &job.view.animations[job.animation].channels[*c];
+    // The input's times, where the keys kept every one of them (as f32, as both are).
+    let same = n == times.len() && keys.keys.iter().zip(times).all(|(k, &t)| k.time == t);
+    let (reused, times_bytes) = if same {
+        let freed = old_bytes(job.view, job.animation, ch, &[Path::Rotation]);
+        (Some(info.input), freed - bytes_of(job.view, info.output))
+    } else {
+        (None, 4 * n)
+    };
+    Some(Group {
+        paths: vec![Path::Rotation],
+        samplers: vec![Data::Placed {
+            keys: keys.keys,
+            times: reused,
+            translation: None,
+            rotation: Some(*c),
+            rotations: Rotations::Short,
+        }],
+        keys_after: n,
+        bytes_after: 8 * n + times_bytes,
+        sampled: keys.max_error,
+        certified: keys.certified_error,
+    })
 }
 
 /// Bytes that re-keying a node's channels `paths` frees: those of their accessors that no
@@ -638,8 +706,57 @@ pub(super) fn rekey_node(
         .collect();
     let budget = tolerance - taken.certified;
     let freed = taken.freed(job, ch, &moving);
-    if let Some(g) = placed(job, node, ch, &moving, (budget, freed), &corners, kept)? {
-        taken.offer(g, job, ch, kept);
+    let mark = kept.len();
+    let new_keys = placed(job, node, ch, &moving, (budget, freed), &corners, kept)?;
+    // With 16-bit rotations, the rotation's own keys rounded where that frees more.
+    let rounded = (job.opts.rotations == Rotations::Short && moving.contains(&Path::Rotation))
+        .then(|| requantized(job, node, ch, budget, &corners))
+        .flatten();
+    let gain = |g: &Group| {
+        i128::try_from(taken.freed(job, ch, &g.paths)).unwrap_or(i128::MAX)
+            - i128::try_from(g.bytes_after).unwrap_or(i128::MAX)
+    };
+    // The one that frees more first (the rounded one, which keeps the translation exactly,
+    // where they free as much), the other where it is not taken.
+    let mut offers: Vec<(Group, bool)> = new_keys.map(|g| (g, false)).into_iter().collect();
+    if let Some(q) = rounded {
+        let at = usize::from(offers.first().is_some_and(|(p, _)| gain(&q) < gain(p)));
+        offers.insert(at, (q, true));
+    }
+    for (g, is_rounded) in offers {
+        let before = taken.paths.len();
+        if is_rounded {
+            let mut said = Vec::new();
+            taken.offer(g, job, ch, &mut said);
+        } else {
+            taken.offer(g, job, ch, kept);
+        }
+        if taken.paths.len() == before {
+            continue;
+        }
+        if is_rounded {
+            // What was said of the rotation staying as it was no longer holds.
+            let floats = format!("{}.rotation as floats", job.label);
+            let whole = not_smaller(job, &moving);
+            let mut i = mark;
+            while i < kept.len() {
+                if kept[i].starts_with(&floats) || kept[i] == whole {
+                    kept.remove(i);
+                } else {
+                    i += 1;
+                }
+            }
+            // The translation alone, within what is left.
+            if moving.contains(&Path::Translation) {
+                let paths = [Path::Translation];
+                let budget = tolerance - taken.certified;
+                let freed = taken.freed(job, ch, &paths);
+                if let Some(g) = placed(job, node, ch, &paths, (budget, freed), &corners, kept)? {
+                    taken.offer(g, job, ch, kept);
+                }
+            }
+        }
+        break;
     }
     if taken.samplers.is_empty() {
         return Ok(None);
