@@ -1577,7 +1577,11 @@ fn a_rotation_too_fast_to_thin_is_rounded_to_16_bit_on_its_own_times() {
                {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
         json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
                {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (tr, "VEC3", false), (rot, "VEC4", false)],
+        &[
+            (times, "SCALAR", true),
+            (tr, "VEC3", false),
+            (rot, "VEC4", false),
+        ],
     );
     let out = d.join("out.glb");
     let r = check_round_trip(&input, &out, &["--rotations", "short"], 4.0);
@@ -1615,7 +1619,90 @@ fn a_rotation_too_fast_to_thin_is_rounded_to_16_bit_on_its_own_times() {
             .map(|i| u32::from_le_bytes(b[off + 4 * i..off + 4 * i + 4].try_into().unwrap()))
             .collect()
     };
-    assert_eq!(floats(&jo, &bo, q["input"].as_u64().unwrap()), floats(&ji, &bi, 1));
+    assert_eq!(
+        floats(&jo, &bo, q["input"].as_u64().unwrap()),
+        floats(&ji, &bi, 1)
+    );
     let said = a["kept"].to_string();
     assert!(!said.contains("spin.rotation"), "{said}");
+}
+
+#[test]
+fn a_child_takes_the_tolerance_its_kept_parent_leaves() {
+    // A parent whose rotation is too fast to thin (kept exactly: it adds no error) and a child
+    // turning smoothly at 240 fps. The chain shares the tolerance (half each) at first; the
+    // parent leaving its half unused, the child is re-keyed within all of it, as it is where
+    // the parent does not move at all.
+    let d = dir("slack");
+    let spin_times: Vec<f32> = (0..=480).map(|i| i as f32 / 240.0).collect();
+    let spin: Vec<f32> = spin_times
+        .iter()
+        .flat_map(|&t| {
+            let t = f64::from(t);
+            quat_z(120.0 * t + 40.0 * (2.0 * t).sin())
+        })
+        .collect();
+    let base_times: Vec<f32> = (0..=60).map(|i| i as f32 / 30.0).collect();
+    let omega = 2.0 * std::f64::consts::PI * 1.7;
+    let base: Vec<f32> = base_times
+        .iter()
+        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
+        .collect();
+    let both = d.join("both.glb");
+    hand_made(
+        &both,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+               {"sampler": 1, "target": {"node": 0, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 3, "output": 4, "interpolation": "LINEAR"}]),
+        &[
+            (spin_times.clone(), "SCALAR", true),
+            (spin.clone(), "VEC4", false),
+            (base_times, "SCALAR", true),
+            (base, "VEC4", false),
+        ],
+    );
+    let alone = d.join("alone.glb");
+    hand_made(
+        &alone,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(spin_times, "SCALAR", true), (spin, "VEC4", false)],
+    );
+    let tol = 1e-3;
+    let spin_of = |r: &Value| {
+        r["animations"][0]["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| n["name"] == "spin")
+            .cloned()
+            .unwrap()
+    };
+    let r = reduce(&both, &d.join("both_out.glb"), &["--tolerance", "1e-3"]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = ok(&against_at(&d.join("both_out.glb"), &both, "1e-3"));
+    assert_eq!(v["outcome"], "within", "{v}");
+    let e = played_distance(&both, &d.join("both_out.glb"), 2.0);
+    assert!(e <= tol * (1.0 + 1e-6), "played {e}: {r}");
+    let said = r["animations"][0]["kept"].to_string();
+    assert!(
+        said.contains("base.rotation (new keys would not be smaller"),
+        "{said}"
+    );
+    let (with_parent, by_itself) = (
+        spin_of(&r),
+        spin_of(&reduce(
+            &alone,
+            &d.join("alone_out.glb"),
+            &["--tolerance", "1e-3"],
+        )),
+    );
+    let certified = with_parent["certified_error"].as_f64().unwrap();
+    assert!(certified > 0.5 * tol && certified <= tol, "{with_parent}");
+    let keys = |n: &Value| n["keys_after"].as_i64().unwrap();
+    assert!(
+        (keys(&with_parent) - keys(&by_itself)).abs() <= 2,
+        "{with_parent} {by_itself}"
+    );
 }

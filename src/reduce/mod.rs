@@ -686,7 +686,7 @@ fn reduce_animation(
         label: String::new(),
     };
     // Nodes are re-keyed on all cores, then written in order.
-    let done: Vec<(Option<node::Rekeyed>, Vec<String>)> = rekey
+    let done: Vec<Done> = rekey
         .par_iter()
         .map(|&node| {
             let ch = per[node].as_ref().expect("re-keyed nodes have channels");
@@ -694,11 +694,12 @@ fn reduce_animation(
             node::rekey_node(&job, node, ch, &mut why).map(|r| (r, why))
         })
         .collect::<Result<_, _>>()?;
+    let done = use_slack(&job, &rekey, &per, done)?;
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
     for (rekeyed, why) in done {
         kept.extend(why);
-        if let Some((report, data)) = rekeyed {
+        if let Some((report, data, _)) = rekeyed {
             nodes.push(report);
             for d in data {
                 new_samplers.extend(d.write(doc, opts.interpolation));
@@ -735,6 +736,89 @@ fn reduce_animation(
         dropped,
     ))
 }
+
+/// Where chains of re-keyed nodes share the tolerance (each node `1 / depth` of it), what a
+/// node's chains leave unused goes to it: every node whose chains' other nodes leave it more
+/// than its share (kept keys add nothing, rounded ones little) is re-keyed again within all
+/// that is left, and the new keys are taken in the order of the bytes they save, each where
+/// it still fits what the nodes taken before it leave (else re-keyed again within that).
+/// Every chain's errors still add up to the tolerance at most.
+fn use_slack(
+    job: &node::NodeJob,
+    rekey: &[usize],
+    per: &[Option<NodeChannels>],
+    mut done: Vec<Done>,
+) -> Result<Vec<Done>, ReduceError> {
+    if job.depth < 2 {
+        return Ok(done);
+    }
+    let graph = job.graph;
+    let error = |d: &Done| d.0.as_ref().map_or(0.0, |r| r.0.certified_error);
+    let saved = |d: &Done| d.0.as_ref().map_or(0, |r| r.2);
+    let share = job.tolerance / job.depth as f64;
+    // What the chains through node `i` leave it, the other nodes' errors as `errors`: a little
+    // below, so that sums rounded stay within.
+    let left = |i: usize, errors: &[f64]| {
+        let node = rekey[i];
+        let others = rekey
+            .iter()
+            .filter(|&&m| graph.is_ancestor_or_self(node, m))
+            .map(|&m| {
+                rekey
+                    .iter()
+                    .zip(errors)
+                    .enumerate()
+                    .filter(|&(k, (&o, _))| k != i && graph.is_ancestor_or_self(o, m))
+                    .map(|(_, (_, &e))| e)
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        (job.tolerance - others) * (1.0 - 1e-9)
+    };
+    let again = |i: usize, tolerance: f64| -> Result<Done, ReduceError> {
+        let wider = node::NodeJob {
+            tolerance,
+            depth: 1,
+            label: String::new(),
+            ..*job
+        };
+        let node = rekey[i];
+        let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+        let mut why = Vec::new();
+        Ok((node::rekey_node(&wider, node, ch, &mut why)?, why))
+    };
+    let mut errors: Vec<f64> = done.iter().map(error).collect();
+    let wider: Vec<usize> = (0..rekey.len())
+        .filter(|&i| left(i, &errors) > 1.05 * share)
+        .collect();
+    let tries: Vec<(usize, Done)> = wider
+        .par_iter()
+        .map(|&i| again(i, left(i, &errors)).map(|d| (i, d)))
+        .collect::<Result<_, _>>()?;
+    let mut tries: Vec<(usize, Done)> = tries
+        .into_iter()
+        .filter(|(i, d)| saved(d) > saved(&done[*i]))
+        .collect();
+    tries.sort_by_key(|(i, d)| std::cmp::Reverse(saved(d) - saved(&done[*i])));
+    for (i, d) in tries {
+        let room = left(i, &errors);
+        let d = if error(&d) <= room {
+            d
+        } else if room > 1.05 * share {
+            again(i, room)?
+        } else {
+            continue;
+        };
+        if saved(&d) > saved(&done[i]) && error(&d) <= room {
+            errors[i] = error(&d);
+            done[i] = d;
+        }
+    }
+    Ok(done)
+}
+
+/// A node re-keyed (or not), and what was said of what it kept.
+type Done = (Option<node::Rekeyed>, Vec<String>);
 
 /// Keys over all channels and bytes of sampler data of animation `a` in `doc`, the samplers
 /// `dropped` not counted.

@@ -604,8 +604,8 @@ fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels, paths: &[Path]) -> us
         .sum()
 }
 
-/// A re-keyed node's report and its channels' new keys.
-pub(super) type Rekeyed = (NodeReport, Vec<Data>);
+/// A re-keyed node's report, its channels' new keys, and the bytes they save.
+pub(super) type Rekeyed = (NodeReport, Vec<Data>, usize);
 
 /// The groups taken so far for one node, and what they add up to.
 #[derive(Default)]
@@ -616,6 +616,8 @@ struct Taken {
     sampled: f64,
     certified: f64,
     samplers: Vec<Data>,
+    /// Bytes freed less bytes written.
+    saved: usize,
 }
 
 /// What `kept` says of channels whose own keys stay.
@@ -645,10 +647,12 @@ impl Taken {
             .iter()
             .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
             .sum();
-        if 10 * g.bytes_after > 9 * self.freed(job, ch, &g.paths) {
+        let freed = self.freed(job, ch, &g.paths);
+        if 10 * g.bytes_after > 9 * freed {
             kept.push(not_smaller(job, &g.paths));
             return;
         }
+        self.saved += freed - g.bytes_after;
         self.paths.extend(&g.paths);
         self.keys_before += before;
         self.keys_after += g.keys_after;
@@ -771,5 +775,6 @@ pub(super) fn rekey_node(
             certified_error: taken.certified * stretch,
         },
         taken.samplers,
+        taken.saved,
     )))
 }
