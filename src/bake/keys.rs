@@ -552,11 +552,19 @@ fn greedy_at_candidates(
 /// narrower ones would need more: placement stops there. Every placement kept is certified
 /// against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
-    let greedy =
-        |widen: f64| greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen);
-    let plain = || greedy(1.0).and_then(|keys| finish(r, job, keys));
+    // Each placement after the first stops once it has as many keys as the best so far.
+    let capped = |best: &Option<Keys>| KeyJob {
+        most: best
+            .as_ref()
+            .map_or(job.most, |b| job.most.min(b.keys.len().saturating_sub(1))),
+        ..*job
+    };
+    let greedy = |job: &KeyJob, widen: f64| {
+        greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen)
+    };
+    let plain = |job: &KeyJob| greedy(job, 1.0).and_then(|keys| finish(r, job, keys));
     if job.interpolation != Interpolation::Linear {
-        return plain();
+        return plain(job);
     }
     let widens = match job.rotations {
         Rotations::Float => SHIFT_WIDEN,
@@ -565,7 +573,8 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     let mut best: Option<Keys> = None;
     let mut before = usize::MAX;
     for (i, widen) in widens.into_iter().enumerate() {
-        let count = match greedy(widen) {
+        let job = &capped(&best);
+        let count = match greedy(job, widen) {
             Err(e @ KeyError::TooMany(_)) if i == 0 => return Err(e),
             Err(_) => break,
             Ok(keys) if keys.len() < 4 => break,
@@ -588,12 +597,14 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     match best {
         // 16-bit rotations' rounding leaves straddling so little room that keys on the input
         // are sometimes fewer.
-        Some(b) if job.rotations == Rotations::Short => Ok(match plain() {
-            Ok(p) if p.keys.len() < b.keys.len() => p,
-            _ => b,
-        }),
+        Some(b) if job.rotations == Rotations::Short => {
+            Ok(match plain(&capped(&Some(b.clone()))) {
+                Ok(p) if p.keys.len() < b.keys.len() => p,
+                _ => b,
+            })
+        }
         Some(b) => Ok(b),
-        None => plain(),
+        None => plain(job),
     }
 }
 
