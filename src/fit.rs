@@ -92,6 +92,8 @@ pub struct FitReport {
     pub tolerance: f64,
     /// Control poses of the spec.
     pub controls: usize,
+    /// The node's key times in the animation (its translation's and rotation's, each once).
+    pub keys: usize,
     /// The degree.
     pub degree: usize,
     /// The certified bound between the fitted motion and the animation, in scene units.
@@ -172,6 +174,12 @@ pub fn fit(
     let corners = geometry::measured_corners(graph, node, &animated);
     let local_tol = (tolerance - scale_error) / stretch.max(1e-300);
     let key_times: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();
+    let distinct_keys = {
+        let mut k = key_times.clone();
+        k.sort_by(f64::total_cmp);
+        k.dedup();
+        k.len()
+    };
     let samples = samples(&reference, start, end, &key_times);
     let mut controls = opts.degree + 1;
     let mut best = f64::INFINITY;
@@ -201,6 +209,7 @@ pub fn fit(
                         animation: anim_name,
                         tolerance,
                         controls,
+                        keys: distinct_keys,
                         degree: opts.degree,
                         certified_error: c.bound * stretch + scale_error,
                         max_error: c.sampled * stretch + scale_error,

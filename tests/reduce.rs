@@ -538,6 +538,36 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
         }
     }
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
+    assert_eq!(r["keys"], 721, "{r}");
+    // Keys at 10 fps, played linearly: corners a smooth B-spline follows only with more
+    // control poses than there are keys, which the summary says.
+    let sparse = d.join("sparse.glb");
+    bake(
+        &teapot,
+        &fixture("paper/fig5.json"),
+        &sparse,
+        &["--dense", "--fps", "10"],
+    );
+    let run = |json: bool| {
+        let mut c = bin();
+        c.arg("fit")
+            .arg(&sparse)
+            .args(["--node", "teapot", "-o"])
+            .arg(d.join("sparse.json"));
+        if json {
+            c.arg("--json");
+        }
+        c.output().unwrap()
+    };
+    let r = ok(&run(true));
+    assert_eq!(r["keys"], 31, "{r}");
+    assert!(r["controls"].as_u64().unwrap() > 31, "{r}");
+    let o = run(false);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("note: more control poses than the node's 31 key times"),
+        "{text}"
+    );
 }
 
 #[test]

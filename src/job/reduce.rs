@@ -246,5 +246,15 @@ pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::
         r.max_error,
         r.certified_error,
         r.tolerance
-    )
+    )?;
+    if r.controls > r.keys {
+        writeln!(
+            out,
+            "  note: more control poses than the node's {} key times: a smooth B-spline needs \
+             many to follow the corners of keys played linearly within this tolerance; a \
+             larger --tolerance takes fewer, and `ratmotion reduce` re-keys the animation itself",
+            r.keys
+        )?;
+    }
+    Ok(())
 }
