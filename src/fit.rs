@@ -94,6 +94,8 @@ pub struct FitReport {
     pub controls: usize,
     /// The node's key times in the animation (its translation's and rotation's, each once).
     pub keys: usize,
+    /// Where the knots are: `"uniform"`, or `"keys"` (at every key time, `degree` times each).
+    pub knots: &'static str,
     /// The degree.
     pub degree: usize,
     /// The certified bound between the fitted motion and the animation, in scene units.
@@ -181,42 +183,59 @@ pub fn fit(
         k.len()
     };
     let samples = samples(&reference, start, end, &key_times);
-    let mut controls = opts.degree + 1;
+    let duration = end - start;
     let mut best = f64::INFINITY;
+    // The fitted motion, certified against the animation: the spec and its report where it
+    // is within the tolerance.
+    let mut accept = |m: &BSplineMotion, knots: &'static str| {
+        // The fitted motion runs from 0; the reference from `start`.
+        let shifted = Shifted {
+            path: &reference,
+            start,
+        };
+        let exact = ExactPath::new(m);
+        let c = certify(&exact, &shifted, 0.0, duration, &corners, 0.25 * local_tol);
+        best = best.min(c.bound * stretch + scale_error);
+        (c.bound <= local_tol).then(|| {
+            (
+                spec_json(m, &opts.node),
+                FitReport {
+                    node: opts.node.clone(),
+                    animation: anim_name.clone(),
+                    tolerance,
+                    controls: m.controls().len(),
+                    keys: distinct_keys,
+                    knots,
+                    degree: opts.degree,
+                    certified_error: c.bound * stretch + scale_error,
+                    max_error: c.sampled * stretch + scale_error,
+                    start,
+                    duration,
+                },
+            )
+        })
+    };
+    // Knots at the key times (each `degree` times: a corner may stay), for when uniform knots
+    // would need more control poses than that: keys played linearly are only C0 there.
+    let mut keys_sorted = key_times.clone();
+    keys_sorted.sort_by(f64::total_cmp);
+    keys_sorted.dedup();
+    let at_keys = keys_sorted.len() >= 2 && duration > 0.0;
+    let key_controls = opts.degree * keys_sorted.len().saturating_sub(1) + 1;
+    let mut tried_keys = !at_keys;
+    let mut controls = opts.degree + 1;
     loop {
-        if let Some(m) = least_squares(&samples, start, end - start, opts.degree, controls) {
-            // The fitted motion runs from 0; the reference from `start`.
-            let shifted = Shifted {
-                path: &reference,
-                start,
-            };
-            let exact = ExactPath::new(&m);
-            let c = certify(
-                &exact,
-                &shifted,
-                0.0,
-                end - start,
-                &corners,
-                0.25 * local_tol,
-            );
-            best = best.min(c.bound * stretch + scale_error);
-            if c.bound <= local_tol {
-                let spec = spec_json(&m, &opts.node);
-                return Ok((
-                    spec,
-                    FitReport {
-                        node: opts.node.clone(),
-                        animation: anim_name,
-                        tolerance,
-                        controls,
-                        keys: distinct_keys,
-                        degree: opts.degree,
-                        certified_error: c.bound * stretch + scale_error,
-                        max_error: c.sampled * stretch + scale_error,
-                        start,
-                        duration: end - start,
-                    },
-                ));
+        if !tried_keys && controls >= key_controls {
+            tried_keys = true;
+            if let Some(m) = fit_at_keys(&reference, &keys_sorted, opts.degree, &samples) {
+                if let Some(ok) = accept(&m, "keys") {
+                    return Ok(ok);
+                }
+            }
+        }
+        if let Some(m) = least_squares(&samples, start, duration, opts.degree, controls) {
+            if let Some(ok) = accept(&m, "uniform") {
+                return Ok(ok);
             }
         }
         if controls >= MAX_CONTROLS {
@@ -228,6 +247,43 @@ pub fn fit(
         }
         controls = (controls * 3 / 2 + 1).min(MAX_CONTROLS);
     }
+}
+
+/// The least-squares B-spline with a knot of multiplicity `degree` at every key time (`keys`,
+/// sorted, at least two): each piece between two keys its own polynomial, fitted to
+/// `samples` and `degree + 1` more times inside each piece.
+fn fit_at_keys(
+    reference: &dyn RigidPath,
+    keys: &[f64],
+    degree: usize,
+    samples: &[(f64, DualQuat)],
+) -> Option<BSplineMotion> {
+    let (start, end) = (keys[0], keys[keys.len() - 1]);
+    let mut knots = vec![0.0; degree + 1];
+    for &k in &keys[1..keys.len() - 1] {
+        knots.extend(std::iter::repeat_n(k - start, degree));
+    }
+    knots.extend(std::iter::repeat_n(end - start, degree + 1));
+    let inside: Vec<f64> = keys
+        .windows(2)
+        .flat_map(|w| {
+            (1..=degree + 1).map(move |j| w[0] + (w[1] - w[0]) * j as f64 / (degree + 2) as f64)
+        })
+        .collect();
+    let mut all: Vec<(f64, DualQuat)> = samples.to_vec();
+    all.extend(
+        self::samples(reference, start, end, &inside)
+            .into_iter()
+            .filter(|(t, _)| inside.contains(t)),
+    );
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Signs continuous, as the samples are.
+    for i in 1..all.len() {
+        if all[i - 1].1.real.dot(all[i].1.real) < 0.0 {
+            all[i].1 = all[i].1 * -1.0;
+        }
+    }
+    least_squares_on(&all, start, end - start, degree, knots)
 }
 
 /// The node named by the options and the animation to fit: the one named, else the first
@@ -330,6 +386,19 @@ fn least_squares(
         .into_iter()
         .map(|k| k * duration)
         .collect();
+    least_squares_on(samples, start, duration, degree, knots)
+}
+
+/// The least-squares B-spline of dual quaternions on `knots` (clamped on `[0, duration]`)
+/// through the samples (times shifted by `start`); `None` when it is not a motion.
+fn least_squares_on(
+    samples: &[(f64, DualQuat)],
+    start: f64,
+    duration: f64,
+    degree: usize,
+    knots: Vec<f64>,
+) -> Option<BSplineMotion> {
+    let controls = knots.len() - degree - 1;
     let w = 2 * degree + 1;
     let mut ata = vec![vec![0.0f64; w]; controls];
     let mut atb = vec![DualQuat::ZERO; controls];

@@ -539,8 +539,10 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
     }
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
     assert_eq!(r["keys"], 721, "{r}");
-    // Keys at 10 fps, played linearly: corners a smooth B-spline follows only with more
-    // control poses than there are keys, which the summary says.
+    assert_eq!(r["knots"], "uniform", "{r}");
+    // Keys at 10 fps, played linearly: corners that uniform knots follow only with many
+    // control poses (709), so the knots go at the key times, three times each (3 x 30 + 1
+    // poses), which the summary says; baked back, the animation within 2T all the same.
     let sparse = d.join("sparse.glb");
     bake(
         &teapot,
@@ -548,12 +550,13 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
         &sparse,
         &["--dense", "--fps", "10"],
     );
+    let sparse_spec = d.join("sparse.json");
     let run = |json: bool| {
         let mut c = bin();
         c.arg("fit")
             .arg(&sparse)
             .args(["--node", "teapot", "-o"])
-            .arg(d.join("sparse.json"));
+            .arg(&sparse_spec);
         if json {
             c.arg("--json");
         }
@@ -561,13 +564,36 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
     };
     let r = ok(&run(true));
     assert_eq!(r["keys"], 31, "{r}");
-    assert!(r["controls"].as_u64().unwrap() > 31, "{r}");
+    assert_eq!(r["knots"], "keys", "{r}");
+    assert_eq!(r["controls"], 91, "{r}");
+    let tol = r["tolerance"].as_f64().unwrap();
+    assert!(r["certified_error"].as_f64().unwrap() <= tol, "{r}");
     let o = run(false);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("note: more control poses than the node's 31 key times"),
+        text.contains("note: knots at the node's 31 key times, 3 times each"),
         "{text}"
     );
+    let back = d.join("sparse_back.glb");
+    bake(
+        &sparse,
+        &sparse_spec,
+        &back,
+        &["--tolerance", &format!("{tol}")],
+    );
+    let (x, y) = (
+        read_only(&sparse, Some("fig5")),
+        // The bake's animation is named after the spec's file.
+        read_only(&back, Some("sparse")),
+    );
+    let mut worst = 0.0f64;
+    for j in 0..=6000 {
+        let t = 3.0 * f64::from(j) / 6000.0;
+        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
+            worst = worst.max(p.distance(q));
+        }
+    }
+    assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
 }
 
 #[test]

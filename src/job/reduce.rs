@@ -247,7 +247,15 @@ pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::
         r.certified_error,
         r.tolerance
     )?;
-    if r.controls > r.keys {
+    if r.knots == "keys" {
+        writeln!(
+            out,
+            "  note: knots at the node's {} key times, {} times each (keys played linearly are \
+             only C0 there, and uniform knots would need more control poses); `ratmotion \
+             reduce` re-keys the animation itself",
+            r.keys, r.degree
+        )?;
+    } else if r.controls > r.keys {
         writeln!(
             out,
             "  note: more control poses than the node's {} key times: a smooth B-spline needs \
