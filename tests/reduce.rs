@@ -1762,3 +1762,30 @@ fn a_child_takes_the_tolerance_its_kept_parent_leaves() {
         "{with_parent} {by_itself}"
     );
 }
+
+#[test]
+fn rotations_whose_keys_another_channel_reads_stay_as_they_are() {
+    // Two nodes' rotations read one sampler's accessors (keys too fast to thin): rounding one
+    // of them to 16-bit would free nothing, so both stay, and the round trip is exact.
+    let d = dir("shared_rotation");
+    let input = d.join("shared.glb");
+    let times: Vec<f32> = (0..=60).map(|i| i as f32 / 30.0).collect();
+    let omega = 2.0 * std::f64::consts::PI * 1.7;
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+               {"sampler": 1, "target": {"node": 0, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let r = check_round_trip(&input, &out, &["--rotations", "short"], 2.0);
+    let a = &r["animations"][0];
+    assert_eq!(a["bytes_after"], a["bytes_before"], "{r}");
+    assert_eq!(a["certified_error"].as_f64().unwrap(), 0.0, "{r}");
+}

@@ -52,8 +52,8 @@ const CANDIDATE_MARGIN: f64 = 0.97;
 const PIECE_SAMPLES: usize = 6;
 /// How much wider than the tolerance the segments of the straddled LINEAR placements are
 /// placed, in the order tried (straddling halves a segment's deviation at best): on the
-/// paper's motions the best is 1.9, on denser keys of faster motions 1.7; narrower ones, tried
-/// after these, never had fewer keys on the benchmark's inputs.
+/// paper's motions the best is 1.9, on denser keys of faster motions 1.7 (1.5 and 1.3, tried
+/// after these while developing, never gave fewer keys on the benchmark's inputs).
 const SHIFT_WIDEN: [f64; 2] = [1.9, 1.7];
 /// The same with 16-bit rotations, whose rounding leaves straddling less room.
 const SHIFT_WIDEN_SHORT: [f64; 2] = [1.5, 1.3];

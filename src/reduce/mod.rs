@@ -791,10 +791,11 @@ fn use_slack(
     let wider: Vec<usize> = (0..rekey.len())
         .filter(|&i| left(i, &errors) > 1.05 * share)
         .collect();
+    // A node that cannot be re-keyed within more (an error) keeps what it has.
     let tries: Vec<(usize, Done)> = wider
         .par_iter()
-        .map(|&i| again(i, left(i, &errors)).map(|d| (i, d)))
-        .collect::<Result<_, _>>()?;
+        .filter_map(|&i| again(i, left(i, &errors)).ok().map(|d| (i, d)))
+        .collect();
     let mut tries: Vec<(usize, Done)> = tries
         .into_iter()
         .filter(|(i, d)| saved(d) > saved(&done[*i]))
@@ -805,7 +806,10 @@ fn use_slack(
         let d = if error(&d) <= room {
             d
         } else if room > 1.05 * share {
-            again(i, room)?
+            match again(i, room) {
+                Ok(d) => d,
+                Err(_) => continue,
+            }
         } else {
             continue;
         };

@@ -169,6 +169,8 @@ pub(super) enum Sampler {
 /// add (in the frame the node's transform maps into).
 struct Group {
     paths: Vec<Path>,
+    /// An accessor of the input that the new keys read (it stays).
+    reuses: Option<usize>,
     samplers: Vec<Data>,
     keys_after: usize,
     bytes_after: usize,
@@ -274,6 +276,7 @@ fn held(
     first: (f64, Vec<f64>),
 ) -> Option<Group> {
     let group = |samplers, keys_after, bytes_after, e| Group {
+        reuses: None,
         paths: vec![path],
         samplers,
         keys_after,
@@ -317,6 +320,7 @@ fn thinned_scale(ch: &NodeChannels, limit: f64, reach_unscaled: f64) -> Option<G
     let e = err * reach_unscaled;
     Some(Group {
         paths: vec![Path::Scale],
+        reuses: None,
         samplers: vec![Data::Linear {
             channel: *c,
             times: t,
@@ -442,10 +446,11 @@ fn placed(
     };
     let has_t = paths.contains(&Path::Translation);
     let has_r = paths.contains(&Path::Rotation);
+    // Without a rotation written, its keys' rotations are the input's as they play.
     let mut rotations = if has_r {
         rotations_for(job, corners, tolerance, kept)
     } else {
-        job.opts.rotations
+        Rotations::Float
     };
     let rotation_bytes = |r: Rotations| if r == Rotations::Short { 8 } else { 16 };
     // What `kept` said before: a fall back to float rotations is not said where the input's
@@ -503,6 +508,7 @@ fn placed(
         + rotation.map_or(0, |_| per * rotation_bytes(rotations) * n);
     Ok(Some(Group {
         paths: paths.to_vec(),
+        reuses: None,
         samplers: vec![Data::Placed {
             keys: keys.keys,
             times: None,
@@ -557,31 +563,35 @@ fn requantized(
     let info = &job.view.animations[job.animation].channels[*c];
     // The input's times, where the keys kept every one of them (as f32, as both are).
     let same = n == times.len() && keys.keys.iter().zip(times).all(|(k, &t)| k.time == t);
-    let (reused, times_bytes) = if same {
-        let freed = old_bytes(job.view, job.animation, ch, &[Path::Rotation]);
-        (Some(info.input), freed - bytes_of(job.view, info.output))
-    } else {
-        (None, 4 * n)
-    };
+    let reuses = same.then_some(info.input);
     Some(Group {
         paths: vec![Path::Rotation],
+        reuses,
         samplers: vec![Data::Placed {
             keys: keys.keys,
-            times: reused,
+            times: reuses,
             translation: None,
             rotation: Some(*c),
             rotations: Rotations::Short,
         }],
         keys_after: n,
-        bytes_after: 8 * n + times_bytes,
+        // The times only where they are new (an accessor reused stays, and is not freed).
+        bytes_after: 8 * n + if same { 0 } else { 4 * n },
         sampled: keys.max_error,
         certified: keys.certified_error,
     })
 }
 
 /// Bytes that re-keying a node's channels `paths` frees: those of their accessors that no
-/// other channel (of any animation) also reads, each once.
-fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels, paths: &[Path]) -> usize {
+/// other channel (of any animation) also reads, each once, and that new keys do not read
+/// (`keep`).
+fn old_bytes(
+    view: &GltfView,
+    a: usize,
+    ch: &NodeChannels,
+    paths: &[Path],
+    keep: &[usize],
+) -> usize {
     let mine: Vec<usize> = paths
         .iter()
         .filter_map(|&p| ch.channel(p).map(|x| x.0))
@@ -599,7 +609,7 @@ fn old_bytes(view: &GltfView, a: usize, ch: &NodeChannels, paths: &[Path]) -> us
             let info = &view.animations[a].channels[c];
             [info.input, info.output]
         })
-        .filter(|&acc| seen.insert(acc) && !shared(acc))
+        .filter(|&acc| seen.insert(acc) && !shared(acc) && !keep.contains(&acc))
         .map(|acc| bytes_of(view, acc))
         .sum()
 }
@@ -618,6 +628,8 @@ struct Taken {
     samplers: Vec<Data>,
     /// Bytes freed less bytes written.
     saved: usize,
+    /// Accessors of the input that new keys read.
+    reused: Vec<usize>,
 }
 
 /// What `kept` says of channels whose own keys stay.
@@ -631,11 +643,30 @@ fn not_smaller(job: &NodeJob, paths: &[Path]) -> String {
 
 impl Taken {
     /// The bytes re-keying `paths` frees beyond what the groups taken so far free (accessors
-    /// shared with them count once).
-    fn freed(&self, job: &NodeJob, ch: &NodeChannels, paths: &[Path]) -> usize {
+    /// shared with them count once, accessors new keys read, and `also`, not at all).
+    fn freed(
+        &self,
+        job: &NodeJob,
+        ch: &NodeChannels,
+        paths: &[Path],
+        also: Option<usize>,
+    ) -> usize {
+        let keep: Vec<usize> = self.reused.iter().copied().chain(also).collect();
         let with: Vec<Path> = self.paths.iter().chain(paths).copied().collect();
-        old_bytes(job.view, job.animation, ch, &with)
-            - old_bytes(job.view, job.animation, ch, &self.paths)
+        old_bytes(job.view, job.animation, ch, &with, &keep).saturating_sub(old_bytes(
+            job.view,
+            job.animation,
+            ch,
+            &self.paths,
+            &keep,
+        ))
+    }
+
+    /// What taking `g` would save: the bytes it frees less those it writes.
+    fn gain(&self, g: &Group, job: &NodeJob, ch: &NodeChannels) -> i128 {
+        let freed = self.freed(job, ch, &g.paths, g.reuses);
+        i128::try_from(freed).unwrap_or(i128::MAX)
+            - i128::try_from(g.bytes_after).unwrap_or(i128::MAX)
     }
 
     /// Takes `g` if it gains: at least a tenth fewer bytes written than it frees (counting
@@ -647,12 +678,13 @@ impl Taken {
             .iter()
             .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
             .sum();
-        let freed = self.freed(job, ch, &g.paths);
+        let freed = self.freed(job, ch, &g.paths, g.reuses);
         if 10 * g.bytes_after > 9 * freed {
             kept.push(not_smaller(job, &g.paths));
             return;
         }
         self.saved += freed - g.bytes_after;
+        self.reused.extend(g.reuses);
         self.paths.extend(&g.paths);
         self.keys_before += before;
         self.keys_after += g.keys_after;
@@ -709,22 +741,22 @@ pub(super) fn rekey_node(
         })
         .collect();
     let budget = tolerance - taken.certified;
-    let freed = taken.freed(job, ch, &moving);
+    let freed = taken.freed(job, ch, &moving, None);
     let mark = kept.len();
     let new_keys = placed(job, node, ch, &moving, (budget, freed), &corners, kept)?;
     // With 16-bit rotations, the rotation's own keys rounded where that frees more.
     let rounded = (job.opts.rotations == Rotations::Short && moving.contains(&Path::Rotation))
         .then(|| requantized(job, node, ch, budget, &corners))
         .flatten();
-    let gain = |g: &Group| {
-        i128::try_from(taken.freed(job, ch, &g.paths)).unwrap_or(i128::MAX)
-            - i128::try_from(g.bytes_after).unwrap_or(i128::MAX)
-    };
     // The one that frees more first (the rounded one, which keeps the translation exactly,
     // where they free as much), the other where it is not taken.
     let mut offers: Vec<(Group, bool)> = new_keys.map(|g| (g, false)).into_iter().collect();
     if let Some(q) = rounded {
-        let at = usize::from(offers.first().is_some_and(|(p, _)| gain(&q) < gain(p)));
+        let at = usize::from(
+            offers
+                .first()
+                .is_some_and(|(p, _)| taken.gain(&q, job, ch) < taken.gain(p, job, ch)),
+        );
         offers.insert(at, (q, true));
     }
     for (g, is_rounded) in offers {
@@ -754,7 +786,7 @@ pub(super) fn rekey_node(
             if moving.contains(&Path::Translation) {
                 let paths = [Path::Translation];
                 let budget = tolerance - taken.certified;
-                let freed = taken.freed(job, ch, &paths);
+                let freed = taken.freed(job, ch, &paths, None);
                 if let Some(g) = placed(job, node, ch, &paths, (budget, freed), &corners, kept)? {
                     taken.offer(g, job, ch, kept);
                 }
