@@ -130,6 +130,14 @@ fn read_only(path: &Path, animation: Option<&str>) -> Scene {
         }));
     }
     let mut channels = Vec::new();
+    // An animation asked for by name is there: a still scene is no stand-in for it.
+    if let Some(a) = animation {
+        assert!(
+            doc.animations().any(|x| x.name() == Some(a)),
+            "{}: no animation `{a}`",
+            path.display()
+        );
+    }
     for anim in doc.animations() {
         if animation.is_some_and(|a| anim.name() != Some(a)) {
             continue;
