@@ -743,11 +743,32 @@ pub(super) fn rekey_node(
     let budget = tolerance - taken.certified;
     let freed = taken.freed(job, ch, &moving, None);
     let mark = kept.len();
-    let new_keys = placed(job, node, ch, &moving, (budget, freed), &corners, kept)?;
     // With 16-bit rotations, the rotation's own keys rounded where that frees more.
     let rounded = (job.opts.rotations == Rotations::Short && moving.contains(&Path::Rotation))
         .then(|| requantized(job, node, ch, budget, &corners))
         .flatten();
+    // New keys are worth placing only while they can free more than the rounded rotation
+    // (where that would be taken): placement stops beyond.
+    let worth = match &rounded {
+        Some(q) if 10 * q.bytes_after <= 9 * taken.freed(job, ch, &q.paths, q.reuses) => {
+            let beat = usize::try_from(taken.gain(q, job, ch)).unwrap_or(0);
+            freed.saturating_sub(beat).saturating_mul(10) / 9
+        }
+        _ => freed,
+    };
+    let new_keys = if worth > 0 {
+        placed(
+            job,
+            node,
+            ch,
+            &moving,
+            (budget, worth.min(freed)),
+            &corners,
+            kept,
+        )?
+    } else {
+        None
+    };
     // The one that frees more first (the rounded one, which keeps the translation exactly,
     // where they free as much), the other where it is not taken.
     let mut offers: Vec<(Group, bool)> = new_keys.map(|g| (g, false)).into_iter().collect();
