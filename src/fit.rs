@@ -175,14 +175,12 @@ pub fn fit(
     let reference = ch.reference(graph, node);
     let corners = geometry::measured_corners(graph, node, &animated);
     let local_tol = (tolerance - scale_error) / stretch.max(1e-300);
-    let key_times: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();
-    let distinct_keys = {
-        let mut k = key_times.clone();
-        k.sort_by(f64::total_cmp);
-        k.dedup();
-        k.len()
-    };
-    let samples = samples(&reference, start, end, &key_times);
+    // The node's key times, sorted, each once.
+    let mut keys: Vec<f64> = times.iter().flat_map(|t| t.iter().copied()).collect();
+    keys.sort_by(f64::total_cmp);
+    keys.dedup();
+    let sampled_at = sample_times(start, end, &keys);
+    let samples = samples_at(&reference, &sampled_at);
     let duration = end - start;
     let mut best = f64::INFINITY;
     // The fitted motion, certified against the animation: the spec and its report where it
@@ -204,7 +202,7 @@ pub fn fit(
                     animation: anim_name.clone(),
                     tolerance,
                     controls: m.controls().len(),
-                    keys: distinct_keys,
+                    keys: keys.len(),
                     knots,
                     degree: opts.degree,
                     certified_error: c.bound * stretch + scale_error,
@@ -217,17 +215,13 @@ pub fn fit(
     };
     // Knots at the key times (each `degree` times: a corner may stay), for when uniform knots
     // would need more control poses than that: keys played linearly are only C0 there.
-    let mut keys_sorted = key_times.clone();
-    keys_sorted.sort_by(f64::total_cmp);
-    keys_sorted.dedup();
-    let at_keys = keys_sorted.len() >= 2 && duration > 0.0;
-    let key_controls = opts.degree * keys_sorted.len().saturating_sub(1) + 1;
-    let mut tried_keys = !at_keys;
+    let key_controls = opts.degree * keys.len().saturating_sub(1) + 1;
+    let mut tried_keys = keys.len() < 2 || duration <= 0.0;
     let mut controls = opts.degree + 1;
     loop {
         if !tried_keys && controls >= key_controls {
             tried_keys = true;
-            if let Some(m) = fit_at_keys(&reference, &keys_sorted, opts.degree, &samples) {
+            if let Some(m) = fit_at_keys(&reference, &keys, opts.degree, &sampled_at) {
                 if let Some(ok) = accept(&m, "keys") {
                     return Ok(ok);
                 }
@@ -250,13 +244,13 @@ pub fn fit(
 }
 
 /// The least-squares B-spline with a knot of multiplicity `degree` at every key time (`keys`,
-/// sorted, at least two): each piece between two keys its own polynomial, fitted to
-/// `samples` and `degree + 1` more times inside each piece.
+/// sorted, at least two): each piece between two keys its own polynomial, fitted to the
+/// reference at `times` and at `degree + 1` more times inside each piece.
 fn fit_at_keys(
     reference: &dyn RigidPath,
     keys: &[f64],
     degree: usize,
-    samples: &[(f64, DualQuat)],
+    times: &[f64],
 ) -> Option<BSplineMotion> {
     let (start, end) = (keys[0], keys[keys.len() - 1]);
     let mut knots = vec![0.0; degree + 1];
@@ -264,26 +258,18 @@ fn fit_at_keys(
         knots.extend(std::iter::repeat_n(k - start, degree));
     }
     knots.extend(std::iter::repeat_n(end - start, degree + 1));
-    let inside: Vec<f64> = keys
-        .windows(2)
-        .flat_map(|w| {
-            (1..=degree + 1).map(move |j| w[0] + (w[1] - w[0]) * j as f64 / (degree + 2) as f64)
-        })
-        .collect();
-    let mut all: Vec<(f64, DualQuat)> = samples.to_vec();
-    all.extend(
-        self::samples(reference, start, end, &inside)
-            .into_iter()
-            .filter(|(t, _)| inside.contains(t)),
-    );
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Signs continuous, as the samples are.
-    for i in 1..all.len() {
-        if all[i - 1].1.real.dot(all[i].1.real) < 0.0 {
-            all[i].1 = all[i].1 * -1.0;
-        }
-    }
-    least_squares_on(&all, start, end - start, degree, knots)
+    let inside = keys.windows(2).flat_map(|w| {
+        (1..=degree + 1).map(move |j| w[0] + (w[1] - w[0]) * j as f64 / (degree + 2) as f64)
+    });
+    let mut all: Vec<f64> = times.iter().copied().chain(inside).collect();
+    all.sort_by(f64::total_cmp);
+    least_squares_on(
+        &samples_at(reference, &all),
+        start,
+        end - start,
+        degree,
+        knots,
+    )
 }
 
 /// The node named by the options and the animation to fit: the one named, else the first
@@ -348,8 +334,8 @@ impl RigidPath for Shifted<'_> {
     }
 }
 
-/// The reference's unit dual quaternions at dense times (and its keys), signs continuous.
-fn samples(path: &dyn RigidPath, start: f64, end: f64, keys: &[f64]) -> Vec<(f64, DualQuat)> {
+/// Dense times of `[start, end]` (2000 even steps) and the `keys` within it, sorted, each once.
+fn sample_times(start: f64, end: f64, keys: &[f64]) -> Vec<f64> {
     let n = 2000;
     let mut times: Vec<f64> = (0..=n)
         .map(|i| start + (end - start) * i as f64 / n as f64)
@@ -358,8 +344,13 @@ fn samples(path: &dyn RigidPath, start: f64, end: f64, keys: &[f64]) -> Vec<(f64
         .collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
+    times
+}
+
+/// The reference's unit dual quaternions at `times` (sorted), signs continuous.
+fn samples_at(path: &dyn RigidPath, times: &[f64]) -> Vec<(f64, DualQuat)> {
     let mut out: Vec<(f64, DualQuat)> = Vec::with_capacity(times.len());
-    for t in times {
+    for &t in times {
         let s = path.state(t, Side::After);
         let pose = crate::math::pose::Pose::new(s.rotation, s.translation);
         let mut q = DualQuat::from_pose(&pose);

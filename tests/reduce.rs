@@ -261,15 +261,32 @@ fn corners_at(s: &Scene, t: f64) -> Vec<DVec3> {
 
 /// The largest distance between the two files' mesh corners over dense times of `[0, end]`.
 fn played_distance(a: &Path, b: &Path, end: f64) -> f64 {
-    let (x, y) = (read(a), read(b));
+    scenes_apart(&read(a), &read(b), end, 20_000)
+}
+
+/// The largest distance between two scenes' mesh corners at `steps + 1` even times of
+/// `[0, end]`.
+fn scenes_apart(x: &Scene, y: &Scene, end: f64, steps: u32) -> f64 {
     let mut worst = 0.0f64;
-    for j in 0..=20_000 {
-        let t = end * f64::from(j) / 20_000.0;
-        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
+    for j in 0..=steps {
+        let t = end * f64::from(j) / f64::from(steps);
+        for (p, q) in corners_at(x, t).iter().zip(corners_at(y, t)) {
             worst = worst.max(p.distance(q));
         }
     }
     worst
+}
+
+/// Times at 30 fps for `keys` keys, and a rotation about z swinging 1.5 rad at 1.7 Hz keyed
+/// at them (each key far off its neighbours' chord: none can go).
+fn swing(keys: u16) -> (Vec<f32>, Vec<f32>) {
+    let times: Vec<f32> = (0..keys).map(|i| f32::from(i) / 30.0).collect();
+    let omega = 2.0 * std::f64::consts::PI * 1.7;
+    let rot = times
+        .iter()
+        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
+        .collect();
+    (times, rot)
 }
 
 fn check_round_trip(input: &Path, out: &Path, extra: &[&str], end: f64) -> Value {
@@ -538,13 +555,7 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
         read_only(&dense, Some("fig5")),
         read_only(&back, Some("fitted")),
     );
-    let mut worst = 0.0f64;
-    for j in 0..=6000 {
-        let t = 3.0 * f64::from(j) / 6000.0;
-        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
-            worst = worst.max(p.distance(q));
-        }
-    }
+    let worst = scenes_apart(&x, &y, 3.0, 6000);
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
     assert_eq!(r["keys"], 721, "{r}");
     assert_eq!(r["knots"], "uniform", "{r}");
@@ -594,13 +605,7 @@ fn fit_gives_a_spec_whose_bake_plays_the_animation_back_within_twice_the_toleran
         // The bake's animation is named after the spec's file.
         read_only(&back, Some("sparse")),
     );
-    let mut worst = 0.0f64;
-    for j in 0..=6000 {
-        let t = 3.0 * f64::from(j) / 6000.0;
-        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
-            worst = worst.max(p.distance(q));
-        }
-    }
+    let worst = scenes_apart(&x, &y, 3.0, 6000);
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
 }
 
@@ -948,13 +953,7 @@ fn fit_takes_a_scale_held_at_rest_and_refuses_a_moving_one() {
         read_only(&held, Some("Spin")),
         read_only(&back, Some("spin")),
     );
-    let mut worst = 0.0f64;
-    for j in 0..=4000 {
-        let t = 2.0 * f64::from(j) / 4000.0;
-        for (p, q) in corners_at(&x, t).iter().zip(corners_at(&y, t)) {
-            worst = worst.max(p.distance(q));
-        }
-    }
+    let worst = scenes_apart(&x, &y, 2.0, 4000);
     assert!(worst <= 2.0 * tol, "{worst} > 2 x {tol}");
 }
 
@@ -1625,12 +1624,7 @@ fn a_rotation_too_fast_to_thin_is_rounded_to_16_bit_on_its_own_times() {
     // translation, placed alone, needs two.
     let d = dir("rounded_on_own_times");
     let input = d.join("swing.glb");
-    let times: Vec<f32> = (0..=120).map(|i| i as f32 / 30.0).collect();
-    let omega = 2.0 * std::f64::consts::PI * 1.7;
-    let rot: Vec<f32> = times
-        .iter()
-        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
-        .collect();
+    let (times, rot) = swing(121);
     let tr: Vec<f32> = times
         .iter()
         .flat_map(|&t| [3.0 + 0.5 * t, 0.25 * t, 0.0])
@@ -1706,12 +1700,7 @@ fn a_child_takes_the_tolerance_its_kept_parent_leaves() {
             quat_z(120.0 * t + 40.0 * (2.0 * t).sin())
         })
         .collect();
-    let base_times: Vec<f32> = (0..=60).map(|i| i as f32 / 30.0).collect();
-    let omega = 2.0 * std::f64::consts::PI * 1.7;
-    let base: Vec<f32> = base_times
-        .iter()
-        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
-        .collect();
+    let (base_times, base) = swing(61);
     let both = d.join("both.glb");
     hand_made(
         &both,
@@ -1777,12 +1766,7 @@ fn rotations_whose_keys_another_channel_reads_stay_as_they_are() {
     // of them to 16-bit would free nothing, so both stay, and the round trip is exact.
     let d = dir("shared_rotation");
     let input = d.join("shared.glb");
-    let times: Vec<f32> = (0..=60).map(|i| i as f32 / 30.0).collect();
-    let omega = 2.0 * std::f64::consts::PI * 1.7;
-    let rot: Vec<f32> = times
-        .iter()
-        .flat_map(|&t| quat_z((1.5 * (omega * f64::from(t)).sin()).to_degrees()))
-        .collect();
+    let (times, rot) = swing(61);
     hand_made(
         &input,
         json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}},

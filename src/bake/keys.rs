@@ -541,22 +541,20 @@ fn greedy_at_candidates(
 }
 
 /// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
-/// [`place_keys`]. For LINEAR keys, placements are tried first whose segments are placed for a
-/// wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations; widest
-/// first, until one does no better than the one before) and whose keys are then moved off the reference to straddle it
-/// ([`straddled`]); the fewest keys after the final check are kept. The plain placement (for
-/// the tolerance itself, keys on the reference) is tried where none of those passes, where
-/// the widest has under four keys (a motion that is nearly straight), and with 16-bit
-/// rotations. Where the widest
-/// placement's segments already need more keys than are worth placing ([`KeyJob::most`]),
-/// narrower ones would need more: placement stops there. Every placement kept is certified
-/// against the keys as stored.
+/// [`place_keys`]. For LINEAR keys, placements are tried first whose segments are placed for
+/// a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations; widest
+/// first, until one does no better than the one before) and whose keys are then moved off the
+/// reference to straddle it ([`straddled`]); the fewest keys after the final check are kept.
+/// The plain placement (for the tolerance itself, keys on the reference) is tried where none
+/// of those passes, where the widest has under four keys (a motion that is nearly straight),
+/// and with 16-bit rotations. Where the widest placement's segments already need more keys
+/// than are worth placing ([`KeyJob::most`]), narrower ones would need more: placement stops
+/// there. Each placement after the first stops once it has as many keys as the best so far.
+/// Every placement kept is certified against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
-    // Each placement after the first stops once it has as many keys as the best so far.
-    let capped = |best: &Option<Keys>| KeyJob {
-        most: best
-            .as_ref()
-            .map_or(job.most, |b| job.most.min(b.keys.len().saturating_sub(1))),
+    // Fewer keys than `best` (placed so far), or no placement.
+    let capped = |best: Option<&Keys>| KeyJob {
+        most: best.map_or(job.most, |b| job.most.min(b.keys.len().saturating_sub(1))),
         ..*job
     };
     let greedy = |job: &KeyJob, widen: f64| {
@@ -573,7 +571,7 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     let mut best: Option<Keys> = None;
     let mut before = usize::MAX;
     for (i, widen) in widens.into_iter().enumerate() {
-        let job = &capped(&best);
+        let job = &capped(best.as_ref());
         let count = match greedy(job, widen) {
             Err(e @ KeyError::TooMany(_)) if i == 0 => return Err(e),
             Err(_) => break,
@@ -597,12 +595,7 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     match best {
         // 16-bit rotations' rounding leaves straddling so little room that keys on the input
         // are sometimes fewer.
-        Some(b) if job.rotations == Rotations::Short => {
-            Ok(match plain(&capped(&Some(b.clone()))) {
-                Ok(p) if p.keys.len() < b.keys.len() => p,
-                _ => b,
-            })
-        }
+        Some(b) if job.rotations == Rotations::Short => Ok(plain(&capped(Some(&b))).unwrap_or(b)),
         Some(b) => Ok(b),
         None => plain(job),
     }
@@ -648,7 +641,8 @@ fn turn_sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DQua
 /// it can bring the segment within.
 fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
     let n = keys.len();
-    let beside = |i: usize, n: usize| match i {
+    // The segments on either side of key `i` (the one segment at an end).
+    let beside = |i: usize| match i {
         0 => (0, 0),
         _ if i == n - 1 => (n - 2, n - 2),
         _ => (i - 1, i),
@@ -658,7 +652,7 @@ fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, 
         .map(|w| turn_sag(r, job, &w[0], &w[1]))
         .collect();
     let turn = |i: usize| {
-        let (a, b) = beside(i, n);
+        let (a, b) = beside(i);
         turns[a].slerp(turns[b], 0.5)
     };
     let turned = |k: &StoredKey, turn: DQuat| {
@@ -670,13 +664,13 @@ fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, 
             ..*k
         }
     };
+    let full: Vec<StoredKey> = keys
+        .iter()
+        .enumerate()
+        .map(|(i, k)| turned(k, turn(i)))
+        .collect();
     let sags: Vec<DVec3> = if job.writes_translation {
-        let all: Vec<StoredKey> = keys
-            .iter()
-            .enumerate()
-            .map(|(i, k)| turned(k, turn(i)))
-            .collect();
-        all.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect()
+        full.windows(2).map(|w| sag(r, job, &w[0], &w[1])).collect()
     } else {
         vec![DVec3::ZERO; n - 1]
     };
@@ -690,10 +684,14 @@ fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, 
         .iter()
         .enumerate()
         .map(|(i, k)| {
-            let (a, b) = beside(i, n);
+            let (a, b) = beside(i);
             let sag = 0.5 * (sags[a] + sags[b]);
             for share in [1.0, 0.5] {
-                let mut m = turned(k, DQuat::IDENTITY.slerp(turn(i), share));
+                let mut m = if share == 1.0 {
+                    full[i]
+                } else {
+                    turned(k, DQuat::IDENTITY.slerp(turn(i), share))
+                };
                 if job.writes_translation {
                     m.translation = f32_vec3(k.translation + 0.5 * share * sag);
                 }

@@ -133,6 +133,23 @@ pub fn chain_total(graph: &SceneGraph, errors: &[(usize, f64)]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The largest sum of the errors `(node, error)` of the nodes other than `node` along a chain
+/// through `node` (from a root down to a node of `errors` at or below it): what the others
+/// leave `node` of a tolerance shared along chains.
+pub fn chain_others(graph: &SceneGraph, errors: &[(usize, f64)], node: usize) -> f64 {
+    errors
+        .iter()
+        .filter(|&&(m, _)| graph.is_ancestor_or_self(node, m))
+        .map(|&(m, _)| {
+            errors
+                .iter()
+                .filter(|&&(o, _)| o != node && graph.is_ancestor_or_self(o, m))
+                .map(|&(_, v)| v)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// An upper bound on how much the transforms above `node` stretch a length at any time: the
 /// product of each ancestor's own stretch (rest scale, or the largest animated scale).
 pub fn stretch(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {

@@ -694,7 +694,7 @@ fn reduce_animation(
             node::rekey_node(&job, node, ch, &mut why).map(|r| (r, why))
         })
         .collect::<Result<_, _>>()?;
-    let done = use_slack(&job, &rekey, &per, done)?;
+    let done = use_slack(&job, &rekey, &per, done);
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
     for (rekeyed, why) in done {
@@ -748,32 +748,19 @@ fn use_slack(
     rekey: &[usize],
     per: &[Option<NodeChannels>],
     mut done: Vec<Done>,
-) -> Result<Vec<Done>, ReduceError> {
+) -> Vec<Done> {
     if job.depth < 2 {
-        return Ok(done);
+        return done;
     }
     let graph = job.graph;
     let error = |d: &Done| d.0.as_ref().map_or(0.0, |r| r.0.certified_error);
     let saved = |d: &Done| d.0.as_ref().map_or(0, |r| r.2);
     let share = job.tolerance / job.depth as f64;
-    // What the chains through node `i` leave it, the other nodes' errors as `errors`: a little
+    // What the chains through node `i` leave it, the nodes' errors as `errors`: a little
     // below, so that sums rounded stay within.
     let left = |i: usize, errors: &[f64]| {
-        let node = rekey[i];
-        let others = rekey
-            .iter()
-            .filter(|&&m| graph.is_ancestor_or_self(node, m))
-            .map(|&m| {
-                rekey
-                    .iter()
-                    .zip(errors)
-                    .enumerate()
-                    .filter(|&(k, (&o, _))| k != i && graph.is_ancestor_or_self(o, m))
-                    .map(|(_, (_, &e))| e)
-                    .sum::<f64>()
-            })
-            .fold(0.0, f64::max);
-        (job.tolerance - others) * (1.0 - 1e-9)
+        let pairs: Vec<(usize, f64)> = rekey.iter().copied().zip(errors.iter().copied()).collect();
+        (job.tolerance - geometry::chain_others(graph, &pairs, rekey[i])) * (1.0 - 1e-9)
     };
     let again = |i: usize, tolerance: f64| -> Result<Done, ReduceError> {
         let wider = node::NodeJob {
@@ -818,7 +805,7 @@ fn use_slack(
             done[i] = d;
         }
     }
-    Ok(done)
+    done
 }
 
 /// A node re-keyed (or not), and what was said of what it kept.

@@ -752,22 +752,13 @@ pub(super) fn rekey_node(
     let worth = match &rounded {
         Some(q) if 10 * q.bytes_after <= 9 * taken.freed(job, ch, &q.paths, q.reuses) => {
             let beat = usize::try_from(taken.gain(q, job, ch)).unwrap_or(0);
-            freed.saturating_sub(beat).saturating_mul(10) / 9
+            (freed.saturating_sub(beat).saturating_mul(10) / 9).min(freed)
         }
         _ => freed,
     };
-    let new_keys = if worth > 0 {
-        placed(
-            job,
-            node,
-            ch,
-            &moving,
-            (budget, worth.min(freed)),
-            &corners,
-            kept,
-        )?
-    } else {
-        None
+    let new_keys = match worth {
+        0 => None,
+        _ => placed(job, node, ch, &moving, (budget, worth), &corners, kept)?,
     };
     // The one that frees more first (the rounded one, which keeps the translation exactly,
     // where they free as much), the other where it is not taken.
@@ -795,14 +786,11 @@ pub(super) fn rekey_node(
             // What was said of the rotation staying as it was no longer holds.
             let floats = format!("{}.rotation as floats", job.label);
             let whole = not_smaller(job, &moving);
-            let mut i = mark;
-            while i < kept.len() {
-                if kept[i].starts_with(&floats) || kept[i] == whole {
-                    kept.remove(i);
-                } else {
-                    i += 1;
-                }
-            }
+            let said = kept.split_off(mark);
+            kept.extend(
+                said.into_iter()
+                    .filter(|k| !k.starts_with(&floats) && *k != whole),
+            );
             // The translation alone, within what is left.
             if moving.contains(&Path::Translation) {
                 let paths = [Path::Translation];
