@@ -1781,3 +1781,97 @@ fn rotations_whose_keys_another_channel_reads_stay_as_they_are() {
     assert_eq!(a["bytes_after"], a["bytes_before"], "{r}");
     assert_eq!(a["certified_error"].as_f64().unwrap(), 0.0, "{r}");
 }
+
+#[test]
+fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
+    // A translation round a circle keyed at 30 fps, each key four tolerances off its
+    // neighbours' chord (no key can go, straddled or not), and on the same times accessor a
+    // slow swing about z that few keys play. Keys for both on one set of times would keep
+    // every key of the circle, so nothing would be re-keyed; the rotation placed alone, the
+    // translation kept exactly, frees most of the rotation's bytes.
+    let d = dir("rotation_alone");
+    let input = d.join("circle_swing.glb");
+    let (fps, omega) = (30.0f64, std::f64::consts::PI);
+    let times: Vec<f32> = (0..=180).map(|i| (f64::from(i) / fps) as f32).collect();
+    let tr: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| {
+            let a = omega * f64::from(t);
+            [a.cos() as f32, a.sin() as f32, 0.0]
+        })
+        .collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z((0.5 * (0.4 * omega * f64::from(t)).sin()).to_degrees()))
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
+               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
+        &[
+            (times.clone(), "SCALAR", true),
+            (tr.clone(), "VEC3", false),
+            (rot, "VEC4", false),
+        ],
+    );
+    let p = |i: usize| DVec3::new(f64::from(tr[3 * i]), f64::from(tr[3 * i + 1]), 0.0);
+    let depth = (1..times.len() - 1)
+        .map(|i| (p(i) - 0.5 * (p(i - 1) + p(i + 1))).length())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = depth / 4.0;
+    let tol = format!("{tolerance:e}");
+    let out = d.join("out.glb");
+    let r = reduce(&input, &out, &["--tolerance", &tol]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = ok(&against_at(&out, &input, &tol));
+    assert_eq!(v["outcome"], "within", "{v}");
+    let e = played_distance(&input, &out, 6.0);
+    assert!(
+        e <= tolerance * (1.0 + 1e-6),
+        "played {e} beyond {tolerance}: {r}"
+    );
+    let a = &r["animations"][0];
+    let c = read(&out);
+    let keys = |path: &str| {
+        c.channels
+            .iter()
+            .find(|c| c.path == path)
+            .map(|c| c.times.len())
+            .unwrap()
+    };
+    let (kt, kr) = (keys("Translation"), keys("Rotation"));
+    assert_eq!(kt, 181, "{r}");
+    assert!(kr * 3 < 181, "{kr} rotation keys: {r}");
+    assert_eq!(a["keys_after"], 181 + kr as u64, "{r}");
+    // The times and translations stay; the rotation's keys are new, with their own times.
+    assert_eq!(a["bytes_before"], 181 * (4 + 12 + 16), "{r}");
+    assert_eq!(
+        a["bytes_after"],
+        181 * (4 + 12) + kr as u64 * (4 + 16),
+        "{r}"
+    );
+    // The translation plays the input's own keys, bit for bit.
+    let (ji, bi) = common::glb_parts(&input);
+    let (jo, bo) = common::glb_parts(&out);
+    let anim = &jo["animations"][0];
+    let c = anim["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["target"]["path"] == "translation")
+        .unwrap();
+    let s = &anim["samplers"][c["sampler"].as_u64().unwrap() as usize];
+    let bytes = |j: &Value, b: &[u8], acc: u64| -> Vec<u8> {
+        let a = &j["accessors"][acc as usize];
+        let v = &j["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+        let off = (v["byteOffset"].as_u64().unwrap_or(0) + a["byteOffset"].as_u64().unwrap_or(0))
+            as usize;
+        b[off..off + 12 * a["count"].as_u64().unwrap() as usize].to_vec()
+    };
+    assert_eq!(
+        bytes(&jo, &bo, s["output"].as_u64().unwrap()),
+        bytes(&ji, &bi, 2)
+    );
+}

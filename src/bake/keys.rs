@@ -49,14 +49,51 @@ const SEARCH_SAMPLES: usize = 24;
 /// kinks, where the deviation is largest): the sampled error is close to the bound.
 const CANDIDATE_MARGIN: f64 = 0.97;
 /// Samples per piece between candidates (the deviation is smooth there).
-const PIECE_SAMPLES: usize = 6;
+const PIECE_SAMPLES: usize = 3;
+/// And at most over a segment that spans candidates (besides the candidates themselves, where
+/// the deviation of LINEAR keys from LINEAR input is largest, nearly).
+const SPAN_SAMPLES: usize = 12;
 /// How much wider than the tolerance the segments of the straddled LINEAR placements are
-/// placed, in the order tried (straddling halves a segment's deviation at best): on the
-/// paper's motions the best is 1.9, on denser keys of faster motions 1.7 (1.5 and 1.3, tried
-/// after these while developing, never gave fewer keys on the benchmark's inputs).
-const SHIFT_WIDEN: [f64; 2] = [1.9, 1.7];
+/// placed (straddling halves a segment's deviation at best): first the middle one, then the
+/// wider, and the narrower only where the wider did no better. On the paper's motions the best
+/// is 1.9, on the long input's faster ones (a rotation placed alone) 1.7 and 1.5.
+const SHIFT_WIDEN: Widths = Widths {
+    middle: 1.7,
+    wider: 1.9,
+    narrower: 1.5,
+};
 /// The same with 16-bit rotations, whose rounding leaves straddling less room.
-const SHIFT_WIDEN_SHORT: [f64; 2] = [1.5, 1.3];
+const SHIFT_WIDEN_SHORT: Widths = Widths {
+    middle: 1.5,
+    wider: 1.7,
+    narrower: 1.3,
+};
+
+/// Where the final check adds at most this fraction of a straddled placement's keys, a wider
+/// one is tried next, else a narrower one: straddled keys that fail the check are split, and
+/// wider segments fail it more.
+const FEW_SPLITS: f64 = 0.02;
+
+/// How one straddled placement went.
+enum Attempt {
+    /// These keys, straddled, and how many the final check is predicted to leave.
+    Moved(Vec<StoredKey>, usize),
+    /// More keys than are worth placing (before the final check).
+    TooMany(KeyError),
+    /// Under four keys: a motion that is nearly straight, placed plainly.
+    Straight,
+    /// No placement.
+    Failed,
+}
+
+/// The widths a straddled placement tries.
+#[derive(Clone, Copy)]
+struct Widths {
+    middle: f64,
+    wider: f64,
+    narrower: f64,
+}
+
 /// Halvings of the gap between two candidates where a segment may end between them.
 const REFINE_HALVINGS: usize = 4;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
@@ -458,7 +495,7 @@ fn feasible_after(
     }
     let (t0, t1) = (k0.time, k1.time);
     // Between candidates the deviation is smooth: a few samples for each piece spanned.
-    let samples = (PIECE_SAMPLES * (j - i)).clamp(PIECE_SAMPLES, SEARCH_SAMPLES);
+    let samples = (PIECE_SAMPLES * (j - i)).clamp(PIECE_SAMPLES, SPAN_SAMPLES);
     let even = (0..=samples).map(|m| t0 + (t1 - t0) * (m as f64) / (samples as f64));
     let times = c[i + 1..j].iter().copied().chain(even);
     within_at(r, job, (k0, &k1), times, limit).then_some(k1)
@@ -542,14 +579,16 @@ fn greedy_at_candidates(
 
 /// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
 /// [`place_keys`]. For LINEAR keys, placements are tried first whose segments are placed for
-/// a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations; widest
-/// first, until one does no better than the one before) and whose keys are then moved off the
-/// reference to straddle it ([`straddled`]); the fewest keys after the final check are kept.
-/// The plain placement (for the tolerance itself, keys on the reference) is tried where none
-/// of those passes, where the widest has under four keys (a motion that is nearly straight),
-/// and with 16-bit rotations. Where the widest placement's segments already need more keys
-/// than are worth placing ([`KeyJob::most`]), narrower ones would need more: placement stops
-/// there. Each placement after the first stops once it has as many keys as the best so far.
+/// a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations: the
+/// middle width, then the wider where the final check is predicted to split few keys
+/// ([`FEW_SPLITS`], by [`failing`]), else the narrower) and whose keys are then moved off the
+/// reference to straddle it ([`straddle`]); the one predicted to have fewer keys after the
+/// final check is certified (the other where it fails). The plain placement (for the
+/// tolerance itself, keys on the reference) is tried where none of those passes, where the
+/// middle one has under four keys (a motion that is nearly straight), and with 16-bit
+/// rotations. Where the middle and the wider placements' segments already need more keys than
+/// are worth placing ([`KeyJob::most`]), narrower ones would need more: placement stops there.
+/// The second placement stops once it has as many keys as the first is predicted to have.
 /// Every placement kept is certified against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     // Fewer keys than `best` (placed so far), or no placement.
@@ -568,29 +607,59 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
         Rotations::Float => SHIFT_WIDEN,
         Rotations::Short => SHIFT_WIDEN_SHORT,
     };
-    let mut best: Option<Keys> = None;
-    let mut before = usize::MAX;
-    for (i, widen) in widens.into_iter().enumerate() {
-        let job = &capped(best.as_ref());
-        let count = match greedy(job, widen) {
-            Err(e @ KeyError::TooMany(_)) if i == 0 => return Err(e),
-            Err(_) => break,
-            Ok(keys) if keys.len() < 4 => break,
-            Ok(keys) => match straddled(r, job, keys) {
-                Ok(s) => {
-                    let n = s.keys.len();
-                    if best.as_ref().is_none_or(|b| n < b.keys.len()) {
-                        best = Some(s);
-                    }
-                    n
-                }
-                Err(_) => usize::MAX,
-            },
+    // Each straddled placement's keys before the final check, and how many keys it would
+    // have after ([`failing`] predicts the splits: certifying is the costly part, so only
+    // the placement predicted fewest is certified, the other where that one fails).
+    let attempt = |widen: f64, fewest: Option<usize>| {
+        let job = &KeyJob {
+            most: fewest.map_or(job.most, |n| job.most.min(n.saturating_sub(1))),
+            ..*job
         };
-        if i > 0 && count >= before {
-            break;
+        match greedy(job, widen) {
+            Err(e @ KeyError::TooMany(_)) => Attempt::TooMany(e),
+            Err(_) => Attempt::Failed,
+            Ok(keys) if keys.len() < 4 => Attempt::Straight,
+            Ok(keys) => {
+                let moved = straddle(r, job, keys);
+                let n = moved.len() + failing(r, job, &moved);
+                Attempt::Moved(moved, n)
+            }
         }
-        before = count;
+    };
+    let first = attempt(widens.middle, None);
+    // The second width, and the most keys it may take to be predicted fewer.
+    let (width, fewest) = match &first {
+        // Narrower segments would need more keys still; wider ones may not.
+        Attempt::TooMany(_) => (widens.wider, None),
+        Attempt::Straight => (0.0, None),
+        // Straddling that the final check barely splits may go wider; else narrower.
+        Attempt::Moved(keys, n) if (n - keys.len()) as f64 <= FEW_SPLITS * keys.len() as f64 => {
+            (widens.wider, Some(*n))
+        }
+        Attempt::Moved(_, n) => (widens.narrower, Some(*n)),
+        Attempt::Failed => (widens.narrower, None),
+    };
+    let second = if width > 0.0 {
+        attempt(width, fewest)
+    } else {
+        Attempt::Failed
+    };
+    if let (Attempt::TooMany(e), Attempt::TooMany(_) | Attempt::Failed) = (&first, &second) {
+        return Err(e.clone());
+    }
+    let moved = |a: Attempt| match a {
+        Attempt::Moved(keys, n) => Some((keys, n)),
+        _ => None,
+    };
+    let mut tries: Vec<(Vec<StoredKey>, usize)> =
+        [first, second].into_iter().filter_map(moved).collect();
+    tries.sort_by_key(|m| m.1);
+    let mut best = tries
+        .into_iter()
+        .find_map(|(keys, _)| finish(r, job, keys).ok());
+    // The second width cut short by the first's prediction, where the first fails its check.
+    if best.is_none() && fewest.is_some() {
+        best = moved(attempt(width, None)).and_then(|(keys, _)| finish(r, job, keys).ok());
     }
     match best {
         // 16-bit rotations' rounding leaves straddling so little room that keys on the input
@@ -599,6 +668,21 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
         Some(b) => Ok(b),
         None => plain(job),
     }
+}
+
+/// How many segments of `keys` deviate beyond the tolerance at the candidates inside them or
+/// at [`SPAN_SAMPLES`] even times: the final check splits them (and, rarely, others).
+fn failing(r: &Reference, job: &KeyJob, keys: &[StoredKey]) -> usize {
+    keys.windows(2)
+        .filter(|w| {
+            let (t0, t1) = (w[0].time, w[1].time);
+            let lo = r.candidates.partition_point(|&c| c <= t0);
+            let hi = r.candidates.partition_point(|&c| c < t1);
+            let even = (1..SPAN_SAMPLES).map(|j| t0 + (t1 - t0) * j as f64 / SPAN_SAMPLES as f64);
+            let times = r.candidates[lo..hi.max(lo)].iter().copied().chain(even);
+            !within_at(r, job, (&w[0], &w[1]), times, job.tolerance)
+        })
+        .count()
 }
 
 /// The centre of the box of the corners' deviations of the reference from the played segment
@@ -632,14 +716,14 @@ fn turn_sag(r: &Reference, job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> DQua
     DQuat::IDENTITY.slerp(d.normalize(), 0.5)
 }
 
-/// Keys of the reference moved off it to straddle it, then checked by [`finish`]: a chord
+/// Keys of the reference moved off it to straddle it (for [`finish`] to check): a chord
 /// between two points of a curve lies on one side of it, and moved by half its sag it
 /// straddles it. Each key's rotation is turned by half the turn sag ([`turn_sag`]) of the
 /// segments beside it, then, where the translation is written, moved by half their sag
 /// ([`sag`]). A key that would then lie beyond the tolerance at its own time (16-bit rounding
 /// adds to the move) is moved half as far, or not at all, so that splitting a segment next to
 /// it can bring the segment within.
-fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, KeyError> {
+fn straddle(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Vec<StoredKey> {
     let n = keys.len();
     // The segments on either side of key `i` (the one segment at an end).
     let beside = |i: usize| match i {
@@ -680,8 +764,7 @@ fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, 
         Rotations::Float => job.tolerance,
         Rotations::Short => job.tolerance * CANDIDATE_MARGIN,
     };
-    let moved: Vec<StoredKey> = keys
-        .iter()
+    keys.iter()
         .enumerate()
         .map(|(i, k)| {
             let (a, b) = beside(i);
@@ -701,8 +784,7 @@ fn straddled(r: &Reference, job: &KeyJob, keys: Vec<StoredKey>) -> Result<Keys, 
             }
             *k
         })
-        .collect();
-    finish(r, job, moved)
+        .collect()
 }
 
 /// How far a key as played lies from the reference at its own time, over the corners, with

@@ -199,9 +199,9 @@ fn certify_smooth(
 }
 
 /// Samples of the first estimate over a whole interval.
-const SEED_SAMPLES: usize = 64;
+const SEED_SAMPLES: usize = 16;
 /// And at least, on each smooth piece of it.
-const MIN_SEED_SAMPLES: usize = 8;
+const MIN_SEED_SAMPLES: usize = 2;
 /// How often an interval is halved at most.
 const MAX_HALVINGS: u32 = 10;
 
@@ -237,6 +237,15 @@ fn refine(
     left.max(right)
 }
 
+/// The matrix of `w x`.
+fn cross_matrix(w: DVec3) -> DMat3 {
+    DMat3::from_cols(
+        DVec3::new(0.0, w.z, -w.y),
+        DVec3::new(-w.z, 0.0, w.x),
+        DVec3::new(w.y, -w.x, 0.0),
+    )
+}
+
 fn sampled_bound(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
@@ -259,9 +268,16 @@ fn sampled_bound(
         let t = if i == n { e } else { s + h * i as f64 };
         let side = if i == 0 { Side::After } else { Side::Before };
         let (x, y) = (a.state(t, side), b.state(t, side));
+        // The deviation of `p` is `M p + d`, its rate `N p + v`, with `M = R_x - R_y`,
+        // `N = [w_x]x R_x - [w_y]x R_y` (what [`RigidState::point`] and
+        // [`RigidState::point_velocity`] give, once per sample rather than per point).
+        let (rx, ry) = (DMat3::from_quat(x.rotation), DMat3::from_quat(y.rotation));
+        let m = rx - ry;
+        let n_rate = cross_matrix(x.angular_velocity) * rx - cross_matrix(y.angular_velocity) * ry;
+        let (d, v) = (x.translation - y.translation, x.velocity - y.velocity);
         for (k, &p) in points.iter().enumerate() {
-            let err = nan_to_inf((x.point(p) - y.point(p)).length());
-            let vel = nan_to_inf((x.point_velocity(p) - y.point_velocity(p)).length());
+            let err = nan_to_inf((m * p + d).length());
+            let vel = nan_to_inf((n_rate * p + v).length());
             if err > out.sampled {
                 out.sampled = err;
                 out.sampled_time = t;

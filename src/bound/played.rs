@@ -463,7 +463,11 @@ impl RigidPath for PlayedPath {
     }
 
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
-        super::starts_inside(self.pieces.iter().map(|p| p.0), a, b)
+        // The starts are in time order: those inside, found by bisection (a long animation's
+        // path has thousands, and short intervals of it are certified many times).
+        let lo = self.starts.partition_point(|&s| s <= a);
+        let hi = self.starts.partition_point(|&s| s < b);
+        self.starts[lo..hi.max(lo)].to_vec()
     }
 
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {

@@ -27,6 +27,31 @@ use crate::scene::SceneGraph;
 const STILL: f64 = 0.01;
 /// A thinned scale takes at most this fraction of what the still channels leave.
 const SCALE_SHARE: f64 = 0.25;
+/// Where one of a moving translation and rotation is placed alone, the other is placed alone
+/// too only where more than this fraction of the budget is left for it.
+const ALONE_REST: f64 = 0.25;
+
+/// New keys offered for a node's moving translation and rotation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Offer {
+    /// Both on one set of key times.
+    Joint,
+    /// The rotation's own keys rounded to 16-bit.
+    Rounded,
+    /// One of them placed alone, the other's keys kept.
+    Alone(Path),
+}
+
+impl Offer {
+    /// Which is taken first where they save as much.
+    fn rank(self) -> u8 {
+        match self {
+            Offer::Rounded => 2,
+            Offer::Joint => 1,
+            Offer::Alone(_) => 0,
+        }
+    }
+}
 
 /// What re-keying one node needs to know of its animation.
 pub(super) struct NodeJob<'a> {
@@ -69,6 +94,7 @@ impl Path {
 }
 
 /// New keys to write.
+#[derive(Clone)]
 pub(super) enum Data {
     /// A LINEAR sampler for channel `channel`: `values` (`kind` wide) at `times`.
     Linear {
@@ -418,6 +444,18 @@ fn rotations_for(
     job.opts.rotations
 }
 
+/// Of points symmetric about the origin, one of each pair `p`, `-p`: a rotation alone (the
+/// translation the same on both paths) moves them by `(R_a - R_b) p` and its opposite, as far.
+fn symmetric_half(points: &[DVec3]) -> Vec<DVec3> {
+    let mut out: Vec<DVec3> = Vec::with_capacity(points.len());
+    for &p in points {
+        if !out.iter().any(|&q| q == -p) {
+            out.push(p);
+        }
+    }
+    out
+}
+
 /// Keys placed anew for the moving translation and rotation (`paths`) within `tolerance`;
 /// `None` when they cannot free a tenth of the bytes `freed` (said in `kept`).
 fn placed(
@@ -446,6 +484,13 @@ fn placed(
     };
     let has_t = paths.contains(&Path::Translation);
     let has_r = paths.contains(&Path::Rotation);
+    let halved;
+    let corners = if has_t {
+        corners
+    } else {
+        halved = symmetric_half(corners);
+        &halved[..]
+    };
     // Without a rotation written, its keys' rotations are the input's as they play.
     let mut rotations = if has_r {
         rotations_for(job, corners, tolerance, kept)
@@ -539,6 +584,7 @@ fn requantized(
         return None;
     }
     let m = moving(job, node, ch, &[Path::Rotation]);
+    let corners = &symmetric_half(corners)[..];
     let r = Reference {
         candidates: &m.candidates,
         path: &m.path,
@@ -618,7 +664,7 @@ fn old_bytes(
 pub(super) type Rekeyed = (NodeReport, Vec<Data>, usize);
 
 /// The groups taken so far for one node, and what they add up to.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Taken {
     paths: Vec<Path>,
     keys_before: usize,
@@ -747,61 +793,140 @@ pub(super) fn rekey_node(
     let rounded = (job.opts.rotations == Rotations::Short && moving.contains(&Path::Rotation))
         .then(|| requantized(job, node, ch, budget, &corners))
         .flatten();
-    // New keys are worth placing only while they can free more than the rounded rotation
-    // (where that would be taken): placement stops beyond.
-    let worth = match &rounded {
-        Some(q) if 10 * q.bytes_after <= 9 * taken.freed(job, ch, &q.paths, q.reuses) => {
-            let beat = usize::try_from(taken.gain(q, job, ch)).unwrap_or(0);
-            (freed.saturating_sub(beat).saturating_mul(10) / 9).min(freed)
-        }
-        _ => freed,
-    };
-    let new_keys = match worth {
-        0 => None,
-        _ => placed(job, node, ch, &moving, (budget, worth), &corners, kept)?,
-    };
-    // The one that frees more first (the rounded one, which keeps the translation exactly,
-    // where they free as much), the other where it is not taken.
-    let mut offers: Vec<(Group, bool)> = new_keys.map(|g| (g, false)).into_iter().collect();
-    if let Some(q) = rounded {
-        let at = usize::from(
-            offers
-                .first()
-                .is_some_and(|(p, _)| taken.gain(&q, job, ch) < taken.gain(p, job, ch)),
-        );
-        offers.insert(at, (q, true));
-    }
-    for (g, is_rounded) in offers {
-        let before = taken.paths.len();
-        if is_rounded {
-            let mut said = Vec::new();
-            taken.offer(g, job, ch, &mut said);
+    // What a group would save where it is taken (it frees a tenth more than it writes).
+    let saves = |g: &Group, taken: &Taken| {
+        let gain = taken.gain(g, job, ch);
+        let takes = 10 * g.bytes_after <= 9 * taken.freed(job, ch, &g.paths, g.reuses);
+        if takes {
+            usize::try_from(gain).unwrap_or(0)
         } else {
-            taken.offer(g, job, ch, kept);
+            0
         }
-        if taken.paths.len() == before {
-            continue;
-        }
-        if is_rounded {
-            // What was said of the rotation staying as it was no longer holds.
-            let floats = format!("{}.rotation as floats", job.label);
-            let whole = not_smaller(job, &moving);
-            let said = kept.split_off(mark);
-            kept.extend(
-                said.into_iter()
-                    .filter(|k| !k.starts_with(&floats) && *k != whole),
-            );
-            // The translation alone, within what is left.
-            if moving.contains(&Path::Translation) {
-                let paths = [Path::Translation];
-                let budget = tolerance - taken.certified;
-                let freed = taken.freed(job, ch, &paths, None);
-                if let Some(g) = placed(job, node, ch, &paths, (budget, freed), &corners, kept)? {
-                    taken.offer(g, job, ch, kept);
+    };
+    // New keys that would free `freed` are worth placing only while they can save more than
+    // `beat`: placement stops beyond.
+    let worth =
+        |freed: usize, beat: usize| (freed.saturating_sub(beat).saturating_mul(10) / 9).min(freed);
+    let beat = rounded.as_ref().map_or(0, |q| saves(q, &taken));
+    let new_keys = match worth(freed, beat) {
+        0 => None,
+        _ => placed(
+            job,
+            node,
+            ch,
+            &moving,
+            (budget, worth(freed, beat)),
+            &corners,
+            kept,
+        )?,
+    };
+    // Each with what its placement said, where that is said only if it is taken.
+    let mut offers: Vec<(Group, Offer, Vec<String>)> = Vec::new();
+    offers.extend(new_keys.map(|g| (g, Offer::Joint, Vec::new())));
+    offers.extend(rounded.map(|g| (g, Offer::Rounded, Vec::new())));
+    // Where both move, one of them alone within the whole budget, the other's own keys kept
+    // exactly (a fast rotation beside a translation that cannot be thinned, or the reverse:
+    // one set of key times for both would need every key of the faster).
+    if moving.len() == 2 {
+        for p in [Path::Rotation, Path::Translation] {
+            let beat = offers
+                .iter()
+                .map(|o| saves(&o.0, &taken))
+                .max()
+                .unwrap_or(0);
+            let paths = [p];
+            let w = worth(taken.freed(job, ch, &paths, None), beat);
+            if w == 0 {
+                continue;
+            }
+            let mut said = Vec::new();
+            // A channel that cannot be placed alone keeps its keys: the others' stand.
+            if let Ok(Some(g)) = placed(job, node, ch, &paths, (budget, w), &corners, &mut said) {
+                if saves(&g, &taken) > beat {
+                    offers.push((g, Offer::Alone(p), said));
                 }
             }
         }
-        break;
+    }
+    // Each offer with what follows it (the other channel alone within what the offer leaves,
+    // or with 16-bit rotations the rotation rounded), in the order of what the offer alone
+    // saves (on a tie, the rounded rotation, which keeps the translation exactly, then the
+    // joint keys, on one times accessor); the plan that saves most in all is taken. A plan is
+    // worked out only where it could save more than the best so far.
+    offers.sort_by_key(|(g, o, _)| std::cmp::Reverse((taken.gain(g, job, ch), o.rank())));
+    let other_of = |o: Offer| match o {
+        Offer::Joint => None,
+        Offer::Rounded | Offer::Alone(Path::Rotation) => Some(Path::Translation),
+        Offer::Alone(_) => Some(Path::Rotation),
+    };
+    let joint_offered = offers.iter().any(|o| o.1 == Offer::Joint);
+    let mut best: Option<(Taken, Vec<String>)> = None;
+    for (g, offer, own) in offers {
+        let other = other_of(offer).filter(|o| moving.contains(o));
+        let most = taken.gain(&g, job, ch)
+            + other.map_or(0, |o| {
+                i128::try_from(taken.freed(job, ch, &[o], None)).unwrap_or(i128::MAX)
+            });
+        let saved = |t: &Taken| i128::try_from(t.saved).unwrap_or(i128::MAX);
+        if best
+            .as_ref()
+            .is_some_and(|b| saved(&b.0) >= saved(&taken) + most)
+        {
+            continue;
+        }
+        let (mut t, mut k) = (taken.clone(), kept.clone());
+        let before = t.paths.len();
+        t.offer(g, job, ch, &mut Vec::new());
+        if t.paths.len() == before {
+            continue;
+        }
+        if let Some(other) = other {
+            // What was said of the channels staying as they were no longer holds.
+            let floats = format!("{}.rotation as floats", job.label);
+            let whole = not_smaller(job, &moving);
+            let said = k.split_off(mark);
+            k.extend(
+                said.into_iter()
+                    .filter(|x| *x != whole && !x.starts_with(&floats))
+                    .chain(own),
+            );
+            // The other alone within what is left, where that is not too little to thin it
+            // (a placement that fails leaves the channel's own keys).
+            let left = tolerance - t.certified;
+            let mut follow = Vec::new();
+            let tried = offer == Offer::Rounded || left > ALONE_REST * budget;
+            if tried {
+                let paths = [other];
+                let freed = t.freed(job, ch, &paths, None);
+                let placed = placed(job, node, ch, &paths, (left, freed), &corners, &mut k);
+                follow.extend(placed.ok().flatten());
+            }
+            if other == Path::Rotation && job.opts.rotations == Rotations::Short {
+                follow.extend(requantized(job, node, ch, left, &corners));
+            }
+            follow.sort_by_key(|f| std::cmp::Reverse(t.gain(f, job, ch)));
+            match follow.into_iter().next() {
+                Some(f) => t.offer(f, job, ch, &mut k),
+                None if tried => {}
+                None => k.push(format!(
+                    "{}.{} (its own keys kept, exactly: the {} alone took the tolerance)",
+                    job.label,
+                    other.name(),
+                    t.paths.last().map_or("other", |p| p.name()),
+                )),
+            }
+        }
+        if best.as_ref().is_none_or(|b| t.saved > b.0.saved) {
+            best = Some((t, k));
+        }
+    }
+    match best {
+        Some((t, k)) => {
+            taken = t;
+            *kept = k;
+        }
+        None if joint_offered => kept.push(not_smaller(job, &moving)),
+        None => {}
     }
     if taken.samplers.is_empty() {
         return Ok(None);
