@@ -146,6 +146,20 @@ pub fn certify(
     points: &[DVec3],
     floor: f64,
 ) -> Certified {
+    certify_within(a, b, (t0, t1), points, floor, TIGHT)
+}
+
+/// [`certify`], refinement stopping once the bound is within the factor `tight` (above 1) of
+/// the largest deviation sampled: closer than [`certify`]'s 10% where a bound within 10% does
+/// not decide (the sum of a chain's bounds just above a tolerance that its samples are below).
+pub fn certify_within(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    (t0, t1): (f64, f64),
+    points: &[DVec3],
+    floor: f64,
+    tight: f64,
+) -> Certified {
     let mut cuts = a.breaks(t0, t1);
     cuts.extend(b.breaks(t0, t1));
     cuts.retain(|&c| c > t0 && c < t1);
@@ -163,7 +177,14 @@ pub fn certify(
         let seeds = (SEED_SAMPLES as f64 * share).ceil();
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let seeds = (seeds as usize).clamp(MIN_SEED_SAMPLES, SEED_SAMPLES);
-        out = out.max(certify_smooth(a, b, (w[0], w[1]), seeds, points, floor));
+        out = out.max(certify_smooth(
+            a,
+            b,
+            (w[0], w[1]),
+            seeds,
+            points,
+            (floor, tight),
+        ));
     }
     out
 }
@@ -178,7 +199,7 @@ fn certify_smooth(
     (s, e): (f64, f64),
     seeds: usize,
     points: &[DVec3],
-    floor: f64,
+    (floor, tight): (f64, f64),
 ) -> Certified {
     let mut seen = 0.0f64;
     // A first estimate of the largest deviation, so that refinement knows what tight means.
@@ -195,7 +216,7 @@ fn certify_smooth(
     // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
     let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
     let floor = floor.max(1e-12 * scale);
-    refine(a, b, s, e, points, floor, MAX_HALVINGS, &mut seen)
+    refine(a, b, s, e, points, (floor, tight), MAX_HALVINGS, &mut seen)
 }
 
 /// Samples of the first estimate over a whole interval.
@@ -212,7 +233,7 @@ fn refine(
     s: f64,
     e: f64,
     points: &[DVec3],
-    floor: f64,
+    (floor, tight): (f64, f64),
     halvings: u32,
     seen: &mut f64,
 ) -> Certified {
@@ -222,7 +243,7 @@ fn refine(
         .collect();
     let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
-    if c.bound <= floor.max(TIGHT * *seen) || halvings == 0 {
+    if c.bound <= floor.max(tight * *seen) || halvings == 0 {
         // Keys off unit norm: the same on any sub-interval, so added once refined.
         let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
         if excess > 0.0 {
@@ -232,8 +253,8 @@ fn refine(
         return c;
     }
     let m = 0.5 * (s + e);
-    let left = refine(a, b, s, m, points, floor, halvings - 1, seen);
-    let right = refine(a, b, m, e, points, floor, halvings - 1, seen);
+    let left = refine(a, b, s, m, points, (floor, tight), halvings - 1, seen);
+    let right = refine(a, b, m, e, points, (floor, tight), halvings - 1, seen);
     left.max(right)
 }
 

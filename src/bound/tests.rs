@@ -226,4 +226,21 @@ fn two_played_paths_are_bounded_too() {
         "bound {} loose against {dense}",
         c.bound
     );
+    // Refined closer (what `verify --against` does where 10% does not decide): still above
+    // the dense samples, and within 0.5% of them.
+    let close = certify_within(
+        &path(&fine),
+        &path(&coarse),
+        (0.0, 2.0),
+        &points(),
+        0.0,
+        1.002,
+    );
+    assert!(close.bound >= dense, "bound {} below {dense}", close.bound);
+    assert!(
+        close.bound <= 1.005 * dense && close.bound <= c.bound,
+        "bound {} loose against {dense} (10%: {})",
+        close.bound,
+        c.bound
+    );
 }

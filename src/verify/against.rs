@@ -13,7 +13,7 @@ use super::{
     unplayable, Baked, Channel, Outcome, VerifyError, VerifyReport, Worst,
 };
 use crate::bake::Player;
-use crate::bound::certify;
+use crate::bound::certify_within;
 use crate::bound::channels::{channel_path, LinearRotation, Track};
 use crate::io::ChannelValues;
 use crate::reduce::geometry::{self, Animated};
@@ -73,13 +73,18 @@ fn scale_track(set: &[Channel], node: usize) -> Option<Track<'_, DVec3>> {
         })
 }
 
-/// The certified bound between two plays of one animation, in scene units.
+/// How close to the samples the bound is refined at first, and where that does not decide.
+const TIGHT: f64 = 1.1;
+const CLOSE: f64 = 1.002;
+
+/// The certified bound between two plays of one animation, in scene units (refined until
+/// within `tight` of the samples, or at most `floor`).
 fn certified(
     graph: &SceneGraph,
     a: &[Channel],
     b: &[Channel],
     player: Player,
-    floor: f64,
+    (floor, tight): (f64, f64),
 ) -> (f64, f64) {
     let animated = ranges(graph, &[a, b]);
     let nodes: BTreeSet<usize> = a
@@ -128,7 +133,7 @@ fn certified(
             linear_rotation(player),
             (start, end),
         );
-        let c = certify(&pa, &pb, start, end, &corners, floor);
+        let c = certify_within(&pa, &pb, (start, end), &corners, floor, tight);
         // A point p below the node moves by its scale's change times |p| as well.
         let gap = crate::reduce::scale::gap(
             scale_track(a, n).as_ref(),
@@ -234,7 +239,12 @@ pub fn verify_against(
                 t,
             );
         }
-        let c = certified(&in_graph, &a, &b, player, 1e-3 * tolerance);
+        let mut c = certified(&in_graph, &a, &b, player, (1e-3 * tolerance, TIGHT));
+        // A bound within 10% of the samples that does not decide (a chain's sum just beyond
+        // the tolerance, its samples within), refined closer.
+        if c.0 > tolerance {
+            c = certified(&in_graph, &a, &b, player, (1e-3 * tolerance, CLOSE));
+        }
         if c.0 > cert.0 {
             cert = c;
         }
