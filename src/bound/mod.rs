@@ -30,7 +30,7 @@ use crate::motion::Side;
 /// Samples per interval of the refinement.
 const SAMPLES: usize = 16;
 /// Refinement stops once the bound is within this factor of the largest deviation sampled.
-const TIGHT: f64 = 1.1;
+pub const TIGHT: f64 = 1.1;
 
 /// A rigid motion at one time: the pose, the world angular velocity and the velocity of the
 /// origin.
@@ -160,6 +160,20 @@ pub fn certify_within(
     floor: f64,
     tight: f64,
 ) -> Certified {
+    certify_deciding(a, b, (t0, t1), points, (floor, tight), f64::INFINITY)
+}
+
+/// [`certify_within`], refined further wherever the bound is beyond `decide` while every
+/// deviation sampled is within it (a segment that its samples say passes a check at `decide`,
+/// proven so where halving can).
+pub fn certify_deciding(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    (t0, t1): (f64, f64),
+    points: &[DVec3],
+    (floor, tight): (f64, f64),
+    decide: f64,
+) -> Certified {
     let mut cuts = a.breaks(t0, t1);
     cuts.extend(b.breaks(t0, t1));
     cuts.retain(|&c| c > t0 && c < t1);
@@ -183,7 +197,7 @@ pub fn certify_within(
             (w[0], w[1]),
             seeds,
             points,
-            (floor, tight),
+            (floor, tight, decide),
         ));
     }
     out
@@ -199,7 +213,7 @@ fn certify_smooth(
     (s, e): (f64, f64),
     seeds: usize,
     points: &[DVec3],
-    (floor, tight): (f64, f64),
+    (floor, tight, decide): (f64, f64, f64),
 ) -> Certified {
     let mut seen = 0.0f64;
     // A first estimate of the largest deviation, so that refinement knows what tight means.
@@ -216,7 +230,16 @@ fn certify_smooth(
     // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
     let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
     let floor = floor.max(1e-12 * scale);
-    refine(a, b, s, e, points, (floor, tight), MAX_HALVINGS, &mut seen)
+    refine(
+        a,
+        b,
+        s,
+        e,
+        points,
+        (floor, tight, decide),
+        MAX_HALVINGS,
+        &mut seen,
+    )
 }
 
 /// Samples of the first estimate over a whole interval.
@@ -233,7 +256,7 @@ fn refine(
     s: f64,
     e: f64,
     points: &[DVec3],
-    (floor, tight): (f64, f64),
+    (floor, tight, decide): (f64, f64, f64),
     halvings: u32,
     seen: &mut f64,
 ) -> Certified {
@@ -243,7 +266,9 @@ fn refine(
         .collect();
     let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
-    if c.bound <= floor.max(tight * *seen) || halvings == 0 {
+    // Undecided: the bound beyond `decide`, every sample within it.
+    let undecided = c.bound > decide && *seen <= decide;
+    if (c.bound <= floor.max(tight * *seen) && !undecided) || halvings == 0 {
         // Keys off unit norm: the same on any sub-interval, so added once refined.
         let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
         if excess > 0.0 {
@@ -253,8 +278,26 @@ fn refine(
         return c;
     }
     let m = 0.5 * (s + e);
-    let left = refine(a, b, s, m, points, (floor, tight), halvings - 1, seen);
-    let right = refine(a, b, m, e, points, (floor, tight), halvings - 1, seen);
+    let left = refine(
+        a,
+        b,
+        s,
+        m,
+        points,
+        (floor, tight, decide),
+        halvings - 1,
+        seen,
+    );
+    let right = refine(
+        a,
+        b,
+        m,
+        e,
+        points,
+        (floor, tight, decide),
+        halvings - 1,
+        seen,
+    );
     left.max(right)
 }
 
