@@ -243,4 +243,21 @@ fn two_played_paths_are_bounded_too() {
         close.bound,
         c.bound
     );
+    // Asked to decide a check 0.1% above the dense samples (10% tightness alone leaves it
+    // undecided): halved until the bound is within it, still above them.
+    let check = 1.001 * dense;
+    let decided = certify_deciding(
+        &path(&fine),
+        &path(&coarse),
+        (0.0, 2.0),
+        &points(),
+        (0.0, TIGHT),
+        check,
+    );
+    assert!(c.bound > check, "10% already decides: {} {check}", c.bound);
+    assert!(
+        decided.bound >= dense && decided.bound <= check,
+        "bound {} against {dense}, check {check}",
+        decided.bound
+    );
 }

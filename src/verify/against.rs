@@ -13,7 +13,7 @@ use super::{
     unplayable, Baked, Channel, Outcome, VerifyError, VerifyReport, Worst,
 };
 use crate::bake::Player;
-use crate::bound::certify_within;
+use crate::bound::certify_deciding;
 use crate::bound::channels::{channel_path, LinearRotation, Track};
 use crate::io::ChannelValues;
 use crate::reduce::geometry::{self, Animated};
@@ -78,14 +78,16 @@ const TIGHT: f64 = 1.1;
 const CLOSE: f64 = 1.002;
 
 /// The certified bound between two plays of one animation, in scene units (refined until
-/// within `tight` of the samples, or at most `floor`).
+/// within `tight` of the samples, or at most `floor`, and where a node's part is beyond
+/// `room(node)` while its samples are within, further), the time near where it is largest,
+/// and each node's part (what it moves a point below it by, as chains add it up).
 fn certified(
     graph: &SceneGraph,
-    a: &[Channel],
-    b: &[Channel],
+    (a, b): (&[Channel], &[Channel]),
     player: Player,
     (floor, tight): (f64, f64),
-) -> (f64, f64) {
+    room: &dyn Fn(usize) -> f64,
+) -> (f64, f64, Vec<(usize, f64)>) {
     let animated = ranges(graph, &[a, b]);
     let nodes: BTreeSet<usize> = a
         .iter()
@@ -133,7 +135,6 @@ fn certified(
             linear_rotation(player),
             (start, end),
         );
-        let c = certify_within(&pa, &pb, (start, end), &corners, floor, tight);
         // A point p below the node moves by its scale's change times |p| as well.
         let gap = crate::reduce::scale::gap(
             scale_track(a, n).as_ref(),
@@ -141,14 +142,18 @@ fn certified(
             super::certified::rest_scale(graph, n),
         );
         let reach = geometry::unscaled_reach(graph, n, &animated);
-        let v = (c.bound + gap * reach) * geometry::stretch(graph, n, &animated);
+        let stretch = geometry::stretch(graph, n, &animated);
+        // What `room` leaves the node's own bound.
+        let decide = room(n) / stretch - gap * reach;
+        let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);
+        let v = (c.bound + gap * reach) * stretch;
         if v > worst.0 {
             worst = (v, c.bound_time);
         }
         values.push((n, v));
     }
     let total = geometry::chain_total(graph, &values);
-    (total, worst.1)
+    (total, worst.1, values)
 }
 
 /// Compares every animation of `output` (or those named) with the same animation of `input`.
@@ -239,14 +244,20 @@ pub fn verify_against(
                 t,
             );
         }
-        let mut c = certified(&in_graph, &a, &b, player, (1e-3 * tolerance, TIGHT));
+        let floor = 1e-3 * tolerance;
+        let none = |_: usize| f64::INFINITY;
+        let mut c = certified(&in_graph, (&a, &b), player, (floor, TIGHT), &none);
         // A bound within 10% of the samples that does not decide (a chain's sum just beyond
-        // the tolerance, its samples within), refined closer.
+        // the tolerance, its samples within): refined closer, and each node's further where
+        // it is beyond what the others' first bounds leave it along its chains while its
+        // samples are not.
         if c.0 > tolerance {
-            c = certified(&in_graph, &a, &b, player, (1e-3 * tolerance, CLOSE));
+            let first = c.2.clone();
+            let room = |n: usize| tolerance - geometry::chain_others(&in_graph, &first, n);
+            c = certified(&in_graph, (&a, &b), player, (floor, CLOSE), &room);
         }
         if c.0 > cert.0 {
-            cert = c;
+            cert = (c.0, c.1);
         }
     }
     let outcome = Outcome::of(&problems, worst.0, cert.0, tolerance);
