@@ -1845,6 +1845,13 @@ fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
     assert_eq!(kt, 181, "{r}");
     assert!(kr * 3 < 181, "{kr} rotation keys: {r}");
     assert_eq!(a["keys_after"], 181 + kr as u64, "{r}");
+    // The summary says why the translation stays, and nothing of the rotation staying.
+    let said = a["kept"].to_string();
+    assert!(
+        said.contains("spin.translation (its own keys kept, exactly"),
+        "{said}"
+    );
+    assert!(!said.contains("spin.rotation"), "{said}");
     // The times and translations stay; the rotation's keys are new, with their own times.
     assert_eq!(a["bytes_before"], 181 * (4 + 12 + 16), "{r}");
     assert_eq!(

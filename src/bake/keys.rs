@@ -57,8 +57,9 @@ const PIECE_SAMPLES: usize = 1;
 const SPAN_SAMPLES: usize = 4;
 /// How much wider than the tolerance the segments of the straddled LINEAR placements are
 /// placed (straddling halves a segment's deviation at best): first the middle one, then the
-/// wider, and the narrower only where the wider did no better. On the paper's motions the best
-/// is 1.9, on the long input's faster ones (a rotation placed alone) 1.7 and 1.5.
+/// wider where the final check is predicted to split few of its keys ([`FEW_SPLITS`]), else
+/// the narrower. On the paper's motions the best is 1.9, on the long input's faster ones (a
+/// rotation placed alone) 1.7 and 1.5.
 const SHIFT_WIDEN: Widths = Widths {
     middle: 1.7,
     wider: 1.9,
@@ -303,6 +304,16 @@ fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
     }
 }
 
+/// A key's translation as it is stored; one that is not written (a rotation placed alone)
+/// plays the reference's own, exactly.
+fn stored_translation(job: &KeyJob, v: DVec3) -> DVec3 {
+    if job.writes_translation {
+        f32_vec3(v)
+    } else {
+        v
+    }
+}
+
 /// The key at time `t` as it would be stored, with its rotation's sign chosen to continue
 /// `prev` (and tangents of the same sign).
 pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> StoredKey {
@@ -318,7 +329,7 @@ pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> Sto
         }
         return StoredKey {
             time: f32_of(t),
-            translation: f32_vec3(translation),
+            translation: stored_translation(job, translation),
             rotation: stored_rotation(job, q),
             in_tangent: (DVec3::ZERO, DVec4::ZERO),
             out_tangent: (DVec3::ZERO, DVec4::ZERO),
@@ -362,7 +373,7 @@ pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> Sto
     };
     StoredKey {
         time: f32_of(t),
-        translation: f32_vec3(before.translation),
+        translation: stored_translation(job, before.translation),
         rotation: stored_rotation(job, q),
         in_tangent: (f32_vec3(tin.0), f32_vec4(tin.1)),
         out_tangent: (f32_vec3(tout.0), f32_vec4(tout.1)),

@@ -863,10 +863,11 @@ pub(super) fn rekey_node(
     let mut best: Option<(Taken, Vec<String>)> = None;
     for (g, offer, own) in offers {
         let other = other_of(offer).filter(|o| moving.contains(o));
-        let most = taken.gain(&g, job, ch)
-            + other.map_or(0, |o| {
-                i128::try_from(taken.freed(job, ch, &[o], None)).unwrap_or(i128::MAX)
-            });
+        // At most what the offer and the other channel free together (a times accessor they
+        // share is freed only with both), less what the offer writes.
+        let both: Vec<Path> = g.paths.iter().copied().chain(other).collect();
+        let most = i128::try_from(taken.freed(job, ch, &both, g.reuses)).unwrap_or(i128::MAX)
+            - i128::try_from(g.bytes_after).unwrap_or(i128::MAX);
         let saved = |t: &Taken| i128::try_from(t.saved).unwrap_or(i128::MAX);
         if best
             .as_ref()
@@ -893,27 +894,53 @@ pub(super) fn rekey_node(
             // The other alone within what is left, where that is not too little to thin it
             // (a placement that fails leaves the channel's own keys).
             let left = tolerance - t.certified;
-            let mut follow = Vec::new();
+            // Each follow-up with what its placement said, said only where it is taken.
+            let mut follow: Vec<(Group, Vec<String>)> = Vec::new();
+            let mut failed = None;
             let tried = offer == Offer::Rounded || left > ALONE_REST * budget;
             if tried {
                 let paths = [other];
                 let freed = t.freed(job, ch, &paths, None);
-                let placed = placed(job, node, ch, &paths, (left, freed), &corners, &mut k);
-                follow.extend(placed.ok().flatten());
+                let mut said = Vec::new();
+                match placed(job, node, ch, &paths, (left, freed), &corners, &mut said) {
+                    Ok(Some(f)) => follow.push((f, said)),
+                    Ok(None) => {}
+                    Err(e) => {
+                        failed = Some(format!(
+                            "{}.{} (its own keys kept, exactly: {e})",
+                            job.label,
+                            other.name()
+                        ));
+                    }
+                }
             }
             if other == Path::Rotation && job.opts.rotations == Rotations::Short {
-                follow.extend(requantized(job, node, ch, left, &corners));
+                follow.extend(requantized(job, node, ch, left, &corners).map(|q| (q, Vec::new())));
             }
-            follow.sort_by_key(|f| std::cmp::Reverse(t.gain(f, job, ch)));
-            match follow.into_iter().next() {
-                Some(f) => t.offer(f, job, ch, &mut k),
-                None if tried => {}
-                None => k.push(format!(
-                    "{}.{} (its own keys kept, exactly: the {} alone took the tolerance)",
-                    job.label,
-                    other.name(),
-                    t.paths.last().map_or("other", |p| p.name()),
-                )),
+            follow.sort_by_key(|f| std::cmp::Reverse(t.gain(&f.0, job, ch)));
+            let mut followed = false;
+            for (f, said) in follow {
+                let before = t.paths.len();
+                t.offer(f, job, ch, &mut Vec::new());
+                if t.paths.len() > before {
+                    k.extend(said);
+                    followed = true;
+                    break;
+                }
+            }
+            if !followed {
+                k.push(if let Some(why) = failed {
+                    why
+                } else if tried {
+                    not_smaller(job, &[other])
+                } else {
+                    format!(
+                        "{}.{} (its own keys kept, exactly: the {} alone took the tolerance)",
+                        job.label,
+                        other.name(),
+                        t.paths.last().map_or("other", |p| p.name()),
+                    )
+                });
             }
         }
         if best.as_ref().is_none_or(|b| t.saved > b.0.saved) {
