@@ -20,7 +20,7 @@ export RUSTC_BOOTSTRAP=1
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked --quiet
 cd "$here"
 # Seeds: the fixture specs and meshes.
-mkdir -p "$corpus/spec" "$corpus/bake_verify" "$corpus/obj" "$corpus/gltf"
+mkdir -p "$corpus/spec" "$corpus/bake_verify" "$corpus/obj" "$corpus/gltf" "$corpus/reduce"
 for f in ../fixtures/paper/*.json ../fixtures/hierarchy_targets.json ../bench/specs/*.json; do
   cp "$f" "$corpus/spec/"
   { printf '\0'; cat "$f"; } >"$corpus/bake_verify/0_$(basename "$f")"
@@ -34,9 +34,12 @@ cp ../fixtures/hierarchy.glb ../tests/bad/*.glb "$corpus/gltf/"
 # shape-key exports, gltfpack's quantized and meshopt outputs, glTF-Transform's Draco, and
 # hand-written instancing, quantization and a required texture extension.
 cp seeds/gltf/*.glb "$corpus/gltf/"
+# Animated files for reduce: ratmotion's bakes of the hierarchy (adaptive and dense at 24 fps),
+# the test's circle beside a swing, gltfpack's meshopt-compressed keys, the hierarchy itself.
+cp seeds/reduce/*.glb seeds/gltf/fig5_dense60_gltfpack_cc.glb ../fixtures/hierarchy.glb "$corpus/reduce/"
 cargo fuzz build --release --debug-assertions 2>&1 | tail -1
 status=0
-for t in spec obj gltf bake_verify; do
+for t in spec obj gltf bake_verify reduce; do
   echo "== fuzz $t ($mode)"
   if ! cargo fuzz run --release --debug-assertions "$t" "$corpus/$t" -- "${limits[@]}" -max_len=65536 -rss_limit_mb=4096 2>"$here/$t.log"; then
     status=1

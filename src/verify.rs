@@ -448,7 +448,10 @@ fn check_input(input: &AccessorInfo, times: &[f64], problems: &mut Vec<String>) 
     if times.first().is_some_and(|&t| t < 0.0) {
         problems.push("a sampler input is negative".into());
     }
-    if times.windows(2).any(|w| w[1] <= w[0]) {
+    if times
+        .windows(2)
+        .any(|w| w[1] <= w[0] || w[1].is_nan() || w[0].is_nan())
+    {
         problems.push(NOT_INCREASING.into());
     }
     let min = input.min.as_ref().and_then(|v| v.first().copied());
@@ -560,7 +563,11 @@ fn locate(times: &[f64], t: f64) -> (usize, f64, f64) {
     if t >= times[n - 1] {
         return (n - 1, 0.0, 1.0);
     }
-    let k = times.partition_point(|&x| x <= t) - 1;
+    // Times that do not increase (a problem said) play from a segment all the same.
+    let k = times
+        .partition_point(|&x| x <= t)
+        .saturating_sub(1)
+        .min(n - 2);
     let td = times[k + 1] - times[k];
     (k, (t - times[k]) / td, td)
 }

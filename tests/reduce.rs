@@ -515,6 +515,34 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.contains("no animations"), "{e}");
     assert!(!out.exists());
+    // A rotation key of length nearly zero (found by fuzzing reduce: it was kept as it was, a
+    // key no player can turn by): refused with its place.
+    let (times, mut rot) = swing(31);
+    for x in &mut rot[4 * 12..4 * 13] {
+        *x *= 1e-12;
+    }
+    let zero = d.join("zero_key.glb");
+    hand_made(
+        &zero,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let o = bin()
+        .arg("reduce")
+        .arg(&zero)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("zero_key.glb") && e.contains("channels[0]: rotation key 12 is not a unit"),
+        "{e}"
+    );
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    assert!(!out.exists());
 }
 
 #[test]
@@ -1881,4 +1909,50 @@ fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
         bytes(&jo, &bo, s["output"].as_u64().unwrap()),
         bytes(&ji, &bi, 2)
     );
+}
+
+#[test]
+fn key_times_with_nan_are_refused_or_flagged_never_a_panic() {
+    // Found by fuzzing reduce then `verify --against`: a NaN key time passed the check that
+    // times increase (every comparison with NaN is false) and the playback's search then
+    // underflowed. `reduce` refuses it with its place; `verify --against` says the problem.
+    let d = dir("nan_time");
+    let input = d.join("nan_time.glb");
+    let (mut times, rot) = swing(31);
+    times[7] = f32::NAN;
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let o = bin()
+        .arg("reduce")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("channels[0]: the key times do not increase"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let o = bin()
+        .arg("verify")
+        .arg(&input)
+        .arg("--against")
+        .arg(&input)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    assert!(matches!(o.status.code(), Some(1 | 2)), "{text}");
 }

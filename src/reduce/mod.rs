@@ -45,6 +45,9 @@ pub struct ReduceOptions {
     pub animations: Vec<String>,
 }
 
+/// How far from 1 a rotation key's length may be (the glTF validator's threshold).
+const UNIT_OFF: f64 = 0.00769;
+
 /// Why a re-keying failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReduceError {
@@ -75,6 +78,22 @@ pub enum ReduceError {
         animation: usize,
         /// Channel index.
         channel: usize,
+    },
+    /// A rotation key that is not a unit quaternion.
+    #[error(
+        "animations[{animation}].channels[{channel}]: rotation key {key} is not a unit \
+         quaternion (its length is {length:e}; glTF requires unit rotations, the validator \
+         allows 0.00769 off), so the animation has no one playback to keep"
+    )]
+    Rotation {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+        /// The key.
+        key: usize,
+        /// Its length.
+        length: f64,
     },
     /// Keys could not meet the tolerance.
     #[error("animations[{animation}] `{name}`, node `{node}`: {source}")]
@@ -379,13 +398,35 @@ pub(crate) fn node_channels(
     };
     for (c, info) in view.animations[a].channels.iter().enumerate() {
         let data = view.channel_data(bin, a, c)?;
-        if data.times.windows(2).any(|w| w[1] <= w[0]) {
+        if data
+            .times
+            .windows(2)
+            .any(|w| w[1] <= w[0] || w[1].is_nan() || w[0].is_nan())
+        {
             return Err(ReduceError::Times {
                 animation: a,
                 channel: c,
             });
         }
         let s = sampling(info.interpolation);
+        if let ChannelValues::Rotation(v) = &data.values {
+            // The values (CUBICSPLINE: between their tangents), as the validator checks them.
+            let (offset, per) = if s == Sampling::Cubic { (1, 3) } else { (0, 1) };
+            let off = v
+                .iter()
+                .skip(offset)
+                .step_by(per)
+                .enumerate()
+                .find(|(_, q)| (q.length() - 1.0).abs() > UNIT_OFF || q.length().is_nan());
+            if let Some((key, q)) = off {
+                return Err(ReduceError::Rotation {
+                    animation: a,
+                    channel: c,
+                    key,
+                    length: q.length(),
+                });
+            }
+        }
         let node = info.node;
         if node >= n || data.times.is_empty() {
             continue;

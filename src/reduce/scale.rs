@@ -101,7 +101,10 @@ fn value_at(c: &Track<DVec3>, t: f64, before: bool) -> DVec3 {
             c.values[n - 1]
         };
     }
-    let k = ts.partition_point(|&x| x <= t) - 1;
+    let k = ts
+        .partition_point(|&x| x <= t)
+        .saturating_sub(1)
+        .min(n.saturating_sub(2));
     match c.sampling {
         Sampling::Step => {
             if before && ts[k] == t && k > 0 {

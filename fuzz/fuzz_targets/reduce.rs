@@ -1,0 +1,68 @@
+//! `reduce` on any glTF/GLB that loads (its meshopt-compressed keys decoded, as the command
+//! does), with LINEAR, LINEAR with 16-bit rotations or CUBICSPLINE keys (by the input's length),
+//! then `verify --against` of what it wrote against the input: re-keying never panics, what it
+//! writes is a document the view reads, and where the input passes `verify --against` itself,
+//! the output plays within the tolerance on samples (its certified bound may at most be
+//! unproven by verify's own, never beyond).
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use ratmotion::bake::{Interpolation, Player, Rotations};
+use ratmotion::reduce::{reduce, ReduceOptions};
+use ratmotion::verify::{verify_against, Baked, Outcome};
+
+fuzz_target!(|data: &[u8]| {
+    let path = std::path::Path::new("fuzz.glb");
+    let Ok(mut loaded) = ratmotion::io::from_bytes(data, path) else {
+        return;
+    };
+    if loaded.decode_animations(path).is_err() {
+        return;
+    }
+    let Ok(graph) = loaded.scene_graph(path) else {
+        return;
+    };
+    let (interpolation, rotations) = match data.len() % 3 {
+        0 => (Interpolation::Linear, Rotations::Float),
+        1 => (Interpolation::Linear, Rotations::Short),
+        _ => (Interpolation::Cubic, Rotations::Float),
+    };
+    let opts = ReduceOptions {
+        tolerance: None,
+        interpolation,
+        player: Player::Gltf,
+        rotations,
+        animations: Vec::new(),
+    };
+    // No animations, a tolerance f32 cannot hold, keys it cannot read: errors, fine.
+    let Ok((doc, report)) = reduce(loaded.document.clone(), &loaded.view, &graph, &opts) else {
+        return;
+    };
+    assert!(report.tolerance.is_finite() && report.tolerance > 0.0);
+    let view = ratmotion::GltfView::new(&doc).expect("reduce writes a document the view reads");
+    let out = Baked {
+        view: &view,
+        bin: &doc.bin,
+    };
+    let input = Baked {
+        view: &loaded.view,
+        bin: &loaded.document.bin,
+    };
+    // An input that verify --against does not pass against itself (a problem of its own that
+    // the keys kept carry over, such as times whose min/max are not exact) is no oracle.
+    let tolerance = Some(report.tolerance);
+    match verify_against(input, input, &[], tolerance, Player::Gltf) {
+        Ok(v) if v.outcome == Outcome::Within => {}
+        _ => return,
+    }
+    let Ok(v) = verify_against(out, input, &[], tolerance, Player::Gltf) else {
+        return; // what verify --against cannot compare (another node tree): said, fine
+    };
+    assert!(
+        v.outcome != Outcome::Beyond,
+        "re-keyed beyond the tolerance: sampled {} > {} ({:?}); reduce said certified {}",
+        v.max_error,
+        v.tolerance,
+        v.problems,
+        report.animations.iter().map(|a| a.certified_error).fold(0.0, f64::max)
+    );
+});
