@@ -1593,15 +1593,9 @@ fn verify_against_refuses_a_file_without_animations_and_another_node_tree() {
     }
 }
 
-#[test]
-fn keys_too_dense_to_thin_on_the_input_are_halved_by_straddling() {
-    // A translation round a circle keyed at 30 fps: each key lies 1.5 tolerances off the chord
-    // of its neighbours, so no subset of the input's own keys plays within the tolerance (any
-    // dropped key is missed by that much), and keys on its playback keep most of them (130 of
-    // 181 before straddling was tried here). Keys moved off the circle by half the sag
-    // straddle it: about every other key goes (88), and the round trip stays within.
-    let d = dir("straddled_circle");
-    let input = d.join("circle.glb");
+/// Times at 30 fps over 6 s and a translation round the unit circle keyed at them (half a
+/// turn a second), with the least distance of a key from its neighbours' chord.
+fn circle() -> (Vec<f32>, Vec<f32>, f64) {
     let (fps, omega) = (30.0f64, std::f64::consts::PI);
     let times: Vec<f32> = (0..=180).map(|i| (f64::from(i) / fps) as f32).collect();
     let tr: Vec<f32> = times
@@ -1611,16 +1605,29 @@ fn keys_too_dense_to_thin_on_the_input_are_halved_by_straddling() {
             [a.cos() as f32, a.sin() as f32, 0.0]
         })
         .collect();
+    let p = |i: usize| DVec3::new(f64::from(tr[3 * i]), f64::from(tr[3 * i + 1]), 0.0);
+    let depth = (1..times.len() - 1)
+        .map(|i| (p(i) - 0.5 * (p(i - 1) + p(i + 1))).length())
+        .fold(f64::INFINITY, f64::min);
+    (times, tr, depth)
+}
+
+#[test]
+fn keys_too_dense_to_thin_on_the_input_are_halved_by_straddling() {
+    // A translation round a circle keyed at 30 fps: each key lies 1.5 tolerances off the chord
+    // of its neighbours, so no subset of the input's own keys plays within the tolerance (any
+    // dropped key is missed by that much), and keys on its playback keep most of them (130 of
+    // 181 before straddling was tried here). Keys moved off the circle by half the sag
+    // straddle it: about every other key goes (88), and the round trip stays within.
+    let d = dir("straddled_circle");
+    let input = d.join("circle.glb");
+    let (times, tr, depth) = circle();
     hand_made(
         &input,
         json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}}]),
         json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
         &[(times.clone(), "SCALAR", true), (tr.clone(), "VEC3", false)],
     );
-    let p = |i: usize| DVec3::new(f64::from(tr[3 * i]), f64::from(tr[3 * i + 1]), 0.0);
-    let depth = (1..times.len() - 1)
-        .map(|i| (p(i) - 0.5 * (p(i - 1) + p(i + 1))).length())
-        .fold(f64::INFINITY, f64::min);
     let tolerance = depth / 1.5;
     let out = d.join("out.glb");
     let tol = format!("{tolerance:e}");
@@ -1819,18 +1826,12 @@ fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
     // translation kept exactly, frees most of the rotation's bytes.
     let d = dir("rotation_alone");
     let input = d.join("circle_swing.glb");
-    let (fps, omega) = (30.0f64, std::f64::consts::PI);
-    let times: Vec<f32> = (0..=180).map(|i| (f64::from(i) / fps) as f32).collect();
-    let tr: Vec<f32> = times
-        .iter()
-        .flat_map(|&t| {
-            let a = omega * f64::from(t);
-            [a.cos() as f32, a.sin() as f32, 0.0]
-        })
-        .collect();
+    let (times, tr, depth) = circle();
     let rot: Vec<f32> = times
         .iter()
-        .flat_map(|&t| quat_z((0.5 * (0.4 * omega * f64::from(t)).sin()).to_degrees()))
+        .flat_map(|&t| {
+            quat_z((0.5 * (0.4 * std::f64::consts::PI * f64::from(t)).sin()).to_degrees())
+        })
         .collect();
     hand_made(
         &input,
@@ -1844,10 +1845,6 @@ fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
             (rot, "VEC4", false),
         ],
     );
-    let p = |i: usize| DVec3::new(f64::from(tr[3 * i]), f64::from(tr[3 * i + 1]), 0.0);
-    let depth = (1..times.len() - 1)
-        .map(|i| (p(i) - 0.5 * (p(i - 1) + p(i + 1))).length())
-        .fold(f64::INFINITY, f64::min);
     let tolerance = depth / 4.0;
     let tol = format!("{tolerance:e}");
     let out = d.join("out.glb");
