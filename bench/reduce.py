@@ -4,7 +4,9 @@
 `gltf-transform resample` and `gltf-transform optimize`, side by side in one run. Inputs: ratmotion's dense 240 fps bakes of
 the paper's figures (made by the key benchmark) and a long animation made here (60 s, 50
 animated nodes, keys at 30 fps). Every output is measured by `ratmotion verify OUT --against IN`
-(sampled maximum and certified bound) against the tolerance (1e-4 of the scene's diagonal).
+(sampled maximum and certified bound) against the tolerance (1e-4 of the scene's diagonal),
+and against the input's key floors (bench/floor.py: what no re-keying within the tolerance can
+go below); an output certified within but below a floor on some channel fails the run.
 Writes bench/REDUCE.md.
 
     python3 bench/reduce.py RATMOTION [--smoke]
@@ -20,6 +22,8 @@ import time
 from pathlib import Path
 
 here = Path(__file__).resolve().parent
+sys.path.insert(0, str(here))
+import floor  # noqa: E402
 bin_ = sys.argv[1]
 smoke = "--smoke" in sys.argv
 work = here / "work" / "reduce"
@@ -117,6 +121,37 @@ def animation_stats(path):
     return keys, bytes_
 
 
+def channel_keys(path):
+    """(animation, node, path) -> (interpolation, keys) of every channel of the file."""
+    data = path.read_bytes()
+    n = struct.unpack("<I", data[12:16])[0]
+    j = json.loads(data[20:20 + n])
+    out = {}
+    for i, a in enumerate(j.get("animations", [])):
+        for c in a["channels"]:
+            s = a["samplers"][c["sampler"]]
+            t = c.get("target", {})
+            if "node" in t:
+                out[(a.get("name", f"animations[{i}]"), t["node"], t.get("path"))] = (
+                    s.get("interpolation", "LINEAR"), j["accessors"][s["input"]]["count"])
+    return out
+
+
+def below_floor(out, floors):
+    """The channels of `out` with fewer keys than their floor (LINEAR, or CUBICSPLINE for
+    translations), as (channel, keys, floor)."""
+    bad = []
+    for ch, (interp, keys) in channel_keys(out).items():
+        f = floors.get(ch, {}).get({"LINEAR": "linear", "CUBICSPLINE": "cubic"}.get(interp, ""), 0)
+        if keys < f:
+            bad.append((ch, keys, f))
+    return bad
+
+
+def floor_total(floors, kind):
+    return sum(v.get(kind, 0) for v in floors.values())
+
+
 def against(out, inp):
     r = subprocess.run([bin_, "verify", str(out), "--against", str(inp), "--json"],
                        capture_output=True, text=True)
@@ -128,6 +163,9 @@ def against(out, inp):
         why = r.stderr.strip().removeprefix("ratmotion: error: ").removeprefix(f"{out}: ").split(";")[0]
         return math.inf, math.inf, math.nan, f"verify exit {r.returncode}: {why}"
 
+
+# The floors first, on inputs whose floors are known by construction.
+floor.self_test(str(work))
 
 inputs = []
 figs = ["fig1a", "fig5"] if smoke else ["fig1a", "fig1b", "fig2a", "fig2b", "fig3a", "fig3b", "fig4", "fig5", "fig6"]
@@ -159,9 +197,11 @@ inputs.append(("long (60 s, 50 nodes)" if not smoke else "long (smoke: 6 s, 5 no
 
 rates = [15, 30, 60] if smoke else [10, 15, 24, 30, 60, 120, 240]
 rows = []
+faults = []
 for name, inp in inputs:
     k0, b0 = animation_stats(inp)
     results = []
+    state = {}  # the input's floors, once a verify has given the tolerance
 
     def record(tool, out, dt, ok_run):
         if not ok_run:
@@ -170,6 +210,14 @@ for name, inp in inputs:
         k, b = animation_stats(out)
         e, c, tol, outcome = against(out, inp)
         results.append((tool, k, b, e, c, tol, outcome, dt))
+        if "floors" not in state and math.isfinite(tol):
+            state["floors"] = floor.floors(inp, tol)
+        floors = state.get("floors")
+        # What is certified within has at least the keys no re-keying can do without: a channel
+        # below its floor is a fault of the bound or of the floor.
+        if outcome == "within" and floors is not None:
+            for ch, keys, f in below_floor(out, floors):
+                faults.append(f"{name}: {tool}: {ch} has {keys} keys, below its floor {f}")
 
     for interp, extra in [("linear", []), ("linear", ["--rotations", "short"]), ("cubic", [])]:
         tag = interp + ("_short" if extra else "")
@@ -217,7 +265,7 @@ for name, inp in inputs:
                    "--join", "false", "--instance", "false", "--simplify", "false", "--palette", "false",
                    "--texture-compress", "false", "--prune", "false", "--weld", "false"])
     record("gltf-transform optimize", out, dt, r.returncode == 0)
-    rows.append((name, k0, b0, results, passing, lowest))
+    rows.append((name, k0, b0, results, passing, lowest, state.get("floors", {})))
     print(name, k0, b0, passing, flush=True)
     for x in results:
         print("   ", x, flush=True)
@@ -230,7 +278,7 @@ lines = ["# Re-keying existing animations (issue #13)", "",
          "until one meets the tolerance (its sampled maximum within it), then every integer rate between "
          "the last failing one and it, upward: the first that passes is gltfpack's lowest passing rate "
          "(the grid's failing rates are shown, the integer rates that fail are not).", ""]
-for name, k0, b0, results, passing, lowest in rows:
+for name, k0, b0, results, passing, lowest, floors in rows:
     lines += [f"## {name}: {k0} keys, {b0} bytes of animation data", "",
               "| tool | keys | bytes | sampled error | certified | tolerance | verify | time (s) |",
               "|---|---|---|---|---|---|---|---|"]
@@ -239,33 +287,56 @@ for name, k0, b0, results, passing, lowest in rows:
     lines.append("")
     lines.append(f"Lowest passing gltfpack rate: {passing if passing else 'none tried'}.")
     lines.append("")
+    if floors:
+        lin_f, cub_f = floor_total(floors, "linear"), floor_total(floors, "cubic")
+        lines.append(f"Floors (`bench/floor.py`, over the {len(floors)} channels given one): no re-keying "
+                     f"within the tolerance has fewer than {lin_f} LINEAR keys or {cub_f} CUBICSPLINE "
+                     f"translation keys there.")
+    else:
+        lines.append("Floors: no channel is given one (skinned meshes or moving ancestors).")
+    lines.append("")
 
 # The issue's targets as ratios to gltfpack's lowest passing rate: LINEAR keys (at most 0.5 in
 # total), CUBICSPLINE keys (at most 0.1), bytes with 16-bit rotations (at most 0.5), and on the
-# long input the wall time (at most 5x).
+# long input the wall time (at most 5x); beside them, the floors' ratios: what no re-keying
+# within the tolerance can go below.
 lines += ["## Against gltfpack's lowest passing rate", "",
           "Ratios of ratmotion's figure to gltfpack's at its lowest passing integer `-af` rate, per input "
           "with such a rate and in total over them (targets: LINEAR keys 0.5, CUBICSPLINE keys 0.1, "
-          "bytes with `--rotations short` 0.5, wall time on the long input 5).", "",
-          "| input | gltfpack rate | LINEAR keys | CUBICSPLINE keys | `--rotations short` bytes | time, LINEAR |",
-          "|---|---|---|---|---|---|"]
-sums = [0, 0, 0, 0, 0]  # LINEAR keys, CUBICSPLINE keys, 16-bit bytes; gltfpack's keys, bytes
-for name, k0, b0, results, passing, lowest in rows:
+          "bytes with `--rotations short` 0.5, wall time on the long input 5). The floors' columns: the "
+          "keys that no re-keying within the tolerance can do without (`bench/floor.py`; channels it "
+          "gives no floor count 0, CUBICSPLINE rotations among them), as a ratio to the same keys of "
+          "gltfpack's.", "",
+          "| input | gltfpack rate | LINEAR keys | floor | CUBICSPLINE keys | floor | `--rotations short` bytes | time, LINEAR |",
+          "|---|---|---|---|---|---|---|---|"]
+sums = [0, 0, 0, 0, 0, 0, 0]  # LINEAR, CUBICSPLINE keys, 16-bit bytes; gltfpack's keys, bytes; floors
+for name, k0, b0, results, passing, lowest, floors in rows:
     if lowest is None:
-        lines.append(f"| {name} | none passes | | | | |")
+        lines.append(f"| {name} | none passes | | | | | | |")
         continue
     by = {x[0]: x for x in results}
     lin, short, cub = (by["ratmotion reduce linear"], by["ratmotion reduce linear --rotations short"],
                        by["ratmotion reduce cubic"])
     g = results[lowest]
     if None in (lin[1], short[2], cub[1], g[1]):
-        lines.append(f"| {name} | {passing} | a run failed | | | |")
+        lines.append(f"| {name} | {passing} | a run failed | | | | | |")
         continue
-    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2]])]
-    lines.append(f"| {name} | {passing} | {lin[1] / g[1]:.2f} | {cub[1] / g[1]:.3f} | {short[2] / g[2]:.2f} | "
-                 f"{lin[7] / max(g[7], 1e-9):.1f}x |")
+    lin_f, cub_f = floor_total(floors, "linear"), floor_total(floors, "cubic")
+    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2], lin_f, cub_f])]
+    lines.append(f"| {name} | {passing} | {lin[1] / g[1]:.2f} | {lin_f / g[1]:.2f} | {cub[1] / g[1]:.3f} | "
+                 f"{cub_f / g[1]:.3f} | {short[2] / g[2]:.2f} | {lin[7] / max(g[7], 1e-9):.1f}x |")
 if sums[3]:
-    lines.append(f"| in total | | {sums[0] / sums[3]:.2f} | {sums[1] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | |")
+    lines.append(f"| in total | | {sums[0] / sums[3]:.2f} | {sums[5] / sums[3]:.2f} | {sums[1] / sums[3]:.3f} | "
+                 f"{sums[6] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | |")
 lines.append("")
+lines += ["## Floors checked", "",
+          "Every output that `verify --against` certifies within has, on each channel given a floor, at "
+          "least the floor's keys (a channel below it would be a fault of the certified bound or of the "
+          "floor): " + ("so it is here." if not faults else "NOT SO:"), ""]
+lines += [f"- {f}" for f in faults]
+if faults:
+    lines.append("")
 (work.parent / "REDUCE.smoke.md" if smoke else here / "REDUCE.md").write_text("\n".join(lines))
 print("\n".join(lines))
+if faults:
+    sys.exit("bench/reduce.py: outputs certified within have fewer keys than their floors")
