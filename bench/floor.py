@@ -20,9 +20,10 @@ sides, so the errors add up). Where the input's own difference is larger, the ou
 key strictly inside the window; the fewest points that fall inside every such window is the
 channel's floor (found exactly, greedily by the windows' right ends).
 
-What bounds the error `e` and the angle `a`: every vertex the node draws (its mesh's and those
-of its descendants that no channel of the animation moves) is within the tolerance `T` of the
-input's, in world space. So, with `s` the smallest stretch of the node's parent's world
+What bounds the error `e` and the angle `a`: every vertex the node moves (its mesh's and those
+of its descendants that no channel of the animation moves; every entry of their POSITION
+accessors, as `verify`'s boxes take them, referenced by the indices or not) is within the
+tolerance `T` of the input's, in world space. So, with `s` the smallest stretch of the node's parent's world
 transform (a parent that no channel moves; nodes with a moving ancestor or a moving scale get
 no floor here):
 - the node's origin is within `T / s + 2 d` of the input's, where `d` is the distance from the
@@ -33,7 +34,8 @@ no floor here):
   `2 sin(b / 2) |u x (y - y')|`, so `b <= 2 asin(T / (s rho))`, `rho` the least, over axes, of
   the largest `|u x (y - y')|` (found by branch and bound, with the bound's own slack).
 The floor holds for any output that animates the same channels of the same nodes, played by the
-glTF rules; it says nothing of channels it gives no floor (counted as 0).
+glTF rules; it says nothing of channels it gives no floor (counted as 0), nor of animations
+with a channel that names no node (`KHR_animation_pointer`), which get none.
 """
 import bisect
 import json
@@ -257,6 +259,9 @@ def least_spread(points):
     cells = [(f, (i + 0.5) / 4 * 2 - 1, (j + 0.5) / 4 * 2 - 1, 0.25)
              for f in range(6) for i in range(4) for j in range(4)]
     best = math.inf
+    # The least bound of the cells left out: the minimum is at least the least of it and of
+    # the bounds of the cells still in play.
+    dropped = math.inf
     for _ in range(12):
         scored = []
         for f, s, t, h in cells:
@@ -264,23 +269,28 @@ def least_spread(points):
             best = min(best, v)
             scored.append((v - big * math.sqrt(2) * h, (f, s, t, h)))
         lower = min(x for x, _ in scored)
-        if lower >= 0.99 * best:
-            return max(lower, 0.0)
+        if min(lower, dropped) >= 0.99 * best:
+            return max(min(lower, dropped), 0.0)
+        dropped = min([dropped] + [x for x, _ in scored if x >= 0.99 * best])
         cells = [(f, s + ds * h / 2, t + dt * h / 2, h / 2) for x, (f, s, t, h) in scored
                  if x < 0.99 * best for ds in (-1, 1) for dt in (-1, 1)]
         if len(cells) > 20000:
             break
-    return max(min(spread(face_point(f, s, t)) - big * math.sqrt(2) * h
-                   for f, s, t, h in cells), 0.0)
+    return max(min([dropped] + [spread(face_point(f, s, t)) - big * math.sqrt(2) * h
+                                for f, s, t, h in cells]), 0.0)
 
 
 # ---- the input's playback ---------------------------------------------------------------------
 
 class Track:
-    """A LINEAR channel's playback by the glTF rules (lerp; slerp on the short arc)."""
+    """A LINEAR channel's playback by the glTF rules (lerp; slerp of the normalized keys on the
+    short arc)."""
 
     def __init__(self, times, values, rotation):
-        self.times, self.values, self.rotation = times, values, rotation
+        # Rotation keys normalized before they are slerped, as the glTF rules play them (keys
+        # stored as normalized integers are off unit length).
+        self.times, self.rotation = times, rotation
+        self.values = [qnorm(v) for v in values] if rotation else values
 
     def at(self, t):
         ts = self.times
@@ -342,23 +352,23 @@ def least_radius(test, near, r_max, start):
 
 
 def stab(windows):
-    """The fewest points inside every open window (a, b): greedily, by right end."""
+    """The fewest points inside every open window (a, b): greedily, by right end, each point
+    taken just below its window's right end (so inside every window that starts before it)."""
     count, last = 0, -math.inf
     for a, b in sorted(windows, key=lambda w: w[1]):
-        if last > a and last < b:
+        if a < last:
             continue
-        last = b - 1e-12 * max(1.0, abs(b))
+        last = b
         count += 1
-        if not (last > a):
-            last = 0.5 * (a + b)
     return count
 
 
 def channel_floor(track, test_of, order, apart):
     """At least 2 where two of the input's values are `apart` (a constant cannot be within the
-    error of both), else 1; and at least the stabbing number of the windows (below)."""
+    error of both), else 0 (a channel that a constant fits may go); and at least the stabbing
+    number of the windows (below)."""
     least = 2 if any(apart(a, b) for a, b in zip(track.values, track.values[1:])) or \
-        apart(track.values[0], track.values[-1]) else 1
+        apart(track.values[0], track.values[-1]) else 0
     return max(least, windows_floor(track, test_of, order))
 
 
@@ -408,6 +418,9 @@ def floors(path, tolerance):
             tgt = ch.get("target", {})
             if "node" in tgt:
                 moved.setdefault(tgt["node"], {})[tgt.get("path")] = anim["samplers"][ch["sampler"]]
+        # A channel without a node (KHR_animation_pointer) may move anything: no floors.
+        if any("node" not in ch.get("target", {}) for ch in anim["channels"]):
+            continue
         for n, paths in moved.items():
             if "scale" in paths or not ({"translation", "rotation"} & set(paths)):
                 continue
@@ -514,15 +527,20 @@ def vertices_below(doc, binary, nodes, n, moved, scale):
     return pts
 
 
-def write_glb(path, times, translations, rotations):
-    """A one-node file: a triangle around the origin, LINEAR translation and rotation keys."""
+def write_glb(path, times, translations, rotations, bytes_=False):
+    """A one-node file: a triangle around the origin, LINEAR translation and rotation keys (the
+    rotations as floats, or with `bytes_` as the normalized signed bytes they are given in)."""
     tri = [(-1.0, -1.0, 0.0), (2.0, -1.0, 0.0), (-1.0, 2.0, 0.0)]
     parts, accessors, views = [], [], []
     for values, kind in ((tri, "VEC3"), ([(t,) for t in times], "SCALAR"), (translations, "VEC3"),
                          (rotations, "VEC4")):
-        raw = b"".join(struct.pack(f"<{len(v)}f", *v) for v in values)
+        small = bytes_ and kind == "VEC4"
+        raw = b"".join(struct.pack(f"<{len(v)}{'b' if small else 'f'}", *v) for v in values)
         views.append({"buffer": 0, "byteOffset": sum(len(x) for x in parts), "byteLength": len(raw)})
-        a = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(values), "type": kind}
+        a = {"bufferView": len(views) - 1, "componentType": 5120 if small else 5126,
+             "count": len(values), "type": kind}
+        if small:
+            a["normalized"] = True
         if kind != "VEC4":
             a["min"] = [min(v[k] for v in values) for k in range(len(values[0]))]
             a["max"] = [max(v[k] for v in values) for k in range(len(values[0]))]
@@ -546,9 +564,9 @@ def write_glb(path, times, translations, rotations):
 def self_test(directory):
     """Floors known by construction. A translation that zigzags 10 tolerances either side of a
     line at every key: each of its corners needs a key of its own (LINEAR and CUBICSPLINE); one
-    along a straight line at a steady speed: only its two ends. A rotation about one axis whose
-    speed flips at every key by far more than the errors allow: a key at each corner; one at a
-    steady speed: two."""
+    along a straight line at a steady speed: only its two ends; one that stays: none. A rotation
+    about one axis whose speed flips at every key by far more than the errors allow: a key at
+    each corner; one at a steady speed: two, also where its keys are stored as bytes."""
     import os
     n, tol = 21, 1e-3
     times = [i / 10 for i in range(n)]
@@ -558,11 +576,18 @@ def self_test(directory):
              (0.3 * i + (0.05 if i % 2 else -0.05) for i in range(n))]
     line = [(0.1 * i, 0.05 * i, 0.0) for i in range(n)]
     steady = [(0.0, 0.0, math.sin(0.15 * i), math.cos(0.15 * i)) for i in range(n)]
+    # A steady turn about z given as normalized signed bytes, off unit length by up to 0.4%:
+    # normalized (as the glTF rules play them) they are one turn at a steady speed (each key's
+    # time is its angle), so two keys do (slerped as they are stored, they would not).
+    byte_keys = [(0, 0, s, c) for s, c in ((0, 127), (20, 125), (40, 121), (60, 112), (80, 98), (100, 78))]
+    byte_times = [math.atan2(s, c) for _, _, s, c in byte_keys]
     path = os.path.join(directory, "floor_self_test.glb")
-    for translations, rotations, want in ((zig, turns, (n - 2, n - 2, n - 2)),
-                                          (line, steady, (2, 2, 2))):
-        write_glb(path, times, translations, rotations)
-        got = floors(path, tol)
+    for times_, translations, rotations, small, tol_, want in (
+            (times, zig, turns, False, tol, (n - 2, n - 2, n - 2)),
+            (times, line, steady, False, tol, (2, 2, 2)),
+            (byte_times, [(0.0, 0.0, 0.0)] * len(byte_keys), byte_keys, True, 1e-5, (0, 0, 2))):
+        write_glb(path, times_, translations, rotations, small)
+        got = floors(path, tol_)
         have = (got[("a", 0, "translation")]["linear"], got[("a", 0, "translation")]["cubic"],
                 got[("a", 0, "rotation")]["linear"])
         if have != want:
