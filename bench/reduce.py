@@ -92,10 +92,17 @@ def long_input(path, nodes=50, seconds=60.0, fps=30):
                      + text + struct.pack("<I", len(bin_data)) + b"BIN\0" + bytes(bin_data))
 
 
-def timed(cmd):
-    t = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    return r, time.perf_counter() - t
+def timed(cmd, runs=1):
+    """The command's result and its median wall time over `runs` runs (these machines are
+    noisy: one run of a second can be a third off)."""
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        times.append(time.perf_counter() - t)
+        if r.returncode != 0:
+            break
+    return r, statistics.median(times)
 
 
 def animation_stats(path):
@@ -200,6 +207,8 @@ rows = []
 faults = []
 for name, inp in inputs:
     k0, b0 = animation_stats(inp)
+    # Times on the long input (the one with a target) are medians of three runs.
+    runs = 3 if inp == long_path else 1
     results = []
     state = {}  # the input's floors, once a verify has given the tolerance
 
@@ -222,11 +231,13 @@ for name, inp in inputs:
     for interp, extra in [("linear", []), ("linear", ["--rotations", "short"]), ("cubic", [])]:
         tag = interp + ("_short" if extra else "")
         out = work / f"{inp.stem}_reduce_{tag}.glb"
-        r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet", *extra])
+        r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet", *extra],
+                      runs)
         record(f"ratmotion reduce {interp}{' --rotations short' if extra else ''}", out, dt, r.returncode == 0)
     def gltfpack_at(hz, label=None):
         out = work / f"{inp.stem}_gltfpack_{hz}.glb"
-        r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", str(hz)])
+        r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", str(hz)],
+                      runs)
         record(label or f"gltfpack -af {hz}", out, dt, r.returncode == 0)
         # Passing: the sampled maximum within the tolerance (gltfpack's own 16-bit keys are off
         # unit norm, so its certified bound may be a little above: `unproven` passes too).
@@ -252,10 +263,10 @@ for name, inp in inputs:
             results.pop()
         results[lowest] = (results[lowest][0] + " (lowest passing integer rate)", *results[lowest][1:])
     out = work / f"{inp.stem}_gltfpack_default.glb"
-    r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km"])
+    r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km"], runs)
     record("gltfpack (default 30 Hz)", out, dt, r.returncode == 0)
     out = work / f"{inp.stem}_resample.glb"
-    r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)])
+    r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)], runs)
     record("gltf-transform resample", out, dt, r.returncode == 0)
     # optimize, with what would change the scene graph or the geometry off: its animation
     # steps, and its meshopt compression (which quantizes the meshes into new node transforms;
@@ -263,7 +274,7 @@ for name, inp in inputs:
     out = work / f"{inp.stem}_optimize.glb"
     r, dt = timed([str(npx / "gltf-transform"), "optimize", str(inp), str(out), "--flatten", "false",
                    "--join", "false", "--instance", "false", "--simplify", "false", "--palette", "false",
-                   "--texture-compress", "false", "--prune", "false", "--weld", "false"])
+                   "--texture-compress", "false", "--prune", "false", "--weld", "false"], runs)
     record("gltf-transform optimize", out, dt, r.returncode == 0)
     rows.append((name, k0, b0, results, passing, lowest, state.get("floors", {})))
     print(name, k0, b0, passing, flush=True)
@@ -277,7 +288,8 @@ lines = ["# Re-keying existing animations (issue #13)", "",
          "animation changes; `-af` rates of the grid " + ", ".join(map(str, rates)) + " are tried upward "
          "until one meets the tolerance (its sampled maximum within it), then every integer rate between "
          "the last failing one and it, upward: the first that passes is gltfpack's lowest passing rate "
-         "(the grid's failing rates are shown, the integer rates that fail are not).", ""]
+         "(the grid's failing rates are shown, the integer rates that fail are not). Times on the long "
+         "input are the median of three runs of each tool.", ""]
 for name, k0, b0, results, passing, lowest, floors in rows:
     lines += [f"## {name}: {k0} keys, {b0} bytes of animation data", "",
               "| tool | keys | bytes | sampled error | certified | tolerance | verify | time (s) |",

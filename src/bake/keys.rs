@@ -167,6 +167,10 @@ pub struct KeyJob<'a> {
     /// Whether the keys' translations are written (a re-keyed node whose translation is not
     /// animated writes only rotations, so its keys' translations must stay the reference's).
     pub writes_translation: bool,
+    /// With 16-bit rotations, each component rounded to the nearest integer rather than the
+    /// best of the 16 roundings ([`short_rotation`]): on some keys (a bone's, small turns off
+    /// the identity) the bound over a whole placement is the smaller for it.
+    pub nearest: bool,
 }
 
 /// Placed keys and their error.
@@ -300,8 +304,16 @@ fn rotation_rate(state: &crate::bound::RigidState) -> DVec4 {
 fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
     match job.rotations {
         Rotations::Float => f32_vec4(q),
+        Rotations::Short if job.nearest => nearest_short(q),
         Rotations::Short => short_rotation(q),
     }
+}
+
+/// The 16-bit rounding of a unit quaternion to the nearest integers (the rounding that
+/// [`short_rounding`] bounds).
+fn nearest_short(q: DVec4) -> DVec4 {
+    let s = 32767.0;
+    DVec4::from_array(q.to_array().map(|x| (x * s).round().clamp(-s, s))) / s
 }
 
 /// A key's translation as it is stored; one that is not written (a rotation placed alone)
@@ -1057,17 +1069,19 @@ mod tests {
             prop_assume!(axis.length() > 1e-3);
             let q = DQuat::from_axis_angle(axis.normalize(), angle);
             let exact = DVec4::new(q.x, q.y, q.z, q.w);
-            let r = short_rotation(exact);
-            for x in r.to_array() {
-                let i = x * 32767.0;
-                prop_assert!((i - i.round()).abs() < 1e-9 && i.abs() <= 32767.0, "{x}");
-            }
-            // What the messages state, measured on the point as a player applies the key.
-            let p = DVec3::from_array(p);
-            let stated = short_rounding(p.length());
-            for drawn in applied(r, p) {
-                let moved = (drawn - q * p).length();
-                prop_assert!(moved <= stated * (1.0 + 1e-9) + 1e-15, "{moved} > {stated}");
+            // Both roundings: the best of 16 and the nearest integers.
+            for r in [short_rotation(exact), nearest_short(exact)] {
+                for x in r.to_array() {
+                    let i = x * 32767.0;
+                    prop_assert!((i - i.round()).abs() < 1e-9 && i.abs() <= 32767.0, "{x}");
+                }
+                // What the messages state, measured on the point as a player applies the key.
+                let p = DVec3::from_array(p);
+                let stated = short_rounding(p.length());
+                for drawn in applied(r, p) {
+                    let moved = (drawn - q * p).length();
+                    prop_assert!(moved <= stated * (1.0 + 1e-9) + 1e-15, "{moved} > {stated}");
+                }
             }
         }
     }

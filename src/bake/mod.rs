@@ -270,6 +270,7 @@ fn keys_for(
         player: opts.player,
         rotations: opts.rotations,
         most: MAX_KEYS,
+        nearest: false,
         writes_translation: true,
     };
     match opts.dense_fps {

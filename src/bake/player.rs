@@ -22,8 +22,9 @@ pub enum Rotations {
     /// 32-bit floats.
     #[default]
     Float,
-    /// Normalized signed 16-bit integers (core glTF), rounded so that each key's norm is as
-    /// close to 1 as the integers allow; the rounding is part of the bound.
+    /// Normalized signed 16-bit integers (core glTF), each key rounded (of the 16 ways) to
+    /// move points least, or, for a rotation kept at its own keys, to the nearest integers
+    /// where that bounds it closer; the rounding is part of the bound.
     Short,
 }
 

@@ -13,7 +13,7 @@ use serde_json::{json, Value};
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
 use crate::bake::keys::{
-    keys_at, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents,
+    keys_at, place_keys, short_rounding, KeyError, KeyJob, Keys, Reference, Tangents,
 };
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
@@ -514,6 +514,7 @@ fn placed(
             player: job.opts.player,
             rotations,
             most,
+            nearest: false,
             writes_translation: has_t,
         };
         match place_keys(&r, &key_job, &[]) {
@@ -569,7 +570,8 @@ fn placed(
 }
 
 /// With 16-bit rotations, a LINEAR rotation at its own key times, rounded to 16-bit where the
-/// rounding fits `tolerance`: the input's keys, certified as placed keys are, on the input's
+/// rounding fits `tolerance` (the best of 16 roundings per key, or the nearest, whichever
+/// bounds the keys closer): the input's keys, certified as placed keys are, on the input's
 /// own times accessor (which then stays, and is counted in the bytes where re-keying would
 /// free it). `None` where the rounding does not fit.
 fn requantized(
@@ -598,11 +600,33 @@ fn requantized(
         player: job.opts.player,
         rotations: Rotations::Short,
         most: times.len(),
+        nearest: false,
         writes_translation: false,
     };
-    let keys = keys_at(&r, &key_job, times);
-    // NaN (nothing certified) fails as well as a bound beyond.
-    if keys.certified_error.is_nan() || keys.certified_error > tolerance {
+    // Of the two roundings, the one whose bound is the smaller (NaN, nothing certified,
+    // counted as beyond).
+    let bound = |k: &Keys| {
+        if k.certified_error.is_nan() {
+            f64::INFINITY
+        } else {
+            k.certified_error
+        }
+    };
+    let least = keys_at(&r, &key_job, times);
+    let near = keys_at(
+        &r,
+        &KeyJob {
+            nearest: true,
+            ..key_job
+        },
+        times,
+    );
+    let keys = if bound(&near) < bound(&least) {
+        near
+    } else {
+        least
+    };
+    if bound(&keys) > tolerance {
         return None;
     }
     let n = keys.keys.len();
@@ -881,7 +905,7 @@ pub(super) fn rekey_node(
         if t.paths.len() == before {
             continue;
         }
-        if let Some(other) = other {
+        if offer != Offer::Joint {
             // What was said of the channels staying as they were no longer holds.
             let floats = format!("{}.rotation as floats", job.label);
             let whole = not_smaller(job, &moving);
@@ -891,6 +915,8 @@ pub(super) fn rekey_node(
                     .filter(|x| *x != whole && !x.starts_with(&floats))
                     .chain(own),
             );
+        }
+        if let Some(other) = other {
             // The other alone within what is left, where that is not too little to thin it
             // (a placement that fails leaves the channel's own keys).
             let left = tolerance - t.certified;
