@@ -234,7 +234,7 @@ for name, inp in inputs:
         r, dt = timed([bin_, "reduce", str(inp), "-o", str(out), "--interpolation", interp, "--quiet", *extra],
                       runs)
         record(f"ratmotion reduce {interp}{' --rotations short' if extra else ''}", out, dt, r.returncode == 0)
-    def gltfpack_at(hz, label=None):
+    def gltfpack_at(hz, label=None, runs=runs):
         out = work / f"{inp.stem}_gltfpack_{hz}.glb"
         r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", str(hz)],
                       runs)
@@ -255,8 +255,13 @@ for name, inp in inputs:
     lowest = None
     if passing is not None:
         lowest = len(results) - 1
+        # One run each (the rates that fail are not shown); the one that passes is timed as
+        # the others are.
         for hz in range(failed + 1, passing):
-            if gltfpack_at(hz):
+            if gltfpack_at(hz, runs=1):
+                if runs > 1:
+                    results.pop()
+                    gltfpack_at(hz)
                 passing = hz
                 lowest = len(results) - 1
                 break

@@ -1953,3 +1953,51 @@ fn key_times_with_nan_are_refused_or_flagged_never_a_panic() {
     assert!(!text.contains("panicked"), "{text}");
     assert!(matches!(o.status.code(), Some(1 | 2)), "{text}");
 }
+
+#[test]
+fn a_rotation_too_fast_to_thin_is_rounded_at_its_own_keys_and_said_so_truly() {
+    // A turn about z whose speed flips at every key by 2 degrees: at the box's reach of 2, each
+    // key is some 0.03 off its neighbours' arc, far beyond the tolerance, so no key can go; its
+    // 16-bit rounding (about 1e-4 at that reach) fits. The rotation keeps its 31 keys, rounded,
+    // on the input's times; nothing said of it claims it stays as floats or as it was.
+    let d = dir("short-own-keys");
+    let input = d.join("in.glb");
+    let times: Vec<f32> = (0..31).map(|i| i as f32 / 10.0).collect();
+    let rot: Vec<f32> = (0..31)
+        .flat_map(|i| quat_z(10.0 * f64::from(i) + if i % 2 == 0 { -1.0 } else { 1.0 }))
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let r = reduce(
+        &input,
+        &out,
+        &["--rotations", "short", "--tolerance", "1e-3"],
+    );
+    let a = &r["animations"][0];
+    assert_eq!(a["keys_after"], 31, "{a}");
+    // The times stay (4 bytes a key), the values become 8 bytes a key instead of 16.
+    assert_eq!(a["bytes_before"], 31 * (4 + 16), "{a}");
+    assert_eq!(a["bytes_after"], 31 * (4 + 8), "{a}");
+    let said = a["kept"].to_string();
+    assert!(!said.contains("spin.rotation as floats"), "{said}");
+    assert!(
+        !said.contains("spin.rotation (new keys would not"),
+        "{said}"
+    );
+    let j = common::glb_parts(&out).0;
+    let shorts = j["accessors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|acc| acc["type"] == "VEC4")
+        .all(|acc| acc["componentType"] == 5122 && acc["normalized"] == true);
+    assert!(shorts, "{j}");
+    let v = ok(&against_at(&out, &input, "1e-3"));
+    assert_eq!(v["outcome"], "within", "{v}");
+    assert!(played_distance(&input, &out, 3.0) <= 1e-3);
+}

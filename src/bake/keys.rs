@@ -207,7 +207,7 @@ fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey
     )
 }
 
-/// How far the 16-bit rounding of a key ([`short_rotation`]) can move a point at distance
+/// How far the 16-bit rounding of a key ([`short_rotation`], [`nearest_short`]) can move a point at distance
 /// `reach` from the origin, as a player that builds its matrix from the key as stored draws
 /// it. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`, its radial part
 /// `d_r` and the rest `d_p`; its norm `n` has `n^2 - 1 = 2 d_r + |d|^2`. The point moves by at
@@ -901,6 +901,16 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
 
 /// Keys at given times (the dense mode), checked like the adaptive ones but never split.
 pub fn keys_at(r: &Reference, job: &KeyJob, times: &[f64]) -> Keys {
+    let keys = stored_at(r, job, times);
+    let c = keys
+        .windows(2)
+        .map(|w| certified(r.path, job, &w[0], &w[1]))
+        .fold(none(keys[0].time), Certified::max);
+    keys_of(keys, c)
+}
+
+/// The keys at `times` as stored.
+fn stored_at(r: &Reference, job: &KeyJob, times: &[f64]) -> Vec<StoredKey> {
     let mut keys: Vec<StoredKey> = Vec::with_capacity(times.len());
     for &t in times {
         let prev = keys.last().map(|k| k.rotation);
@@ -910,11 +920,57 @@ pub fn keys_at(r: &Reference, job: &KeyJob, times: &[f64]) -> Keys {
         }
         keys.push(k);
     }
-    let c = keys
+    keys
+}
+
+/// [`keys_at`], with 16-bit rotations rounded both ways, each key's best of 16 and every
+/// component to the nearest integer, the whole channel one way or the other: the keys whose
+/// certified bound is the smaller (NaN, nothing certified, counted as beyond). A segment
+/// whose two keys round alike both ways is certified once.
+pub fn keys_at_closer(r: &Reference, job: &KeyJob, times: &[f64]) -> Keys {
+    if job.rotations != Rotations::Short {
+        return keys_at(r, job, times);
+    }
+    let best_job = KeyJob {
+        nearest: false,
+        ..*job
+    };
+    let near_job = KeyJob {
+        nearest: true,
+        ..*job
+    };
+    let best = stored_at(r, &best_job, times);
+    let near = stored_at(r, &near_job, times);
+    let first: Vec<Certified> = best
         .windows(2)
-        .map(|w| certified(r.path, job, &w[0], &w[1]))
-        .fold(none(keys[0].time), Certified::max);
-    keys_of(keys, c)
+        .map(|w| certified(r.path, &best_job, &w[0], &w[1]))
+        .collect();
+    let second: Vec<Certified> = near
+        .windows(2)
+        .zip(best.windows(2))
+        .zip(&first)
+        .map(|((w, b), c)| {
+            if w == b {
+                *c
+            } else {
+                certified(r.path, &near_job, &w[0], &w[1])
+            }
+        })
+        .collect();
+    let fold = |c: Vec<Certified>, t: f64| c.into_iter().fold(none(t), Certified::max);
+    let (first, second) = (fold(first, best[0].time), fold(second, near[0].time));
+    let bound = |c: &Certified| {
+        if c.bound.is_nan() {
+            f64::INFINITY
+        } else {
+            c.bound
+        }
+    };
+    if bound(&second) < bound(&first) {
+        keys_of(near, second)
+    } else {
+        keys_of(best, first)
+    }
 }
 
 fn none(t: f64) -> Certified {

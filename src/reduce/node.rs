@@ -13,7 +13,7 @@ use serde_json::{json, Value};
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
 use crate::bake::keys::{
-    keys_at, place_keys, short_rounding, KeyError, KeyJob, Keys, Reference, Tangents,
+    keys_at_closer, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents,
 };
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
@@ -603,30 +603,9 @@ fn requantized(
         nearest: false,
         writes_translation: false,
     };
-    // Of the two roundings, the one whose bound is the smaller (NaN, nothing certified,
-    // counted as beyond).
-    let bound = |k: &Keys| {
-        if k.certified_error.is_nan() {
-            f64::INFINITY
-        } else {
-            k.certified_error
-        }
-    };
-    let least = keys_at(&r, &key_job, times);
-    let near = keys_at(
-        &r,
-        &KeyJob {
-            nearest: true,
-            ..key_job
-        },
-        times,
-    );
-    let keys = if bound(&near) < bound(&least) {
-        near
-    } else {
-        least
-    };
-    if bound(&keys) > tolerance {
+    let keys = keys_at_closer(&r, &key_job, times);
+    // NaN (nothing certified) fails as well as a bound beyond.
+    if keys.certified_error.is_nan() || keys.certified_error > tolerance {
         return None;
     }
     let n = keys.keys.len();
