@@ -46,9 +46,13 @@ fn assert_derivative_matches_fd(motion: &impl Motion, t: f64) -> Result<(), Test
         let q = motion.eval(t).real;
         q / q.length()
     };
-    let fd_rot: DVec4 = (rot(t + h) - rot(t - h)) / (2.0 * h);
+    // Five-point central differences (error of order h^4): knots close together make the
+    // third derivative large enough for the three-point one's h^2 error to show.
+    let fd_rot: DVec4 =
+        (rot(t - 2.0 * h) - rot(t - h) * 8.0 + rot(t + h) * 8.0 - rot(t + 2.0 * h)) / (12.0 * h);
+    let tr = |t: f64| motion.pose(t).translation;
     let fd_tr: DVec3 =
-        (motion.pose(t + h).translation - motion.pose(t - h).translation) / (2.0 * h);
+        (tr(t - 2.0 * h) - tr(t - h) * 8.0 + tr(t + h) * 8.0 - tr(t + 2.0 * h)) / (12.0 * h);
     let tol_r = 1e-5 * (1.0 + fd_rot.length());
     let tol_t = 1e-5 * (1.0 + fd_tr.length());
     prop_assert!(
@@ -65,7 +69,9 @@ fn assert_derivative_matches_fd(motion: &impl Motion, t: f64) -> Result<(), Test
     );
     // And the homogeneous derivative itself.
     let (_, dq) = motion.eval_deriv(t, Side::After);
-    let fd_q = (motion.eval(t + h) - motion.eval(t - h)) * (1.0 / (2.0 * h));
+    let q = |t: f64| motion.eval(t);
+    let fd_q =
+        (q(t - 2.0 * h) - q(t - h) * 8.0 + q(t + h) * 8.0 - q(t + 2.0 * h)) * (1.0 / (12.0 * h));
     let diff = (dq - fd_q).max_abs();
     prop_assert!(diff < 1e-5 * (1.0 + dq.max_abs()), "dQ/dt off by {diff}");
     Ok(())
