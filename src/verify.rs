@@ -33,6 +33,10 @@ use crate::scene::{SceneError, SceneGraph};
 /// Uniform sample times over the whole animation, besides keys and midpoints.
 pub const DENSE_SAMPLES: usize = 2000;
 
+/// The rounding of a position computed in f64 through a chain of transforms, as a fraction of
+/// its distance from the origin: 8 units in the last place.
+const ROUNDING: f64 = 8.0 * f64::EPSILON;
+
 /// Why a file cannot be verified (as opposed to a verification that fails).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VerifyError {
@@ -307,9 +311,19 @@ impl Worst {
                 .and_then(|x| x.mesh_box)
                 .unwrap_or(bx);
             for (c, d) in bx.corners().into_iter().zip(ox.corners()) {
-                let e = expected[n]
-                    .transform_point3(c)
-                    .distance(actual[n].transform_point3(d));
+                let (x, y) = (
+                    expected[n].transform_point3(c),
+                    actual[n].transform_point3(d),
+                );
+                // What f64 rounding cannot tell apart at positions this far from the origin
+                // (a few units in the last place of each) counts as no deviation.
+                let far = ROUNDING * (x.length() + y.length());
+                let e = x.distance(y);
+                let e = if e.is_finite() && far.is_finite() {
+                    (e - far).max(0.0)
+                } else {
+                    e
+                };
                 if e > self.0 || e.is_nan() {
                     *self = Worst(if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
                 }

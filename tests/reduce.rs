@@ -2001,3 +2001,53 @@ fn a_rotation_too_fast_to_thin_is_rounded_at_its_own_keys_and_said_so_truly() {
     assert_eq!(v["outcome"], "within", "{v}");
     assert!(played_distance(&input, &out, 3.0) <= 1e-3);
 }
+
+#[test]
+fn verify_against_does_not_count_f64_rounding_far_from_the_origin_as_deviation() {
+    // Found by the reduce fuzz target: a translation jumping between keys, three of them some
+    // 1e13 to 1e28 from the origin (kept exactly, as no key of it can go), beside a swing
+    // re-keyed within the tolerance. Positions that far out round to 1/128 and more in f64,
+    // so the sampled comparison once saw the rounding of two rotated corners as a deviation
+    // far beyond the tolerance and the certified bound.
+    let d = dir("far-from-origin");
+    let input = d.join("in.glb");
+    let times: Vec<f32> = (0..181).map(|i| i as f32 / 30.0).collect();
+    let tr: Vec<f32> = (0..181)
+        .flat_map(|i| {
+            let a = f64::from(i) * 0.7;
+            if (27..=29).contains(&i) {
+                [1.9e28, 4.5e13, 0.0]
+            } else {
+                [a.cos() as f32, a.sin() as f32, 0.0]
+            }
+        })
+        .collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(20.0 * (0.4 * std::f64::consts::PI * f64::from(t)).sin()))
+        .collect();
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
+               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
+        &[
+            (times, "SCALAR", true),
+            (tr, "VEC3", false),
+            (rot, "VEC4", false),
+        ],
+    );
+    let out = d.join("out.glb");
+    let r = reduce(
+        &input,
+        &out,
+        &["--interpolation", "cubic", "--tolerance", "3e-4"],
+    );
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = ok(&against_at(&out, &input, "3e-4"));
+    assert_eq!(v["outcome"], "within", "{v}");
+    let sampled = v["max_error"].as_f64().unwrap();
+    let certified = v["certified_error"].as_f64().unwrap();
+    assert!(sampled <= certified && certified <= 3e-4, "{v}");
+}
