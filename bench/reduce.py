@@ -130,9 +130,7 @@ def animation_stats(path):
 
 def channel_keys(path):
     """(animation, node, path) -> (interpolation, keys) of every channel of the file."""
-    data = path.read_bytes()
-    n = struct.unpack("<I", data[12:16])[0]
-    j = json.loads(data[20:20 + n])
+    j = floor.load(path)[0]
     out = {}
     for i, a in enumerate(j.get("animations", [])):
         for c in a["channels"]:

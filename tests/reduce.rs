@@ -419,6 +419,23 @@ fn hand_made(path: &Path, channels: Value, samplers: Value, data: &[(Vec<f32>, &
     std::fs::write(path, common::glb(&j, &bin)).unwrap();
 }
 
+/// [`hand_made`] with the spin's translation and rotation moving, LINEAR, on one times
+/// accessor.
+fn spin_moving(path: &Path, times: Vec<f32>, translations: Vec<f32>, rotations: Vec<f32>) {
+    hand_made(
+        path,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
+               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
+               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
+        &[
+            (times, "SCALAR", true),
+            (translations, "VEC3", false),
+            (rotations, "VEC4", false),
+        ],
+    );
+}
+
 fn quat_z(deg: f64) -> [f32; 4] {
     let q = DQuat::from_rotation_z(deg.to_radians());
     [q.x as f32, q.y as f32, q.z as f32, q.w as f32]
@@ -1664,18 +1681,7 @@ fn a_rotation_too_fast_to_thin_is_rounded_to_16_bit_on_its_own_times() {
         .iter()
         .flat_map(|&t| [3.0 + 0.5 * t, 0.25 * t, 0.0])
         .collect();
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
-               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
-               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
-        &[
-            (times, "SCALAR", true),
-            (tr, "VEC3", false),
-            (rot, "VEC4", false),
-        ],
-    );
+    spin_moving(&input, times, tr, rot);
     let out = d.join("out.glb");
     let r = check_round_trip(&input, &out, &["--rotations", "short"], 4.0);
     let a = &r["animations"][0];
@@ -1833,18 +1839,7 @@ fn a_rotation_beside_a_translation_that_cannot_be_thinned_is_re_keyed_alone() {
             quat_z((0.5 * (0.4 * std::f64::consts::PI * f64::from(t)).sin()).to_degrees())
         })
         .collect();
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
-               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
-               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
-        &[
-            (times.clone(), "SCALAR", true),
-            (tr.clone(), "VEC3", false),
-            (rot, "VEC4", false),
-        ],
-    );
+    spin_moving(&input, times.clone(), tr.clone(), rot);
     let tolerance = depth / 4.0;
     let tol = format!("{tolerance:e}");
     let out = d.join("out.glb");
@@ -2026,18 +2021,7 @@ fn verify_against_does_not_count_f64_rounding_far_from_the_origin_as_deviation()
         .iter()
         .flat_map(|&t| quat_z(20.0 * (0.4 * std::f64::consts::PI * f64::from(t)).sin()))
         .collect();
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}},
-               {"sampler": 1, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"},
-               {"input": 1, "output": 3, "interpolation": "LINEAR"}]),
-        &[
-            (times, "SCALAR", true),
-            (tr, "VEC3", false),
-            (rot, "VEC4", false),
-        ],
-    );
+    spin_moving(&input, times, tr, rot);
     let out = d.join("out.glb");
     let r = reduce(
         &input,

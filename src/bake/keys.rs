@@ -207,9 +207,9 @@ fn certified(exact: &dyn RigidPath, job: &KeyJob, k0: &StoredKey, k1: &StoredKey
     )
 }
 
-/// How far the 16-bit rounding of a key ([`short_rotation`], [`nearest_short`]) can move a point at distance
-/// `reach` from the origin, as a player that builds its matrix from the key as stored draws
-/// it. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`, its radial part
+/// How far the 16-bit rounding of a key ([`short_rotation`], [`nearest_short`]) can move a
+/// point at distance `reach` from the origin, as a player that builds its matrix from the key
+/// as stored draws it. Rounded to nearest, the key is off by `d` with `|d| <= 2 / 65534`, its radial part
 /// `d_r` and the rest `d_p`; its norm `n` has `n^2 - 1 = 2 d_r + |d|^2`. The point moves by at
 /// most the chord of the turn, `2 (|d_p| / n) reach <= (2 |d_p| + 4 |d|^2) reach`, plus what
 /// the norm does, `2 |n^2 - 1| reach <= (4 |d_r| + 2 |d|^2) reach` ([`slerp_excess`]), in all
