@@ -2035,3 +2035,68 @@ fn verify_against_does_not_count_f64_rounding_far_from_the_origin_as_deviation()
     let certified = v["certified_error"].as_f64().unwrap();
     assert!(sampled <= certified && certified <= 3e-4, "{v}");
 }
+
+#[test]
+fn a_channel_f32_keys_cannot_re_key_keeps_its_own_and_the_rest_is_re_keyed() {
+    // A translation 1e5 from the origin at its first key, where f32 values are 7.8e-3 apart,
+    // far beyond the tolerance: no new CUBICSPLINE key can meet it there. Its own keys play it
+    // exactly, so it stays as it is and the rotation beside it is re-keyed (the whole file was
+    // once refused, exit 2, for that one channel).
+    let d = dir("f32-coarse");
+    let times: Vec<f32> = (0..181).map(|i| i as f32 / 30.0).collect();
+    let rot: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| quat_z(20.0 * (0.4 * std::f64::consts::PI * f64::from(t)).sin()))
+        .collect();
+    let tr: Vec<f32> = (0..181)
+        .flat_map(|i| {
+            let a = f64::from(i) * 0.05;
+            if i == 0 {
+                [1e5, 0.0, 0.0]
+            } else {
+                [a.cos() as f32, a.sin() as f32, 0.0]
+            }
+        })
+        .collect();
+    let both = d.join("both.glb");
+    spin_moving(&both, times.clone(), tr.clone(), rot);
+    let alone = d.join("alone.glb");
+    hand_made(
+        &alone,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "translation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (tr.clone(), "VEC3", false)],
+    );
+    let stored: Vec<Vec<f64>> = tr
+        .chunks(3)
+        .map(|c| c.iter().map(|&x| f64::from(x)).collect())
+        .collect();
+    for (input, re_keyed) in [(&both, true), (&alone, false)] {
+        let out = d.join("out.glb");
+        let r = reduce(
+            input,
+            &out,
+            &["--interpolation", "cubic", "--tolerance", "3e-4"],
+        );
+        assert_eq!(r["within_tolerance"], true, "{r}");
+        let s = read(&out);
+        let t = s.channels.iter().find(|c| c.path == "Translation").unwrap();
+        assert_eq!((t.interp.as_str(), &t.values), ("Linear", &stored), "{r}");
+        let rotation = s.channels.iter().find(|c| c.path == "Rotation");
+        if re_keyed {
+            let q = rotation.unwrap();
+            assert!(q.interp == "CubicSpline" && q.times.len() < 181, "{r}");
+        } else {
+            let kept = r["animations"][0]["kept"].to_string();
+            assert!(
+                kept.contains("spin.translation (its own keys kept, exactly: the tolerance")
+                    && kept.contains("cannot be met"),
+                "{r}"
+            );
+        }
+        let v = ok(&against_at(&out, input, "3e-4"));
+        assert_eq!(v["outcome"], "within", "{v}");
+        let e = played_distance(input, &out, 6.0);
+        assert!(e <= 3e-4, "played {e}: {r}");
+    }
+}

@@ -22,7 +22,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::bake::keys::KeyError;
 use crate::bake::{Interpolation, OptionsError, Player, Rotations};
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::bound::PlayedPath;
@@ -94,18 +93,6 @@ pub enum ReduceError {
         key: usize,
         /// Its length.
         length: f64,
-    },
-    /// Keys could not meet the tolerance.
-    #[error("animations[{animation}] `{name}`, node `{node}`: {source}")]
-    Keys {
-        /// Animation index.
-        animation: usize,
-        /// Its name.
-        name: String,
-        /// The node.
-        node: String,
-        /// Why.
-        source: KeyError,
     },
 }
 
@@ -336,7 +323,7 @@ pub fn reduce(
         }
         let snapshot = doc.clone();
         let (mut report, mut dropped) =
-            reduce_animation(&mut doc, view, graph, a, name, tolerance, opts)?;
+            reduce_animation(&mut doc, view, graph, a, tolerance, opts)?;
         if !report.nodes.is_empty() && report.bytes_after >= report.bytes_before {
             // Not smaller as a whole (keys shared with channels that stay): kept as it was.
             doc = snapshot;
@@ -696,7 +683,6 @@ fn reduce_animation(
     view: &GltfView,
     graph: &SceneGraph,
     a: usize,
-    name: &str,
     tolerance: f64,
     opts: &ReduceOptions,
 ) -> Result<(AnimationReport, Vec<usize>), ReduceError> {
@@ -723,7 +709,6 @@ fn reduce_animation(
         depth,
         opts,
         animation: a,
-        name,
         label: String::new(),
     };
     // Nodes are re-keyed on all cores, then written in order.
@@ -732,9 +717,9 @@ fn reduce_animation(
         .map(|&node| {
             let ch = per[node].as_ref().expect("re-keyed nodes have channels");
             let mut why = Vec::new();
-            node::rekey_node(&job, node, ch, &mut why).map(|r| (r, why))
+            (node::rekey_node(&job, node, ch, &mut why), why)
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
     let done = use_slack(&job, &rekey, &per, done);
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
@@ -803,7 +788,7 @@ fn use_slack(
         let pairs: Vec<(usize, f64)> = rekey.iter().copied().zip(errors.iter().copied()).collect();
         (job.tolerance - geometry::chain_others(graph, &pairs, rekey[i])) * (1.0 - 1e-9)
     };
-    let again = |i: usize, tolerance: f64| -> Result<Done, ReduceError> {
+    let again = |i: usize, tolerance: f64| -> Done {
         let wider = node::NodeJob {
             tolerance,
             depth: 1,
@@ -813,16 +798,16 @@ fn use_slack(
         let node = rekey[i];
         let ch = per[node].as_ref().expect("re-keyed nodes have channels");
         let mut why = Vec::new();
-        Ok((node::rekey_node(&wider, node, ch, &mut why)?, why))
+        (node::rekey_node(&wider, node, ch, &mut why), why)
     };
     let mut errors: Vec<f64> = done.iter().map(error).collect();
     let wider: Vec<usize> = (0..rekey.len())
         .filter(|&i| left(i, &errors) > 1.05 * share)
         .collect();
-    // A node that cannot be re-keyed within more (an error) keeps what it has.
+    // A node re-keyed again keeps what it has unless that saves more.
     let tries: Vec<(usize, Done)> = wider
         .par_iter()
-        .filter_map(|&i| again(i, left(i, &errors)).ok().map(|d| (i, d)))
+        .map(|&i| (i, again(i, left(i, &errors))))
         .collect();
     let mut tries: Vec<(usize, Done)> = tries
         .into_iter()
@@ -834,10 +819,7 @@ fn use_slack(
         let d = if error(&d) <= room {
             d
         } else if room > 1.05 * share {
-            match again(i, room) {
-                Ok(d) => d,
-                Err(_) => continue,
-            }
+            again(i, room)
         } else {
             continue;
         };

@@ -11,7 +11,7 @@ use glam::{DQuat, DVec3};
 use serde_json::{json, Value};
 
 use super::geometry::{self, Animated};
-use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceError, ReduceOptions};
+use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceOptions};
 use crate::bake::keys::{
     keys_at_closer, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents,
 };
@@ -62,7 +62,6 @@ pub(super) struct NodeJob<'a> {
     pub(super) depth: usize,
     pub(super) opts: &'a ReduceOptions,
     pub(super) animation: usize,
-    pub(super) name: &'a str,
     /// The node's name, for messages.
     pub(super) label: String,
     /// Each node's rest values, where its channels may go.
@@ -466,7 +465,7 @@ fn placed(
     (tolerance, freed): (f64, usize),
     corners: &[DVec3],
     kept: &mut Vec<String>,
-) -> Result<Option<Group>, ReduceError> {
+) -> Result<Option<Group>, KeyError> {
     if paths.is_empty() {
         return Ok(None);
     }
@@ -536,14 +535,7 @@ fn placed(
                 kept.push(format!("{}.rotation as floats ({e})", job.label));
                 rotations = Rotations::Float;
             }
-            Err(source) => {
-                return Err(ReduceError::Keys {
-                    animation: job.animation,
-                    name: job.name.to_string(),
-                    node: label(job.graph, node),
-                    source,
-                })
-            }
+            Err(e) => return Err(e),
         }
     };
     let n = keys.keys.len();
@@ -682,6 +674,15 @@ struct Taken {
 }
 
 /// What `kept` says of channels whose own keys stay.
+/// What is said of channels whose new keys cannot be placed.
+fn kept_exactly(job: &NodeJob, paths: &[Path], why: &KeyError) -> String {
+    format!(
+        "{}.{} (its own keys kept, exactly: {why})",
+        job.label,
+        paths.iter().map(|p| p.name()).collect::<Vec<_>>().join("+")
+    )
+}
+
 fn not_smaller(job: &NodeJob, paths: &[Path]) -> String {
     format!(
         "{}.{} (new keys would not be smaller: its own are kept, exactly)",
@@ -751,7 +752,7 @@ pub(super) fn rekey_node(
     node: usize,
     ch: &NodeChannels,
     kept: &mut Vec<String>,
-) -> Result<Option<Rekeyed>, ReduceError> {
+) -> Option<Rekeyed> {
     let graph = job.graph;
     let job = &NodeJob {
         label: label(graph, node),
@@ -811,6 +812,9 @@ pub(super) fn rekey_node(
     let worth =
         |freed: usize, beat: usize| (freed.saturating_sub(beat).saturating_mul(10) / 9).min(freed);
     let beat = rounded.as_ref().map_or(0, |q| saves(q, &taken));
+    // Keys that cannot meet the budget (f32 keys too coarse there) leave the channels as they
+    // are, exactly, said so unless another offer is taken.
+    let mut unplaceable = None;
     let new_keys = match worth(freed, beat) {
         0 => None,
         _ => placed(
@@ -821,7 +825,13 @@ pub(super) fn rekey_node(
             (budget, worth(freed, beat)),
             &corners,
             kept,
-        )?,
+        )
+        .unwrap_or_else(|e| {
+            let why = kept_exactly(job, &moving, &e);
+            kept.push(why.clone());
+            unplaceable = Some(why);
+            None
+        }),
     };
     // Each with what its placement said, where that is said only if it is taken.
     let mut offers: Vec<(Group, Offer, Vec<String>)> = Vec::new();
@@ -891,7 +901,9 @@ pub(super) fn rekey_node(
             let said = k.split_off(mark);
             k.extend(
                 said.into_iter()
-                    .filter(|x| *x != whole && !x.starts_with(&floats))
+                    .filter(|x| {
+                        *x != whole && !x.starts_with(&floats) && Some(x) != unplaceable.as_ref()
+                    })
                     .chain(own),
             );
         }
@@ -910,13 +922,7 @@ pub(super) fn rekey_node(
                 match placed(job, node, ch, &paths, (left, freed), &corners, &mut said) {
                     Ok(Some(f)) => follow.push((f, said)),
                     Ok(None) => {}
-                    Err(e) => {
-                        failed = Some(format!(
-                            "{}.{} (its own keys kept, exactly: {e})",
-                            job.label,
-                            other.name()
-                        ));
-                    }
+                    Err(e) => failed = Some(kept_exactly(job, &[other], &e)),
                 }
             }
             if other == Path::Rotation && job.opts.rotations == Rotations::Short {
@@ -961,9 +967,9 @@ pub(super) fn rekey_node(
         None => {}
     }
     if taken.samplers.is_empty() {
-        return Ok(None);
+        return None;
     }
-    Ok(Some((
+    Some((
         NodeReport {
             node,
             name: graph.nodes[node].name.clone(),
@@ -974,5 +980,5 @@ pub(super) fn rekey_node(
         },
         taken.samplers,
         taken.saved,
-    )))
+    ))
 }
