@@ -157,6 +157,26 @@ def floor_total(floors, kind):
     return sum(v.get(kind, 0) for v in floors.values())
 
 
+def bytes_floor(floors):
+    """Bytes of animation data that no LINEAR re-keying within the tolerance with 16-bit
+    rotations (as `--rotations short` stores them; translations are floats, as glTF requires)
+    can do without, from the channels' LINEAR floors: 12 bytes per translation key, 8 per
+    rotation key, and per animation a times accessor at least as long as its longest channel
+    (channels may share one), where no two channels share an output accessor."""
+    by_animation = {}
+    for (a, _node, path), v in floors.items():
+        n = v.get("linear", 0)
+        per = {"translation": 12, "rotation": 8}.get(path, 0)
+        total, longest = by_animation.get(a, (0, 0))
+        by_animation[a] = (total + per * n, max(longest, n))
+    return sum(total + 4 * longest for total, longest in by_animation.values())
+
+
+def all_linear(out, floors):
+    """Whether every channel of `out` given a floor is LINEAR (the bytes floor's premise)."""
+    return all(interp == "LINEAR" for ch, (interp, _) in channel_keys(out).items() if ch in floors)
+
+
 def against(out, inp):
     r = subprocess.run([bin_, "verify", str(out), "--against", str(inp), "--json"],
                        capture_output=True, text=True)
@@ -225,6 +245,9 @@ for name, inp in inputs:
         if outcome == "within" and floors is not None:
             for ch, keys, f in below_floor(out, floors):
                 faults.append(f"{name}: {tool}: {ch} has {keys} keys, below its floor {f}")
+            # The same of the bytes, for an output of 16-bit or float rotations, all LINEAR.
+            if tool.startswith("ratmotion reduce linear") and all_linear(out, floors) and b < bytes_floor(floors):
+                faults.append(f"{name}: {tool}: {b} bytes, below the bytes floor {bytes_floor(floors)}")
 
     for interp, extra in [("linear", []), ("linear", ["--rotations", "short"]), ("cubic", [])]:
         tag = interp + ("_short" if extra else "")
@@ -306,7 +329,8 @@ for name, k0, b0, results, passing, lowest, floors in rows:
         lin_f, cub_f = floor_total(floors, "linear"), floor_total(floors, "cubic")
         lines.append(f"Floors (`bench/floor.py`, over the {len(floors)} channels given one): no re-keying "
                      f"within the tolerance has fewer than {lin_f} LINEAR keys or {cub_f} CUBICSPLINE "
-                     f"translation keys there.")
+                     f"translation keys there, nor, LINEAR with 16-bit rotations, fewer than "
+                     f"{bytes_floor(floors)} bytes of animation data.")
     else:
         lines.append("Floors: no channel is given one (skinned meshes or moving ancestors).")
     lines.append("")
@@ -321,33 +345,37 @@ lines += ["## Against gltfpack's lowest passing rate", "",
           "bytes with `--rotations short` 0.5, wall time on the long input 5). The floors' columns: the "
           "keys that no re-keying within the tolerance can do without (`bench/floor.py`; channels it "
           "gives no floor count 0, CUBICSPLINE rotations among them), as a ratio to the same keys of "
-          "gltfpack's.", "",
-          "| input | gltfpack rate | LINEAR keys | floor | CUBICSPLINE keys | floor | `--rotations short` bytes | time, LINEAR |",
-          "|---|---|---|---|---|---|---|---|"]
-sums = [0, 0, 0, 0, 0, 0, 0]  # LINEAR, CUBICSPLINE keys, 16-bit bytes; gltfpack's keys, bytes; floors
+          "gltfpack's; and the bytes that no LINEAR re-keying with 16-bit rotations can do without "
+          "(12 per translation key, 8 per rotation key of those floors, and per animation 4 per key "
+          "of its longest channel, for one times accessor they might all share; no output accessor "
+          "shared), as a ratio to gltfpack's bytes.", "",
+          "| input | gltfpack rate | LINEAR keys | floor | CUBICSPLINE keys | floor | `--rotations short` bytes | floor | time, LINEAR |",
+          "|---|---|---|---|---|---|---|---|---|"]
+sums = [0, 0, 0, 0, 0, 0, 0, 0]  # LINEAR, CUBICSPLINE keys, 16-bit bytes; gltfpack's keys, bytes; floors
 for name, k0, b0, results, passing, lowest, floors in rows:
     if lowest is None:
-        lines.append(f"| {name} | none passes | | | | | | |")
+        lines.append(f"| {name} | none passes | | | | | | | |")
         continue
     by = {x[0]: x for x in results}
     lin, short, cub = (by["ratmotion reduce linear"], by["ratmotion reduce linear --rotations short"],
                        by["ratmotion reduce cubic"])
     g = results[lowest]
     if None in (lin[1], short[2], cub[1], g[1]):
-        lines.append(f"| {name} | {passing} | a run failed | | | | | |")
+        lines.append(f"| {name} | {passing} | a run failed | | | | | | |")
         continue
-    lin_f, cub_f = floor_total(floors, "linear"), floor_total(floors, "cubic")
-    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2], lin_f, cub_f])]
+    lin_f, cub_f, bytes_f = floor_total(floors, "linear"), floor_total(floors, "cubic"), bytes_floor(floors)
+    sums = [a + b for a, b in zip(sums, [lin[1], cub[1], short[2], g[1], g[2], lin_f, cub_f, bytes_f])]
     lines.append(f"| {name} | {passing} | {lin[1] / g[1]:.2f} | {lin_f / g[1]:.2f} | {cub[1] / g[1]:.3f} | "
-                 f"{cub_f / g[1]:.3f} | {short[2] / g[2]:.2f} | {lin[7] / max(g[7], 1e-9):.1f}x |")
+                 f"{cub_f / g[1]:.3f} | {short[2] / g[2]:.2f} | {bytes_f / g[2]:.2f} | {lin[7] / max(g[7], 1e-9):.1f}x |")
 if sums[3]:
     lines.append(f"| in total | | {sums[0] / sums[3]:.2f} | {sums[5] / sums[3]:.2f} | {sums[1] / sums[3]:.3f} | "
-                 f"{sums[6] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | |")
+                 f"{sums[6] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | {sums[7] / sums[4]:.2f} | |")
 lines.append("")
 lines += ["## Floors checked", "",
           "Every output that `verify --against` certifies within has, on each channel given a floor, at "
-          "least the floor's keys (a channel below it would be a fault of the certified bound or of the "
-          "floor): " + ("so it is here." if not faults else "NOT SO:"), ""]
+          "least the floor's keys, and each of ratmotion's LINEAR outputs at least the bytes floor (a "
+          "channel or an output below it would be a fault of the certified bound or of the floor): "
+          + ("so it is here." if not faults else "NOT SO:"), ""]
 lines += [f"- {f}" for f in faults]
 if faults:
     lines.append("")
