@@ -6,6 +6,7 @@
 use std::collections::BTreeSet;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::certified::{linear_rotation, rest, sampling, tracks};
 use super::{
@@ -86,7 +87,7 @@ fn certified(
     (a, b): (&[Channel], &[Channel]),
     player: Player,
     (floor, tight): (f64, f64),
-    room: &dyn Fn(usize) -> f64,
+    room: &(dyn Fn(usize) -> f64 + Sync),
 ) -> (f64, f64, Vec<(usize, f64)>) {
     let animated = ranges(graph, &[a, b]);
     let nodes: BTreeSet<usize> = a
@@ -113,45 +114,51 @@ fn certified(
         .chain(b)
         .filter_map(|c| c.times.first().copied())
         .fold(end, f64::min);
-    let mut values = Vec::new();
+    // Each node's bound on its own, on all cores.
+    let nodes: Vec<usize> = nodes.into_iter().collect();
+    let bounds: Vec<(usize, f64, f64)> = nodes
+        .par_iter()
+        .map(|&n| {
+            let corners = geometry::measured_corners(graph, n, &animated);
+            let rest = rest(graph, n);
+            let (ta, ra) = tracks(a, n);
+            let (tb, rb) = tracks(b, n);
+            // The input plays by the glTF rules; the output as `player` plays it.
+            let pa = channel_path(
+                ta.as_ref(),
+                ra.as_ref(),
+                rest,
+                LinearRotation::Slerp,
+                (start, end),
+            );
+            let pb = channel_path(
+                tb.as_ref(),
+                rb.as_ref(),
+                rest,
+                linear_rotation(player),
+                (start, end),
+            );
+            // A point p below the node moves by its scale's change times |p| as well.
+            let gap = crate::reduce::scale::gap(
+                scale_track(a, n).as_ref(),
+                scale_track(b, n).as_ref(),
+                super::certified::rest_scale(graph, n),
+            );
+            let reach = geometry::unscaled_reach(graph, n, &animated);
+            let stretch = geometry::stretch(graph, n, &animated);
+            // What `room` leaves the node's own bound.
+            let decide = room(n) / stretch - gap * reach;
+            let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);
+            (n, (c.bound + gap * reach) * stretch, c.bound_time)
+        })
+        .collect();
     let mut worst = (0.0f64, start);
-    for &n in &nodes {
-        let corners = geometry::measured_corners(graph, n, &animated);
-        let rest = rest(graph, n);
-        let (ta, ra) = tracks(a, n);
-        let (tb, rb) = tracks(b, n);
-        // The input plays by the glTF rules; the output as `player` plays it.
-        let pa = channel_path(
-            ta.as_ref(),
-            ra.as_ref(),
-            rest,
-            LinearRotation::Slerp,
-            (start, end),
-        );
-        let pb = channel_path(
-            tb.as_ref(),
-            rb.as_ref(),
-            rest,
-            linear_rotation(player),
-            (start, end),
-        );
-        // A point p below the node moves by its scale's change times |p| as well.
-        let gap = crate::reduce::scale::gap(
-            scale_track(a, n).as_ref(),
-            scale_track(b, n).as_ref(),
-            super::certified::rest_scale(graph, n),
-        );
-        let reach = geometry::unscaled_reach(graph, n, &animated);
-        let stretch = geometry::stretch(graph, n, &animated);
-        // What `room` leaves the node's own bound.
-        let decide = room(n) / stretch - gap * reach;
-        let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);
-        let v = (c.bound + gap * reach) * stretch;
+    for &(_, v, time) in &bounds {
         if v > worst.0 {
-            worst = (v, c.bound_time);
+            worst = (v, time);
         }
-        values.push((n, v));
     }
+    let values: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _)| (n, v)).collect();
     let total = geometry::chain_total(graph, &values);
     (total, worst.1, values)
 }
@@ -233,16 +240,29 @@ pub fn verify_against(
         all.extend(b.iter().cloned());
         let times = sample_times(&all);
         samples += times.len();
-        for &t in &times {
-            let expected = played_worlds(&in_graph, &a, t, Player::Gltf);
-            let actual = played_worlds(&out_graph, &b, t, player);
-            worst.compare(
-                (&in_graph, Some(&out_graph)),
-                &meshes,
-                &expected,
-                &actual,
-                t,
-            );
+        // On all cores, in runs of times whose worst are taken in order (as one pass would).
+        let runs: Vec<Worst> = times
+            .par_chunks(256)
+            .map(|run| {
+                let mut w = Worst::default();
+                for &t in run {
+                    let expected = played_worlds(&in_graph, &a, t, Player::Gltf);
+                    let actual = played_worlds(&out_graph, &b, t, player);
+                    w.compare(
+                        (&in_graph, Some(&out_graph)),
+                        &meshes,
+                        &expected,
+                        &actual,
+                        t,
+                    );
+                }
+                w
+            })
+            .collect();
+        for w in runs {
+            if w.0 > worst.0 {
+                worst = w;
+            }
         }
         let floor = 1e-3 * tolerance;
         let none = |_: usize| f64::INFINITY;
