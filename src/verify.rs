@@ -284,9 +284,21 @@ fn mesh_nodes(graph: &SceneGraph) -> Vec<usize> {
         .collect()
 }
 
-/// The largest deviation found so far: its size, the node and the time.
+/// The largest deviation found so far: its size, the node and the time, and whether it is a
+/// NaN (counted as infinite; a later NaN takes its place).
 #[derive(Clone, Copy, Debug, Default)]
-struct Worst(f64, Option<usize>, f64);
+struct Worst(f64, Option<usize>, f64, bool);
+
+impl Worst {
+    /// The worst of `self` and of a later run of times, as one pass over both would find it.
+    fn then(self, later: Worst) -> Worst {
+        if later.3 || later.0 > self.0 {
+            later
+        } else {
+            self
+        }
+    }
+}
 
 impl Worst {
     /// Compares two sets of world transforms at the corners of each mesh box.
@@ -325,7 +337,11 @@ impl Worst {
                     e
                 };
                 if e > self.0 || e.is_nan() {
-                    *self = Worst(if e.is_nan() { f64::INFINITY } else { e }, Some(n), t);
+                    *self = if e.is_nan() {
+                        Worst(f64::INFINITY, Some(n), t, true)
+                    } else {
+                        Worst(e, Some(n), t, false)
+                    };
                 }
             }
         }

@@ -2100,3 +2100,51 @@ fn a_channel_f32_keys_cannot_re_key_keeps_its_own_and_the_rest_is_re_keyed() {
         assert!(e <= 3e-4, "played {e}: {r}");
     }
 }
+
+#[test]
+fn with_blender_s_player_the_rotation_keys_that_stay_count_in_the_bound() {
+    // A swing keyed at 30 fps, 1.5 rad at 1.7 Hz: no key can go, so the rotation keeps its own
+    // keys, which Blender plays by nlerp, not by the glTF rules' slerp (1.2e-3 apart on these
+    // steps). The summary's bound is then that of `verify --against --player blender`,
+    // beyond the tolerance and said so, where it once said 0.
+    let d = dir("blender-kept");
+    let input = d.join("in.glb");
+    let (times, rot) = swing(61);
+    hand_made(
+        &input,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rot, "VEC4", false)],
+    );
+    let out = d.join("out.glb");
+    let r = reduce(
+        &input,
+        &out,
+        &["--player", "blender", "--tolerance", "3e-4"],
+    );
+    let a = &r["animations"][0];
+    assert_eq!(a["keys_after"], a["keys_before"], "{r}");
+    assert_eq!(r["within_tolerance"], false, "{r}");
+    assert!(r["notes"].to_string().contains("nlerp"), "{r}");
+    let o = bin()
+        .arg("verify")
+        .arg(&out)
+        .arg("--against")
+        .arg(&input)
+        .args(["--json", "--tolerance", "3e-4", "--player", "blender"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let certified = v["certified_error"].as_f64().unwrap();
+    assert!(certified > 3e-4, "{v}");
+    assert!(
+        a["certified_error"].as_f64().unwrap() >= certified,
+        "{r} {v}"
+    );
+    assert!(a["max_error"].as_f64().unwrap() >= v["max_error"].as_f64().unwrap());
+    // With the glTF rules' player the same keys play exactly.
+    let r = reduce(&input, &out, &["--tolerance", "3e-4"]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    assert_eq!(r["animations"][0]["certified_error"], 0.0, "{r}");
+}

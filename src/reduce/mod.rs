@@ -67,6 +67,9 @@ pub enum ReduceError {
     /// A channel whose data cannot be read.
     #[error(transparent)]
     Channel(#[from] ChannelError),
+    /// The re-keyed file could not be compared as Blender plays it (a fault of this tool).
+    #[error("the re-keyed file could not be compared as Blender plays it: {0}")]
+    Blender(String),
     /// Key times that do not increase.
     #[error(
         "animations[{animation}].channels[{channel}]: the key times do not increase strictly \
@@ -290,6 +293,10 @@ pub fn reduce(
     if view.animations.is_empty() {
         return Err(ReduceError::NoAnimations);
     }
+    // Blender plays the input's own LINEAR rotation keys by nlerp: what stays as it is then
+    // moves points too, so the output is certified against the input as `verify --against`
+    // does, with the input's data as it was.
+    let input_bin = (opts.player == Player::Blender).then(|| doc.bin.clone());
     let names: Vec<String> = view
         .animations
         .iter()
@@ -344,6 +351,10 @@ pub fn reduce(
     }
     drop_samplers(&mut doc, &removed_samplers);
     crate::io::compact(&mut doc);
+    let mut notes = Vec::new();
+    if let Some(bin) = input_bin {
+        played_by_blender(&doc, (view, &bin), tolerance, &mut reports, &mut notes)?;
+    }
     let within = reports.iter().all(|r| r.certified_error <= tolerance);
     Ok((
         doc,
@@ -360,9 +371,51 @@ pub fn reduce(
             },
             animations: reports,
             within_tolerance: within,
-            notes: Vec::new(),
+            notes,
         },
     ))
+}
+
+/// Each re-keyed animation of `doc` as Blender plays it against `input` by the glTF rules,
+/// certified as `verify --against --player blender` certifies it: its bound and sampled
+/// maximum where they are larger than the re-keying's own (the keys that stay, played by
+/// nlerp, add to them), with a note for each beyond the tolerance.
+fn played_by_blender(
+    doc: &Document,
+    (view, bin): (&GltfView, &[u8]),
+    tolerance: f64,
+    reports: &mut [AnimationReport],
+    notes: &mut Vec<String>,
+) -> Result<(), ReduceError> {
+    let out = GltfView::new(doc).map_err(|e| ReduceError::Blender(e.to_string()))?;
+    for r in reports {
+        let name = r
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animations[{}]", r.index));
+        let v = crate::verify::verify_against(
+            crate::verify::Baked {
+                view: &out,
+                bin: &doc.bin,
+            },
+            crate::verify::Baked { view, bin },
+            std::slice::from_ref(&name),
+            Some(tolerance),
+            Player::Blender,
+        )
+        .map_err(|e| ReduceError::Blender(e.to_string()))?;
+        r.certified_error = r.certified_error.max(v.certified_error);
+        r.max_error = r.max_error.max(v.max_error);
+        if r.certified_error > tolerance {
+            notes.push(format!(
+                "animation `{name}`: Blender plays the rotation keys that stay as they are by \
+                 nlerp, up to {:.3e} from the input's slerp (certified; {:.3e} sampled), beyond \
+                 the tolerance {tolerance:.3e}: the file is written, not within it",
+                r.certified_error, r.max_error
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Reads an animation's channels per node (those with at least two keys), with the ranges of

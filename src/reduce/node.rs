@@ -490,6 +490,9 @@ fn placed(
         halved = symmetric_half(corners);
         &halved[..]
     };
+    // What `kept` said before: a fall back to float rotations is not said where the input's
+    // own keys stay after all.
+    let mark = kept.len();
     // Without a rotation written, its keys' rotations are the input's as they play.
     let mut rotations = if has_r {
         rotations_for(job, corners, tolerance, kept)
@@ -497,9 +500,6 @@ fn placed(
         Rotations::Float
     };
     let rotation_bytes = |r: Rotations| if r == Rotations::Short { 8 } else { 16 };
-    // What `kept` said before: a fall back to float rotations is not said where the input's
-    // own keys stay after all.
-    let mark = kept.len();
     let keys = loop {
         let per_key = 4
             + usize::from(has_t) * per * 12
@@ -535,7 +535,10 @@ fn placed(
                 kept.push(format!("{}.rotation as floats ({e})", job.label));
                 rotations = Rotations::Float;
             }
-            Err(e) => return Err(e),
+            Err(e) => {
+                kept.truncate(mark);
+                return Err(e);
+            }
         }
     };
     let n = keys.keys.len();

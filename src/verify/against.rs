@@ -259,11 +259,7 @@ pub fn verify_against(
                 w
             })
             .collect();
-        for w in runs {
-            if w.0 > worst.0 {
-                worst = w;
-            }
-        }
+        worst = runs.into_iter().fold(worst, Worst::then);
         let floor = 1e-3 * tolerance;
         let none = |_: usize| f64::INFINITY;
         let mut c = certified(&in_graph, (&a, &b), player, (floor, TIGHT), &none);
