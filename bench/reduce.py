@@ -173,7 +173,13 @@ def bytes_floor(floors):
 
 
 def all_linear(out, floors):
-    """Whether every channel of `out` given a floor is LINEAR (the bytes floor's premise)."""
+    """Whether every channel of `out` given a floor is LINEAR and no two channels of an
+    animation read one output accessor (the bytes floor's premises)."""
+    j = floor.load(out)[0]
+    for a in j.get("animations", []):
+        outputs = [a["samplers"][c["sampler"]]["output"] for c in a["channels"]]
+        if len(outputs) != len(set(outputs)):
+            return False
     return all(interp == "LINEAR" for ch, (interp, _) in channel_keys(out).items() if ch in floors)
 
 
