@@ -2102,11 +2102,12 @@ fn a_channel_f32_keys_cannot_re_key_keeps_its_own_and_the_rest_is_re_keyed() {
 }
 
 #[test]
-fn with_blender_s_player_the_rotation_keys_that_stay_count_in_the_bound() {
-    // A swing keyed at 30 fps, 1.5 rad at 1.7 Hz: no key can go, so the rotation keeps its own
-    // keys, which Blender plays by nlerp, not by the glTF rules' slerp (1.2e-3 apart on these
-    // steps). The summary's bound is then that of `verify --against --player blender`,
-    // beyond the tolerance and said so, where it once said 0.
+fn with_blender_s_player_rotation_keys_it_plays_too_far_off_are_re_keyed() {
+    // A swing keyed at 30 fps, 1.5 rad at 1.7 Hz: no key can go by the glTF rules, but Blender
+    // plays the keys by nlerp, not slerp, 1.3e-3 off at these steps, beyond the tolerance. The
+    // rotation gets new keys whatever the bytes, and Blender's playback of them is within the
+    // tolerance by `verify --against --player blender` (the keys were once kept, the summary
+    // saying 0).
     let d = dir("blender-kept");
     let input = d.join("in.glb");
     let (times, rot) = swing(61);
@@ -2117,32 +2118,48 @@ fn with_blender_s_player_the_rotation_keys_that_stay_count_in_the_bound() {
         &[(times, "SCALAR", true), (rot, "VEC4", false)],
     );
     let out = d.join("out.glb");
+    let blender = |out: &Path| {
+        let o = bin()
+            .arg("verify")
+            .arg(out)
+            .arg("--against")
+            .arg(&input)
+            .args(["--json", "--tolerance", "3e-4", "--player", "blender"])
+            .output()
+            .unwrap();
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        (o.status.code(), v)
+    };
+    // The input as Blender plays it is beyond the tolerance.
+    let (code, v) = blender(&input);
+    assert_eq!(code, Some(1), "{v}");
+    assert!(v["certified_error"].as_f64().unwrap() > 1e-3, "{v}");
     let r = reduce(
         &input,
         &out,
         &["--player", "blender", "--tolerance", "3e-4"],
     );
     let a = &r["animations"][0];
-    assert_eq!(a["keys_after"], a["keys_before"], "{r}");
-    assert_eq!(r["within_tolerance"], false, "{r}");
-    assert!(r["notes"].to_string().contains("nlerp"), "{r}");
-    let o = bin()
-        .arg("verify")
-        .arg(&out)
-        .arg("--against")
-        .arg(&input)
-        .args(["--json", "--tolerance", "3e-4", "--player", "blender"])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        a["keys_after"].as_u64().unwrap() > a["keys_before"].as_u64().unwrap(),
+        "{r}"
+    );
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    assert!(
+        a["kept"]
+            .to_string()
+            .contains("spin.rotation re-keyed whatever the bytes"),
+        "{r}"
+    );
+    let (code, v) = blender(&out);
+    assert_eq!(code, Some(0), "{v}");
     let certified = v["certified_error"].as_f64().unwrap();
-    assert!(certified > 3e-4, "{v}");
+    assert!(certified <= 3e-4, "{v}");
     assert!(
         a["certified_error"].as_f64().unwrap() >= certified,
         "{r} {v}"
     );
-    assert!(a["max_error"].as_f64().unwrap() >= v["max_error"].as_f64().unwrap());
+    assert!(a["max_error"].as_f64().unwrap() >= v["max_error"].as_f64().unwrap() * (1.0 - 1e-9));
     // With the glTF rules' player the same keys play exactly.
     let r = reduce(&input, &out, &["--tolerance", "3e-4"]);
     assert_eq!(r["within_tolerance"], true, "{r}");

@@ -329,10 +329,11 @@ pub fn reduce(
             continue;
         }
         let snapshot = doc.clone();
-        let (mut report, mut dropped) =
+        let (mut report, mut dropped, forced) =
             reduce_animation(&mut doc, view, graph, a, tolerance, opts)?;
-        if !report.nodes.is_empty() && report.bytes_after >= report.bytes_before {
-            // Not smaller as a whole (keys shared with channels that stay): kept as it was.
+        if !report.nodes.is_empty() && report.bytes_after >= report.bytes_before && !forced {
+            // Not smaller as a whole (keys shared with channels that stay): kept as it was,
+            // unless keys were needed whatever the bytes.
             doc = snapshot;
             dropped.clear();
             for n in report.nodes.drain(..) {
@@ -730,7 +731,8 @@ fn point_channels(
     (dropped, stood_in)
 }
 
-/// Re-keys one animation in `doc`; returns its report and the samplers it no longer uses.
+/// Re-keys one animation in `doc`; returns its report, the samplers it no longer uses, and
+/// whether any node's keys were taken whatever the bytes.
 fn reduce_animation(
     doc: &mut Document,
     view: &GltfView,
@@ -738,7 +740,7 @@ fn reduce_animation(
     a: usize,
     tolerance: f64,
     opts: &ReduceOptions,
-) -> Result<(AnimationReport, Vec<usize>), ReduceError> {
+) -> Result<(AnimationReport, Vec<usize>, bool), ReduceError> {
     let bin = doc.bin.clone();
     let mut kept = Vec::new();
     let (per, animated) = node_channels(view, &bin, a, &mut kept, graph)?;
@@ -774,11 +776,12 @@ fn reduce_animation(
         })
         .collect();
     let done = use_slack(&job, &rekey, &per, done);
+    let forced = done.iter().any(|d| d.0.as_ref().is_some_and(|r| r.3));
     let mut nodes = Vec::new();
     let mut new_samplers = Vec::new();
     for (rekeyed, why) in done {
         kept.extend(why);
-        if let Some((report, data, _)) = rekeyed {
+        if let Some((report, data, _, _)) = rekeyed {
             nodes.push(report);
             for d in data {
                 new_samplers.extend(d.write(doc, opts.interpolation));
@@ -813,6 +816,7 @@ fn reduce_animation(
             kept,
         },
         dropped,
+        forced,
     ))
 }
 

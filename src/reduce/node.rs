@@ -13,7 +13,7 @@ use serde_json::{json, Value};
 use super::geometry::{self, Animated};
 use super::{bytes_of, label, scale, still, NodeChannels, NodeReport, ReduceOptions};
 use crate::bake::keys::{
-    keys_at_closer, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents,
+    keys_at_closer, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents, MAX_KEYS,
 };
 use crate::bake::{
     write_rotations, write_times, write_translations, Interpolation, Rotations, StoredKey,
@@ -659,7 +659,9 @@ fn old_bytes(
 }
 
 /// A re-keyed node's report, its channels' new keys, and the bytes they save.
-pub(super) type Rekeyed = (NodeReport, Vec<Data>, usize);
+/// A node's report, its new keys, the bytes they save, and whether they were taken whatever
+/// the bytes (a rotation re-keyed for Blender).
+pub(super) type Rekeyed = (NodeReport, Vec<Data>, usize, bool);
 
 /// The groups taken so far for one node, and what they add up to.
 #[derive(Clone, Default)]
@@ -674,9 +676,10 @@ struct Taken {
     saved: usize,
     /// Accessors of the input that new keys read.
     reused: Vec<usize>,
+    /// Whether keys were taken whatever the bytes.
+    forced: bool,
 }
 
-/// What `kept` says of channels whose own keys stay.
 /// What is said of channels whose new keys cannot be placed.
 fn kept_exactly(job: &NodeJob, paths: &[Path], why: &KeyError) -> String {
     format!(
@@ -686,6 +689,7 @@ fn kept_exactly(job: &NodeJob, paths: &[Path], why: &KeyError) -> String {
     )
 }
 
+/// What `kept` says of channels whose own keys stay.
 fn not_smaller(job: &NodeJob, paths: &[Path]) -> String {
     format!(
         "{}.{} (new keys would not be smaller: its own are kept, exactly)",
@@ -793,7 +797,35 @@ pub(super) fn rekey_node(
                 .is_some_and(|(_, s, _)| s != Sampling::Step && !is_taken(p, &taken))
         })
         .collect();
-    let budget = tolerance - taken.certified;
+    // Blender plays a LINEAR rotation's own keys by nlerp: keeping them costs what that departs
+    // from the input's slerp. Beyond half of what is left, they are re-keyed whatever the bytes;
+    // else every plan is placed within what is left beside it.
+    let nlerped = if moving.contains(&Path::Rotation) {
+        nlerp_departure(job, node, ch, &corners, tolerance - taken.certified)
+    } else {
+        0.0
+    };
+    if nlerped > 0.5 * (tolerance - taken.certified) {
+        if let Some(g) = for_blender(
+            job,
+            node,
+            ch,
+            &moving,
+            tolerance - taken.certified,
+            &corners,
+        ) {
+            kept.push(format!(
+                "{}.rotation re-keyed whatever the bytes (Blender plays its own keys by nlerp, \
+                 up to {:.3e} from the input's slerp: beyond half the tolerance {:.3e} left)",
+                job.label,
+                nlerped,
+                tolerance - taken.certified
+            ));
+            taken.force(g, ch);
+            return taken.report(graph, node, stretch);
+        }
+    }
+    let budget = tolerance - taken.certified - nlerped;
     let freed = taken.freed(job, ch, &moving, None);
     let mark = kept.len();
     // With 16-bit rotations, the rotation's own keys rounded where that frees more.
@@ -969,19 +1001,105 @@ pub(super) fn rekey_node(
         None if joint_offered => kept.push(not_smaller(job, &moving)),
         None => {}
     }
-    if taken.samplers.is_empty() {
-        return None;
+    if !taken.paths.contains(&Path::Rotation) {
+        taken.certified += nlerped;
+        taken.sampled += nlerped;
     }
-    Some((
-        NodeReport {
-            node,
-            name: graph.nodes[node].name.clone(),
-            keys_before: taken.keys_before,
-            keys_after: taken.keys_after,
-            max_error: taken.sampled * stretch,
-            certified_error: taken.certified * stretch,
-        },
-        taken.samplers,
-        taken.saved,
-    ))
+    taken.report(graph, node, stretch)
+}
+
+/// How far Blender's nlerp of the node's own LINEAR rotation keys departs from their slerp at
+/// the corners (0 for other players or rotations), certified, refined down to a hundredth of
+/// `room`.
+fn nlerp_departure(
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    corners: &[DVec3],
+    room: f64,
+) -> f64 {
+    let (_, Some(rot)) = ch.tracks() else {
+        return 0.0;
+    };
+    if job.opts.player != crate::bake::Player::Blender || rot.sampling != Sampling::Linear {
+        return 0.0;
+    }
+    let (start, end) = (rot.times[0], rot.times[rot.times.len() - 1]);
+    let rest = crate::verify::rest_of(job.graph, node);
+    let path = |l| channel_path(None, Some(&rot), rest, l, (start, end));
+    let (slerp, nlerp) = (path(LinearRotation::Slerp), path(LinearRotation::Nlerp));
+    crate::bound::certify(
+        &slerp,
+        &nlerp,
+        start,
+        end,
+        &symmetric_half(corners),
+        0.01 * room,
+    )
+    .bound
+}
+
+/// New keys for a rotation whose own keys Blender plays too far off: for it and a moving
+/// translation together, or for it alone (the translation's keys kept), whichever writes
+/// fewer bytes; any number of keys.
+fn for_blender(
+    job: &NodeJob,
+    node: usize,
+    ch: &NodeChannels,
+    moving: &[Path],
+    budget: f64,
+    corners: &[DVec3],
+) -> Option<Group> {
+    let mut said = Vec::new();
+    // Bytes enough that placement stops only at the most keys a channel may have.
+    let any = 100 * MAX_KEYS;
+    let mut place =
+        |paths: &[Path]| placed(job, node, ch, paths, (budget, any), corners, &mut said);
+    let mut tries = vec![place(moving)];
+    if moving.len() == 2 {
+        tries.push(place(&[Path::Rotation]));
+    }
+    tries
+        .into_iter()
+        .filter_map(|t| t.ok().flatten())
+        .min_by_key(|g| g.bytes_after)
+}
+
+impl Taken {
+    /// Takes `g` whatever it saves.
+    fn force(&mut self, g: Group, ch: &NodeChannels) {
+        let before: usize = g
+            .paths
+            .iter()
+            .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
+            .sum();
+        self.reused.extend(g.reuses);
+        self.paths.extend(&g.paths);
+        self.keys_before += before;
+        self.keys_after += g.keys_after;
+        self.sampled += g.sampled;
+        self.certified += g.certified;
+        self.samplers.extend(g.samplers);
+        self.forced = true;
+    }
+
+    /// The node's report, `None` where nothing is re-keyed.
+    fn report(self, graph: &SceneGraph, node: usize, stretch: f64) -> Option<Rekeyed> {
+        if self.samplers.is_empty() {
+            return None;
+        }
+        Some((
+            NodeReport {
+                node,
+                name: graph.nodes[node].name.clone(),
+                keys_before: self.keys_before,
+                keys_after: self.keys_after,
+                max_error: self.sampled * stretch,
+                certified_error: self.certified * stretch,
+            },
+            self.samplers,
+            self.saved,
+            self.forced,
+        ))
+    }
 }
