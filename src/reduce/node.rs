@@ -822,6 +822,19 @@ pub(super) fn rekey_node(
                 tolerance - taken.certified
             ));
             taken.force(g, ch);
+            // A translation left as it is, placed alone within what the rotation leaves.
+            if moving.contains(&Path::Translation) && !taken.paths.contains(&Path::Translation) {
+                let paths = [Path::Translation];
+                let (left, freed) = (
+                    tolerance - taken.certified,
+                    taken.freed(job, ch, &paths, None),
+                );
+                match placed(job, node, ch, &paths, (left, freed), &corners, kept) {
+                    Ok(Some(g)) => taken.offer(g, job, ch, kept),
+                    Ok(None) => {}
+                    Err(e) => kept.push(kept_exactly(job, &paths, &e)),
+                }
+            }
             return taken.report(graph, node, stretch);
         }
     }

@@ -1,4 +1,4 @@
-# Blender 3.4 script for the real-world suite (issue #11): makes three glTF inputs with
+# Blender 3.4 script for the real-world suite (issue #11): makes four glTF inputs with
 # Blender's own glTF exporter, so that the suite bakes what Blender users hand in.
 #
 #   blender --background --factory-startup --python blender_make.py -- TEAPOT_OBJ WORK
@@ -12,7 +12,11 @@
 #                     vertex groups that blend neighbouring bones (two influences per vertex
 #                     across each joint); no animation;
 #   WORK/morph.glb    a box `Blob` with two shape keys, `Bulge` (0.3) and `Lean` (0.6): the
-#                     exporter writes them as morph targets with those default weights.
+#                     exporter writes them as morph targets with those default weights;
+#   WORK/spinner.glb  a box `Spinner` turning twice a second about z (keyed linearly, 720
+#                     degrees over frames 1 to 25) while it slides along x, exported sampled
+#                     at every frame ("Always Sample Animations", 24 fps): 30 degrees between
+#                     keys, where Blender's own nlerp of the keys departs from their slerp.
 import math
 import os
 import sys
@@ -28,14 +32,9 @@ def reset():
 
 
 def export(path, **extra):
-    bpy.ops.export_scene.gltf(
-        filepath=path,
-        export_format="GLB",
-        export_yup=True,
-        export_apply=False,
-        export_animations=False,
-        **extra,
-    )
+    options = dict(export_format="GLB", export_yup=True, export_apply=False, export_animations=False)
+    options.update(extra)
+    bpy.ops.export_scene.gltf(filepath=path, **options)
     print(f"blender_make: wrote {path} ({os.path.getsize(path)} bytes)")
 
 
@@ -133,3 +132,24 @@ for i, v in enumerate(lean.data):
 bulge.value = 0.3
 lean.value = 0.6
 export(os.path.join(work, "morph.glb"), export_morph=True)
+
+# --- spinner.glb ------------------------------------------------------------------------------
+reset()
+scene = bpy.context.scene
+scene.render.fps = 24
+scene.frame_start, scene.frame_end = 1, 25
+bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.0, 0.0, 0.0))
+spinner = bpy.context.active_object
+spinner.name = "Spinner"
+spinner.data.name = "Spinner"
+for frame, (x, angle) in ((1, (0.0, 0.0)), (25, (1.0, 4.0 * math.pi))):
+    spinner.location = (x, 0.0, 0.5)
+    spinner.rotation_euler = (0.0, 0.0, angle)
+    spinner.keyframe_insert("location", frame=frame)
+    spinner.keyframe_insert("rotation_euler", frame=frame)
+for fcurve in spinner.animation_data.action.fcurves:
+    for key in fcurve.keyframe_points:
+        key.interpolation = "LINEAR"
+spinner.animation_data.action.name = "Spin"
+export(os.path.join(work, "spinner.glb"), export_animations=True, export_force_sampling=True,
+       export_frame_step=1)

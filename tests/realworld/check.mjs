@@ -466,6 +466,82 @@ async function reduceCase(c, interp) {
 
 await runAll(REDUCE_CASES, reduceCase, 'reduce ');
 
+// --- reduce --player blender: Blender itself plays the re-keyed file ----------------------------
+// Blender's own sampled export of a box spinning twice a second (30 degrees between keys):
+// Blender plays those keys by nlerp, 2.4 times the tolerance off their slerp, so `reduce --player
+// blender` re-keys the rotation (with more keys than it had). Blender, importing the output with
+// its own glTF importer (tests/interop/blender_play.py), must draw the box's corners within the
+// tolerance of where three.js draws them playing the input by the glTF rules, at every frame and
+// inside every segment of either file; Blender importing the input itself must not (else the
+// case would test nothing).
+async function blenderReduceCase(c, interp) {
+  const row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: {}, details: [], ok: false };
+  const out = path.join(work, 'out', 'spinner_reduced_blender.glb');
+  const r = run(['reduce', c.inPath, '-o', out, '--player', 'blender', '--json']);
+  row.cells.bake = `${r.status}`;
+  if (r.status !== 0) { row.details.push(`reduce: ${firstLine(r.stderr)}`); return row; }
+  const rep = JSON.parse(r.stdout);
+  const tol = rep.tolerance;
+  const checks = [rep.within_tolerance === true];
+  row.details.push('reduce: ' + rep.animations.map((a) => `\`${a.name}\` ${a.keys_before} -> ${a.keys_after} keys, certified ${exp(a.certified_error)}; ${a.kept.join('; ')}`).join(' | '));
+  const v = run(['verify', out, '--against', c.inPath, '--player', 'blender', '--json']);
+  try {
+    const j = JSON.parse(v.stdout);
+    row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
+    checks.push(v.status === 0 && j.outcome === 'within');
+  } catch {
+    row.cells.verify = `exit ${v.status}`;
+    checks.push(false);
+  }
+  const A = await loadGltf(c.inPath), B = await loadGltf(out);
+  const clip = A.animations[0].name;
+  const pa = player(A, clip), pb = player(B, clip);
+  const end = pa.keys[pa.keys.length - 1];
+  const frames = Array.from({ length: Math.floor(end * 24 + 1e-9) + 1 }, (_, k) => k / 24);
+  // nlerp meets slerp at a segment's ends and middle, and departs most near a fifth and four
+  // fifths of the way: those of every segment of either file.
+  const inside = (keys) => keys.slice(1).flatMap((t, i) => [0.21, 0.5, 0.79].map((u) => keys[i] + u * (t - keys[i])));
+  const times = [...frames, ...inside(pa.keys), ...inside(pb.keys)];
+  const la = measurables(A.scene);
+  const reference = times.map((t) => { pa.play(t); return measure(la).corners; });
+  const points = {};
+  for (const it of la) points[it.name] = it.corners.map((p) => p.toArray());
+  const manifest = [out, c.inPath].map((file) => ({ file, clip, times, points }));
+  const manifestPath = path.join(work, 'out', 'blender_reduce_manifest.json');
+  const played = path.join(work, 'out', 'blender_reduce_played.json');
+  fs.writeFileSync(manifestPath, JSON.stringify(manifest));
+  const b = spawnSync('blender', ['--background', '--factory-startup', '--python', path.join(root, 'tests/interop/blender_play.py'), '--', manifestPath, played], { encoding: 'utf8', maxBuffer: 1 << 28, timeout: 300_000 });
+  if (b.status !== 0 || !fs.existsSync(played)) {
+    row.details.push(`blender: exit ${b.status}: ${(b.stderr || '').slice(-500)}`);
+    return row;
+  }
+  const [ofOutput, ofInput] = JSON.parse(fs.readFileSync(played, 'utf8')).map((res) =>
+    Math.max(...times.map((_, k) => maxDistance(la.flatMap((it) => res.samples[k][it.name]), reference[k]))));
+  row.cells.three = `${exp(ofOutput)}/${exp(tol)}`;
+  row.cells.kinds = `Blender plays the input ${exp(ofInput)} off`;
+  row.details.push(`Blender (its importer) against three.js playing the input: ${times.length} times (every frame, inside every segment): the output ${exp(ofOutput)}, the input itself ${exp(ofInput)}, tolerance ${exp(tol)}`);
+  checks.push(ofOutput <= tol * SLACK, ofInput > tol);
+  row.cells.preserve = 'n/a';
+  row.ok = checks.every(Boolean);
+  return row;
+}
+const BLENDER_REDUCE_CASES = [
+  { input: 'spinner.glb', spec: 'own', kind: 'reduce --player blender: Blender spinner' },
+];
+if (!only || 'spinner.glb'.includes(only)) {
+  for (const c of BLENDER_REDUCE_CASES) {
+    c.inPath = path.join(work, c.input);
+    let row;
+    try {
+      row = await blenderReduceCase(c, 'linear');
+    } catch (e) {
+      row = { kind: c.kind, input: c.input, spec: c.spec, interp: 'linear', cells: { bake: '?' }, details: [`harness: ${e.stack ?? e}`], ok: false };
+    }
+    rows.push(row);
+    process.stderr.write(`  ${row.ok ? 'ok    ' : 'FAILED'} reduce --player blender ${c.input}\n`);
+  }
+}
+
 const cols = [
   ['input kind', (r) => r.kind, 38],
   ['file', (r) => r.input, 24],

@@ -2,7 +2,7 @@
 # Makes every input of the real-world suite (issue #11) into WORK, with real tools only:
 #   Blender 3.4 (blender_make.py): teapot.glb (the repository's OBJ teapot through Blender's
 #     OBJ importer and glTF exporter), skinned.glb (armature + skinned tube), morph.glb (shape
-#     keys with non-zero values);
+#     keys with non-zero values), spinner.glb (a box turning 30 degrees a frame, sampled);
 #   gltfpack (npm, pinned): teapot_gltfpack.glb (its default: KHR_mesh_quantization) and
 #     teapot_gltfpack_cc.glb (-cc: EXT_meshopt_compression on top);
 #   glTF-Transform's CLI (npm, pinned): teapot_gt_quantize.glb, teapot_gt_meshopt.glb,

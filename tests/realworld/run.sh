@@ -8,7 +8,9 @@
 # preservation (everything the input had is in the output, byte for byte where bytes are
 # concerned); two inputs must be refused with a one-line message. Then `reduce` re-keys dense
 # bakes of five of them (quantized, skinned, instanced, morphed, a hierarchy with an animation of
-# its own), checked by `verify --against`, the validator and three.js playing both files. Installs what it needs itself
+# its own), checked by `verify --against`, the validator and three.js playing both files; and
+# `reduce --player blender` re-keys Blender's export of a fast spin, which Blender itself then
+# plays within the tolerance of three.js playing the input. Installs what it needs itself
 # (Debian's blender and python3-numpy, the npm packages pinned by tests/realworld/package-lock.json). Prints one
 # row per case and `N passed, N failed`; exits non-zero when any case fails.
 #
