@@ -1,8 +1,9 @@
 //! `reduce` on any glTF/GLB that loads (its meshopt-compressed keys decoded, as the command
-//! does), with LINEAR, LINEAR with 16-bit rotations or CUBICSPLINE keys (by the input's length),
-//! then `verify --against` of what it wrote against the input: re-keying never panics, what it
-//! writes is a document the view reads, and where the input passes `verify --against` itself,
-//! the output plays within the tolerance on samples (its certified bound may at most be
+//! does), with LINEAR, LINEAR with 16-bit rotations, CUBICSPLINE keys or LINEAR keys for
+//! Blender's player (by the input's length), then `verify --against` of what it wrote against
+//! the input, with the same player: re-keying never panics, what it writes is a document the
+//! view reads, and where the input passes `verify --against` itself and reduce says it is
+//! within, the output plays within the tolerance on samples (its certified bound may at most be
 //! unproven by verify's own, never beyond).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
@@ -21,15 +22,16 @@ fuzz_target!(|data: &[u8]| {
     let Ok(graph) = loaded.scene_graph(path) else {
         return;
     };
-    let (interpolation, rotations) = match data.len() % 3 {
-        0 => (Interpolation::Linear, Rotations::Float),
-        1 => (Interpolation::Linear, Rotations::Short),
-        _ => (Interpolation::Cubic, Rotations::Float),
+    let (interpolation, rotations, player) = match data.len() % 4 {
+        0 => (Interpolation::Linear, Rotations::Float, Player::Gltf),
+        1 => (Interpolation::Linear, Rotations::Short, Player::Gltf),
+        2 => (Interpolation::Cubic, Rotations::Float, Player::Gltf),
+        _ => (Interpolation::Linear, Rotations::Float, Player::Blender),
     };
     let opts = ReduceOptions {
         tolerance: None,
         interpolation,
-        player: Player::Gltf,
+        player,
         rotations,
         animations: Vec::new(),
     };
@@ -54,7 +56,12 @@ fuzz_target!(|data: &[u8]| {
         Ok(v) if v.outcome == Outcome::Within => {}
         _ => return,
     }
-    let Ok(v) = verify_against(out, input, &[], tolerance, Player::Gltf) else {
+    // Blender's nlerp of keys that could not be re-keyed may leave the output beyond: said.
+    if !report.within_tolerance {
+        assert!(player == Player::Blender, "reduce said beyond: {report:?}");
+        return;
+    }
+    let Ok(v) = verify_against(out, input, &[], tolerance, player) else {
         return; // what verify --against cannot compare (another node tree): said, fine
     };
     assert!(
@@ -63,6 +70,10 @@ fuzz_target!(|data: &[u8]| {
         v.max_error,
         v.tolerance,
         v.problems,
-        report.animations.iter().map(|a| a.certified_error).fold(0.0, f64::max)
+        report
+            .animations
+            .iter()
+            .map(|a| a.certified_error)
+            .fold(0.0, f64::max)
     );
 });
