@@ -2086,14 +2086,14 @@ fn a_channel_f32_keys_cannot_re_key_keeps_its_own_and_the_rest_is_re_keyed() {
         if re_keyed {
             let q = rotation.unwrap();
             assert!(q.interp == "CubicSpline" && q.times.len() < 181, "{r}");
-        } else {
-            let kept = r["animations"][0]["kept"].to_string();
-            assert!(
-                kept.contains("spin.translation (its own keys kept, exactly: the tolerance")
-                    && kept.contains("cannot be met"),
-                "{r}"
-            );
         }
+        // Why, beside a rotation re-keyed alone too.
+        let kept = r["animations"][0]["kept"].to_string();
+        assert!(
+            kept.contains("spin.translation (its own keys kept, exactly: the tolerance")
+                && kept.contains("cannot be met"),
+            "{r}"
+        );
         let v = ok(&against_at(&out, input, "3e-4"));
         assert_eq!(v["outcome"], "within", "{v}");
         let e = played_distance(input, &out, 6.0);

@@ -523,7 +523,17 @@ fn feasible_after(
     // Between candidates the deviation is smooth: a few samples for each piece spanned.
     let samples = (PIECE_SAMPLES * (j - i)).clamp(PIECE_SAMPLES, SPAN_SAMPLES);
     let even = (0..=samples).map(|m| t0 + (t1 - t0) * (m as f64) / (samples as f64));
-    let times = c[i + 1..j].iter().copied().chain(even);
+    // Blender's nlerp meets slerp at a segment's ends and middle and departs from it most near
+    // a fifth and four fifths of the way.
+    let nlerp: &[f64] = match job.player {
+        Player::Blender => &[0.21, 0.79],
+        Player::Gltf => &[],
+    };
+    let times = c[i + 1..j]
+        .iter()
+        .copied()
+        .chain(even)
+        .chain(nlerp.iter().map(|u| t0 + (t1 - t0) * u));
     within_at(r, job, (k0, &k1), times, limit).then_some(k1)
 }
 
@@ -569,7 +579,19 @@ fn greedy_at_candidates(
                 }
             }
         }
-        // Not even the next candidate: its key all the same (the final check splits).
+        // Not even the next candidate (Blender's nlerp over a long piece, 16-bit rounding): a
+        // key between, as far as bisection finds one, the next segment starting from it; else
+        // the next candidate's key all the same (the final check splits).
+        if good.is_none() {
+            if let Some(k) = into_gap(r, job, &k0, i, limit) {
+                keys.push(k);
+                if keys.len() > job.most.min(MAX_KEYS) {
+                    return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
+                }
+                step = 1;
+                continue;
+            }
+        }
         let (j, mut k) =
             good.unwrap_or_else(|| (i + 1, make_key(r, job, c[i + 1], Some(k0.rotation))));
         // Where the segment spans several candidates, it may end between two: a few halvings
@@ -601,6 +623,32 @@ fn greedy_at_candidates(
         }
     }
     Ok(keys)
+}
+
+/// The farthest key before `candidates[i + 1]` after `k0` that keeps the segment within
+/// `limit`, by bisection down to a thousandth of the gap (`None` where none is found, or
+/// where f32 times cannot tell it from `k0`).
+fn into_gap(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    i: usize,
+    limit: f64,
+) -> Option<StoredKey> {
+    let (t0, end) = (k0.time, r.candidates[i + 1]);
+    let (mut lo, mut hi) = (t0, end);
+    let mut good = None;
+    while hi - lo > 1e-3 * (end - t0) {
+        let mid = 0.5 * (lo + hi);
+        match feasible_after(r, job, k0, (i, i + 1), mid, limit) {
+            Some(k) => {
+                lo = mid;
+                good = Some(k);
+            }
+            None => hi = mid,
+        }
+    }
+    good.filter(|k| k.time > t0 && f32_of(k.time) < end)
 }
 
 /// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
@@ -689,8 +737,11 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     }
     match best {
         // 16-bit rotations' rounding leaves straddling so little room that keys on the input
-        // are sometimes fewer.
-        Some(b) if job.rotations == Rotations::Short => Ok(plain(&capped(Some(&b))).unwrap_or(b)),
+        // are sometimes fewer; so does Blender's nlerp, which a turn of the keys cannot even
+        // out (Blender's spinner: 35 keys on the input, 56 straddled).
+        Some(b) if job.rotations == Rotations::Short || job.player == Player::Blender => {
+            Ok(plain(&capped(Some(&b))).unwrap_or(b))
+        }
         Some(b) => Ok(b),
         None => plain(job),
     }

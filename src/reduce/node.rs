@@ -877,7 +877,7 @@ pub(super) fn rekey_node(
         .unwrap_or_else(|e| {
             let why = kept_exactly(job, &moving, &e);
             kept.push(why.clone());
-            unplaceable = Some(why);
+            unplaceable = Some((why, e));
             None
         }),
     };
@@ -950,7 +950,9 @@ pub(super) fn rekey_node(
             k.extend(
                 said.into_iter()
                     .filter(|x| {
-                        *x != whole && !x.starts_with(&floats) && Some(x) != unplaceable.as_ref()
+                        *x != whole
+                            && !x.starts_with(&floats)
+                            && Some(x) != unplaceable.as_ref().map(|u| &u.0)
                     })
                     .chain(own),
             );
@@ -992,6 +994,9 @@ pub(super) fn rekey_node(
                     why
                 } else if tried {
                     not_smaller(job, &[other])
+                } else if let Some((_, e)) = &unplaceable {
+                    // Why keys for both could not be placed holds for this one.
+                    kept_exactly(job, &[other], e)
                 } else {
                     format!(
                         "{}.{} (its own keys kept, exactly: the {} alone took the tolerance)",
