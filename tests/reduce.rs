@@ -58,26 +58,24 @@ fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
 
 /// `verify OUT --against IN --json --tolerance T`, as it exits.
 fn against_at(out: &Path, input: &Path, tolerance: &str) -> Output {
+    against_with(out, input, &["--tolerance", tolerance])
+}
+
+/// `verify OUT --against IN --json` with `extra`, as it exits.
+fn against_with(out: &Path, input: &Path, extra: &[&str]) -> Output {
     bin()
         .arg("verify")
         .arg(out)
         .arg("--against")
         .arg(input)
-        .args(["--json", "--tolerance", tolerance])
+        .arg("--json")
+        .args(extra)
         .output()
         .unwrap()
 }
 
 fn against(out: &Path, input: &Path) -> Value {
-    let o = bin()
-        .arg("verify")
-        .arg(out)
-        .arg("--against")
-        .arg(input)
-        .arg("--json")
-        .output()
-        .unwrap();
-    ok(&o)
+    ok(&against_with(out, input, &[]))
 }
 
 /// One channel as stored.
@@ -436,6 +434,16 @@ fn spin_moving(path: &Path, times: Vec<f32>, translations: Vec<f32>, rotations: 
     );
 }
 
+/// [`hand_made`] with the spin's rotation alone moving, LINEAR.
+fn spin_turning(path: &Path, times: Vec<f32>, rotations: Vec<f32>) {
+    hand_made(
+        path,
+        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
+        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
+        &[(times, "SCALAR", true), (rotations, "VEC4", false)],
+    );
+}
+
 fn quat_z(deg: f64) -> [f32; 4] {
     let q = DQuat::from_rotation_z(deg.to_radians());
     [q.x as f32, q.y as f32, q.z as f32, q.w as f32]
@@ -539,12 +547,7 @@ fn bad_input_exits_2_and_writes_nothing() {
         *x *= 1e-12;
     }
     let zero = d.join("zero_key.glb");
-    hand_made(
-        &zero,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (rot, "VEC4", false)],
-    );
+    spin_turning(&zero, times, rot);
     let o = bin()
         .arg("reduce")
         .arg(&zero)
@@ -1427,12 +1430,7 @@ fn a_turning_node_gets_keys_that_straddle_its_rotation() {
         .iter()
         .flat_map(|&t| quat_z(angle(f64::from(t))))
         .collect();
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (rot, "VEC4", false)],
-    );
+    spin_turning(&input, times, rot);
     let out = d.join("out.glb");
     let r = check_round_trip(&input, &out, &[], 2.0);
     let (s, before) = (read(&out), read(&input));
@@ -1757,12 +1755,7 @@ fn a_child_takes_the_tolerance_its_kept_parent_leaves() {
         ],
     );
     let alone = d.join("alone.glb");
-    hand_made(
-        &alone,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(spin_times, "SCALAR", true), (spin, "VEC4", false)],
-    );
+    spin_turning(&alone, spin_times, spin);
     let tol = 1e-3;
     let spin_of = |r: &Value| {
         r["animations"][0]["nodes"]
@@ -1912,12 +1905,7 @@ fn key_times_with_nan_are_refused_or_flagged_never_a_panic() {
     let input = d.join("nan_time.glb");
     let (mut times, rot) = swing(31);
     times[7] = f32::NAN;
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (rot, "VEC4", false)],
-    );
+    spin_turning(&input, times, rot);
     let out = d.join("out.glb");
     let o = bin()
         .arg("reduce")
@@ -1961,12 +1949,7 @@ fn a_rotation_too_fast_to_thin_is_rounded_at_its_own_keys_and_said_so_truly() {
     let rot: Vec<f32> = (0..31)
         .flat_map(|i| quat_z(10.0 * f64::from(i) + if i % 2 == 0 { -1.0 } else { 1.0 }))
         .collect();
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (rot, "VEC4", false)],
-    );
+    spin_turning(&input, times, rot);
     let out = d.join("out.glb");
     let r = reduce(
         &input,
@@ -2111,22 +2094,10 @@ fn with_blender_s_player_rotation_keys_it_plays_too_far_off_are_re_keyed() {
     let d = dir("blender-kept");
     let input = d.join("in.glb");
     let (times, rot) = swing(61);
-    hand_made(
-        &input,
-        json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]),
-        json!([{"input": 1, "output": 2, "interpolation": "LINEAR"}]),
-        &[(times, "SCALAR", true), (rot, "VEC4", false)],
-    );
+    spin_turning(&input, times, rot);
     let out = d.join("out.glb");
     let blender = |out: &Path| {
-        let o = bin()
-            .arg("verify")
-            .arg(out)
-            .arg("--against")
-            .arg(&input)
-            .args(["--json", "--tolerance", "3e-4", "--player", "blender"])
-            .output()
-            .unwrap();
+        let o = against_with(out, &input, &["--tolerance", "3e-4", "--player", "blender"]);
         let v: Value = serde_json::from_slice(&o.stdout).unwrap();
         (o.status.code(), v)
     };

@@ -680,6 +680,14 @@ struct Taken {
     forced: bool,
 }
 
+/// The input's keys over the node's channels `paths`.
+fn keys_of_paths(ch: &NodeChannels, paths: &[Path]) -> usize {
+    paths
+        .iter()
+        .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
+        .sum()
+}
+
 /// What is said of channels whose new keys cannot be placed.
 fn kept_exactly(job: &NodeJob, paths: &[Path], why: &KeyError) -> String {
     format!(
@@ -730,17 +738,18 @@ impl Taken {
     /// the accessors it shares with the groups taken before it). Keys that are already as
     /// good stay exactly as they are, so passes over a re-keyed file do not add errors up.
     fn offer(&mut self, g: Group, job: &NodeJob, ch: &NodeChannels, kept: &mut Vec<String>) {
-        let before: usize = g
-            .paths
-            .iter()
-            .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
-            .sum();
+        let before = keys_of_paths(ch, &g.paths);
         let freed = self.freed(job, ch, &g.paths, g.reuses);
         if 10 * g.bytes_after > 9 * freed {
             kept.push(not_smaller(job, &g.paths));
             return;
         }
         self.saved += freed - g.bytes_after;
+        self.take(g, before);
+    }
+
+    /// Adds `g` (replacing `before` keys of the input) to what is taken.
+    fn take(&mut self, g: Group, before: usize) {
         self.reused.extend(g.reuses);
         self.paths.extend(&g.paths);
         self.keys_before += before;
@@ -1086,18 +1095,8 @@ fn for_blender(
 impl Taken {
     /// Takes `g` whatever it saves.
     fn force(&mut self, g: Group, ch: &NodeChannels) {
-        let before: usize = g
-            .paths
-            .iter()
-            .filter_map(|&p| ch.channel(p).map(|x| x.2.len()))
-            .sum();
-        self.reused.extend(g.reuses);
-        self.paths.extend(&g.paths);
-        self.keys_before += before;
-        self.keys_after += g.keys_after;
-        self.sampled += g.sampled;
-        self.certified += g.certified;
-        self.samplers.extend(g.samplers);
+        let before = keys_of_paths(ch, &g.paths);
+        self.take(g, before);
         self.forced = true;
     }
 

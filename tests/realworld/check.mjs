@@ -391,6 +391,20 @@ function compressed(dense, tool) {
   return out;
 }
 
+/** `verify OUT --against INPUT` (with `extra`) into the row's cell; whether it says within. */
+function verifiedAgainst(row, out, input, extra) {
+  const v = run(['verify', out, '--against', input, '--json', ...extra]);
+  try {
+    const j = JSON.parse(v.stdout);
+    row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
+    return v.status === 0 && j.outcome === 'within';
+  } catch {
+    row.cells.verify = `exit ${v.status}`;
+    row.details.push(`verify --against: ${firstLine(v.stderr)}`);
+    return false;
+  }
+}
+
 async function reduceCase(c, interp) {
   const row = { kind: c.kind, input: c.input, spec: c.spec, interp, cells: {}, details: [], ok: false };
   const stem = `${path.basename(c.input).replace(/\.[^.]+$/, '')}_${c.spec}`;
@@ -409,16 +423,7 @@ async function reduceCase(c, interp) {
   const tol = rep.tolerance;
   const checks = [rep.within_tolerance === true];
   row.details.push('reduce: ' + rep.animations.map((a) => `\`${a.name}\` ${a.keys_before} -> ${a.keys_after} keys, ${a.bytes_before} -> ${a.bytes_after} bytes, certified ${exp(a.certified_error)}`).join('; '));
-  const v = run(['verify', out, '--against', input, '--json', ...given]);
-  try {
-    const j = JSON.parse(v.stdout);
-    row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
-    checks.push(v.status === 0 && j.outcome === 'within');
-  } catch {
-    row.cells.verify = `exit ${v.status}`;
-    row.details.push(`verify --against: ${firstLine(v.stderr)}`);
-    checks.push(false);
-  }
+  checks.push(verifiedAgainst(row, out, input, given));
   try {
     const { added } = await validatorAdded(input, out);
     row.cells.validator = added.length ? added.map((x) => x.code).join(', ') : 'none';
@@ -484,15 +489,7 @@ async function blenderReduceCase(c, interp) {
   const tol = rep.tolerance;
   const checks = [rep.within_tolerance === true];
   row.details.push('reduce: ' + rep.animations.map((a) => `\`${a.name}\` ${a.keys_before} -> ${a.keys_after} keys, certified ${exp(a.certified_error)}; ${a.kept.join('; ')}`).join(' | '));
-  const v = run(['verify', out, '--against', c.inPath, '--player', 'blender', '--json']);
-  try {
-    const j = JSON.parse(v.stdout);
-    row.cells.verify = `${exp(j.max_error)} (cert ${exp(j.certified_error)})/${exp(j.tolerance)}`;
-    checks.push(v.status === 0 && j.outcome === 'within');
-  } catch {
-    row.cells.verify = `exit ${v.status}`;
-    checks.push(false);
-  }
+  checks.push(verifiedAgainst(row, out, c.inPath, ['--player', 'blender']));
   const A = await loadGltf(c.inPath), B = await loadGltf(out);
   const clip = A.animations[0].name;
   const pa = player(A, clip), pb = player(B, clip);
