@@ -15,8 +15,8 @@ use crate::io::GltfView;
 use crate::math::banded::BandMatrix;
 use crate::math::bspline::{basis_funs, find_span};
 use crate::math::dual_quat::DualQuat;
+use crate::measure::geometry;
 use crate::motion::{BSplineMotion, Side};
-use crate::reduce::geometry;
 use crate::scene::SceneGraph;
 
 /// What to fit.
@@ -125,7 +125,7 @@ fn held_scale(
     let Some((_, s, times, values)) = ch.and_then(|c| c.scale.as_ref()) else {
         return Some(0.0);
     };
-    let rest = crate::verify::rest_scale_of(graph, node);
+    let rest = crate::measure::channels::rest_scale(graph, node);
     let (first, e) = crate::reduce::still::scale(*s, times, values, None);
     let reach = geometry::unscaled_reach(graph, node, animated);
     let e =
@@ -151,7 +151,7 @@ pub fn fit(
     let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
     let tolerance = opts
         .tolerance
-        .or_else(|| crate::reduce::scene_tolerance(graph))
+        .or_else(|| crate::measure::scene_tolerance(graph))
         .unwrap_or(1e-4);
     let stretch = geometry::stretch(graph, node, &animated);
     let Some(scale_error) = held_scale(graph, node, per[node].as_ref(), &animated, tolerance)

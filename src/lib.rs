@@ -44,6 +44,7 @@ pub mod frames;
 pub mod io;
 pub mod job;
 pub mod math;
+pub mod measure;
 pub mod motion;
 pub mod preview;
 pub mod reduce;

@@ -212,6 +212,14 @@ pub struct SceneGraph {
 }
 
 impl SceneGraph {
+    /// How messages name node `n`: its name, or `nodes[n]` where it has none.
+    pub fn label(&self, n: usize) -> String {
+        self.nodes
+            .get(n)
+            .and_then(|x| x.name.clone())
+            .unwrap_or_else(|| format!("nodes[{n}]"))
+    }
+
     /// The graph of `nodes` (their `parent` fields are filled in from the children lists),
     /// with the default scene's index and every scene's roots; refuses a node with two parents
     /// or a cycle.

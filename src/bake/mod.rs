@@ -418,20 +418,35 @@ fn outputs<const N: usize>(
     f32s(&out)
 }
 
+/// The keys' translations as a sampler output's values.
+pub(crate) fn translation_values(keys: &[StoredKey], interp: Interpolation) -> Vec<f32> {
+    outputs(keys, interp, |k| {
+        (
+            k.translation.to_array(),
+            k.in_tangent.0.to_array(),
+            k.out_tangent.0.to_array(),
+        )
+    })
+}
+
+/// The keys' float rotations as a sampler output's values.
+pub(crate) fn rotation_values(keys: &[StoredKey], interp: Interpolation) -> Vec<f32> {
+    outputs(keys, interp, |k| {
+        (
+            k.rotation.to_array(),
+            k.in_tangent.1.to_array(),
+            k.out_tangent.1.to_array(),
+        )
+    })
+}
+
 /// The keys' translations as a sampler output accessor.
 pub(crate) fn write_translations(
     doc: &mut Document,
     keys: &[StoredKey],
     interp: Interpolation,
 ) -> usize {
-    let v = outputs(keys, interp, |k| {
-        (
-            k.translation.to_array(),
-            k.in_tangent.0.to_array(),
-            k.out_tangent.0.to_array(),
-        )
-    });
-    doc.push_f32_accessor(&v, "VEC3", None, None)
+    doc.push_f32_accessor(&translation_values(keys, interp), "VEC3", None, None)
 }
 
 /// The keys' rotations as a sampler output accessor.
@@ -445,14 +460,7 @@ pub(crate) fn write_rotations(
         let v: Vec<f64> = keys.iter().flat_map(|k| k.rotation.to_array()).collect();
         return doc.push_i16_normalized_accessor(&v, "VEC4");
     }
-    let v = outputs(keys, interp, |k| {
-        (
-            k.rotation.to_array(),
-            k.in_tangent.1.to_array(),
-            k.out_tangent.1.to_array(),
-        )
-    });
-    doc.push_f32_accessor(&v, "VEC4", None, None)
+    doc.push_f32_accessor(&rotation_values(keys, interp), "VEC4", None, None)
 }
 
 /// `name`, or `name.1`, `name.2`, ... when a node already has it.

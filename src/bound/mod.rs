@@ -185,38 +185,52 @@ pub fn certify_deciding(
     let mut out = Certified::NONE;
     out.bound_time = t0;
     out.sampled_time = t0;
+    // The first estimate's samples spread over the smooth intervals by their length; the
+    // largest deviation they find anywhere is what every interval's bound is refined against
+    // (an interval whose deviation stays far below it need not be bounded tightly).
+    let seeds: Vec<usize> = ends
+        .windows(2)
+        .map(|w| {
+            let share = (w[1] - w[0]) / (t1 - t0);
+            let seeds = (SEED_SAMPLES as f64 * share).ceil();
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let seeds = (seeds as usize).clamp(MIN_SEED_SAMPLES, SEED_SAMPLES);
+            seeds
+        })
+        .collect();
+    let mut seen = ends
+        .windows(2)
+        .zip(&seeds)
+        .map(|(w, &n)| seed_max(a, b, (w[0], w[1]), n, points))
+        .fold(0.0f64, f64::max);
+    // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
+    let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
+    let floor = floor.max(1e-12 * scale);
     for w in ends.windows(2) {
-        // The first estimate's samples spread over the smooth intervals by their length.
-        let share = (w[1] - w[0]) / (t1 - t0);
-        let seeds = (SEED_SAMPLES as f64 * share).ceil();
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let seeds = (seeds as usize).clamp(MIN_SEED_SAMPLES, SEED_SAMPLES);
-        out = out.max(certify_smooth(
+        out = out.max(refine(
             a,
             b,
-            (w[0], w[1]),
-            seeds,
+            w[0],
+            w[1],
             points,
             (floor, tight, decide),
+            MAX_HALVINGS,
+            &mut seen,
         ));
     }
     out
 }
 
-/// [`certify`] on an interval where both paths are smooth: sampled at `seeds` times for a
-/// first estimate of the largest deviation, then halved wherever the bound is not yet within 10% of the largest
-/// deviation sampled so far (or within `floor`); each half gets its own, tighter, acceleration
-/// bounds and its own samples.
-fn certify_smooth(
+/// The largest deviation between `a` and `b` at `points`, sampled at `seeds + 1` times over
+/// `[s, e]`, an interval where both are smooth.
+fn seed_max(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
     (s, e): (f64, f64),
     seeds: usize,
     points: &[DVec3],
-    (floor, tight, decide): (f64, f64, f64),
-) -> Certified {
+) -> f64 {
     let mut seen = 0.0f64;
-    // A first estimate of the largest deviation, so that refinement knows what tight means.
     for i in 0..=seeds {
         let t = s + (e - s) * i as f64 / seeds as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
@@ -227,19 +241,7 @@ fn certify_smooth(
             seen = seen.max(nan_to_inf((m * p + d).length()));
         }
     }
-    // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
-    let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
-    let floor = floor.max(1e-12 * scale);
-    refine(
-        a,
-        b,
-        s,
-        e,
-        points,
-        (floor, tight, decide),
-        MAX_HALVINGS,
-        &mut seen,
-    )
+    seen
 }
 
 /// Samples of the first estimate over a whole interval.
@@ -266,15 +268,15 @@ fn refine(
         .collect();
     let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
+    // Keys off unit norm: the same on any sub-interval, added to each.
+    let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
+    if excess > 0.0 {
+        let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
+        c.bound += excess * far;
+    }
     // Undecided: the bound beyond `decide`, every sample within it.
     let undecided = c.bound > decide && *seen <= decide;
     if (c.bound <= floor.max(tight * *seen) && !undecided) || halvings == 0 {
-        // Keys off unit norm: the same on any sub-interval, so added once refined.
-        let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
-        if excess > 0.0 {
-            let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
-            c.bound += excess * far;
-        }
         return c;
     }
     let m = 0.5 * (s + e);

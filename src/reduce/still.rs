@@ -7,8 +7,8 @@
 
 use glam::{DQuat, DVec3};
 
-use super::reachable;
 use crate::bound::channels::Sampling;
+use crate::measure::geometry::reachable;
 
 /// The first value of a channel (for CUBICSPLINE, of its first key).
 fn first<T: Copy>(sampling: Sampling, values: &[T]) -> T {

@@ -1,10 +1,11 @@
 //! What each animated node moves, for re-keying: boxes in each node's frame that hold every
 //! vertex below it at every time of an animation, where the animated nodes below are swept
 //! conservatively (any rotation, the hull of their translations and scales), and the bound on
-//! how much the nodes above stretch an error.
+//! how much the nodes above stretch an error; the default tolerance of a scene.
 
 use glam::{DMat4, DVec3};
 
+use crate::bound::channels::Sampling;
 use crate::scene::{max_stretch, Aabb, Local, SceneGraph};
 
 /// The range of a node's animated values in one animation: the hull of every value a player
@@ -46,44 +47,95 @@ fn rest_trs(local: Local) -> (DVec3, glam::DQuat, DVec3) {
     }
 }
 
-/// The box, in the parent's frame, of `content` (a box in `node`'s frame) under `node`'s
-/// transform at every time: the rest transform where nothing is animated, else any rotation,
-/// the scale's range and the translation's range.
-fn placed(graph: &SceneGraph, node: usize, content: &Aabb, anim: &Animated) -> Aabb {
+/// What a node's subtree draws, in the node's frame: a box around it and a radius about the
+/// node's origin within which it all lies (the radius is what a rotation sweeps: a box swept
+/// by every rotation is the cube around the ball of that radius, so boxes do not grow by
+/// `sqrt 3` at every animated level of a chain).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Content {
+    /// A box around it.
+    pub bx: Aabb,
+    /// Every point of it lies within this distance of the origin.
+    pub radius: f64,
+}
+
+impl Content {
+    fn of_box(bx: Aabb) -> Content {
+        Content {
+            bx,
+            radius: farthest(&bx),
+        }
+    }
+
+    fn union(&self, other: &Content) -> Content {
+        Content {
+            bx: self.bx.union(&other.bx),
+            radius: self.radius.max(other.radius),
+        }
+    }
+}
+
+/// The farthest corner of a box from the origin.
+fn farthest(b: &Aabb) -> f64 {
+    b.corners().iter().map(|c| c.length()).fold(0.0, f64::max)
+}
+
+/// The farthest point of a translation's range from the origin.
+fn farthest_of(t: &Aabb) -> f64 {
+    farthest(t)
+}
+
+/// `content` (in `node`'s frame) under `node`'s transform at every time, in the parent's
+/// frame: the rest transform where nothing is animated, else any rotation, the scale's range
+/// and the translation's range.
+fn placed(graph: &SceneGraph, node: usize, content: &Content, anim: &Animated) -> Content {
     let local = graph.nodes[node].local;
     if anim.translation.is_none() && !anim.rotation && anim.scale.is_none() {
-        return content.transformed(&local.matrix());
+        let m = local.matrix();
+        let bx = content.bx.transformed(&m);
+        let (t, _, _) = rest_trs(local);
+        let radius = farthest(&bx).min(t.length() + max_stretch(&m) * content.radius);
+        return Content { bx, radius };
     }
     let (t, r, s) = rest_trs(local);
     let s_range = anim.scale.unwrap_or(Aabb { min: s, max: s });
-    let b = scaled(content, &s_range);
+    let b = scaled(&content.bx, &s_range);
+    let s_max = s_range.min.abs().max(s_range.max.abs()).max_element();
+    let scaled_radius = (s_max * content.radius).min(farthest(&b));
+    let t_range = anim.translation.unwrap_or(Aabb { min: t, max: t });
     let b = if anim.rotation {
-        let radius = b.corners().iter().map(|c| c.length()).fold(0.0, f64::max);
         Aabb {
-            min: DVec3::splat(-radius),
-            max: DVec3::splat(radius),
+            min: DVec3::splat(-scaled_radius),
+            max: DVec3::splat(scaled_radius),
         }
     } else {
         b.transformed(&DMat4::from_quat(r))
     };
-    let t_range = anim.translation.unwrap_or(Aabb { min: t, max: t });
-    Aabb {
+    let bx = Aabb {
         min: b.min + t_range.min,
         max: b.max + t_range.max,
-    }
+    };
+    let radius = farthest(&bx).min(scaled_radius + farthest_of(&t_range));
+    Content { bx, radius }
 }
 
-/// The box in `node`'s own frame (below its transform) of everything drawn below it, at every
-/// time of the animation described by `animated` (one entry per node).
-pub fn content(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option<Aabb> {
-    let mut out = graph.nodes[node].mesh_box;
+/// What `node` draws and everything below it, in its own frame (below its transform), at
+/// every time of the animation described by `animated` (one entry per node).
+pub fn content_of(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option<Content> {
+    let mut out = graph.nodes[node].mesh_box.map(Content::of_box);
     for &c in &graph.nodes[node].children {
-        if let Some(b) = content(graph, c, animated) {
+        if let Some(b) = content_of(graph, c, animated) {
             let p = placed(graph, c, &b, &animated[c]);
             out = Some(out.map_or(p, |o| o.union(&p)));
         }
     }
     out
+}
+
+/// The box in `node`'s own frame (below its transform) of everything drawn below it, at every
+/// time of the animation described by `animated` (one entry per node).
+pub fn content(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option<Aabb> {
+    content_of(graph, node, animated).map(|c| c.bx)
 }
 
 /// The corners, in the frame `node`'s translation and rotation act on, of a box around every
@@ -99,9 +151,7 @@ pub fn corners(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Option
 /// (for a node that draws nothing, the unit box's corner: `sqrt 3`): what a change of its
 /// scale by `ds` (component-wise) moves a point by at most `ds` times.
 pub fn unscaled_reach(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {
-    content(graph, node, animated).map_or(3.0f64.sqrt(), |b| {
-        b.corners().iter().map(|p| p.length()).fold(0.0, f64::max)
-    })
+    content_of(graph, node, animated).map_or(3.0f64.sqrt(), |c| c.radius)
 }
 
 /// The corners at which `node`'s motion is measured: those of [`corners`], or for a node that
@@ -163,4 +213,44 @@ pub fn stretch(graph: &SceneGraph, node: usize, animated: &[Animated]) -> f64 {
         p = graph.nodes[q].parent;
     }
     product
+}
+
+/// The values a player can reach on a translation or scale channel: the keys, and for
+/// CUBICSPLINE the Bézier control points of each segment (which hold it).
+pub fn reachable(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Vec<DVec3> {
+    match sampling {
+        Sampling::Step | Sampling::Linear => v.to_vec(),
+        Sampling::Cubic => {
+            let n = times.len();
+            let mut pts = Vec::with_capacity(3 * n);
+            for k in 0..n {
+                pts.push(v[3 * k + 1]);
+                if k + 1 < n {
+                    let td = times[k + 1] - times[k];
+                    pts.push(v[3 * k + 1] + v[3 * k + 2] * (td / 3.0));
+                    pts.push(v[3 * k + 4] - v[3 * k + 3] * (td / 3.0));
+                }
+            }
+            pts
+        }
+    }
+}
+
+/// The hull of a channel's reachable values ([`reachable`]).
+pub fn hull(sampling: Sampling, times: &[f64], v: &[DVec3]) -> Option<Aabb> {
+    Aabb::around(reachable(sampling, times, v))
+}
+
+/// The default tolerance: 1e-4 of the diagonal of the scene's box at rest.
+pub fn scene_tolerance(graph: &SceneGraph) -> Option<f64> {
+    let locals: Vec<_> = graph.nodes.iter().map(|n| n.local.matrix()).collect();
+    let worlds = graph.worlds(&locals, glam::DMat4::IDENTITY);
+    let mut bx: Option<Aabb> = None;
+    for n in graph.scene_nodes() {
+        if let Some(b) = graph.nodes[n].mesh_box {
+            let w = b.transformed(&worlds[n]);
+            bx = Some(bx.map_or(w, |x| x.union(&w)));
+        }
+    }
+    bx.map(|b| 1e-4 * b.diagonal()).filter(|&t| t > 0.0)
 }

@@ -1,0 +1,198 @@
+//! Two plays of one animation compared: the certified bound between their channels, node by
+//! node at the corners that re-keying measures ([`super::geometry`]) and added up along chains
+//! of animated nodes, and the largest deviation sampled at the corners of every mesh's box.
+//! `reduce` certifies what it writes with this, and `verify --against` presents it: one
+//! certificate.
+//!
+//! Channels that are the same in both plays (the same interpolation, times and values, played
+//! by the same rules) add nothing: a node whose channels are all the same is bounded by 0, and
+//! a node with one channel the same is bounded on the other alone (the same translation, or
+//! the same rotation, cancels from the deviation `(R_a - R_b) p + (d_a - d_b)` exactly, keys
+//! off unit length included).
+
+use std::collections::BTreeSet;
+
+use rayon::prelude::*;
+
+use super::channels::{linear_rotation, ranges, rest, rest_scale, scale_track, tracks, Channel};
+use super::geometry::{chain_others, chain_total, measured_corners, stretch, unscaled_reach};
+use super::playback::{played_worlds, sample_times, Worst};
+use super::scale_gap::gap;
+use crate::bake::Player;
+use crate::bound::certify_deciding;
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::io::ChannelValues;
+use crate::scene::SceneGraph;
+
+/// How close to the samples the bound is refined at first, and where that does not decide.
+const TIGHT: f64 = 1.1;
+const CLOSE: f64 = 1.002;
+/// Bounds below this fraction of the tolerance are not refined further.
+const FLOOR: f64 = 1e-3;
+
+/// The certified bound between two plays of one animation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PairBound {
+    /// The largest sum of the nodes' bounds along a chain, in scene units.
+    pub total: f64,
+    /// Near where the largest node bound is.
+    pub time: f64,
+    /// Each animated node's bound (what it moves a point below it by, in scene units).
+    pub nodes: Vec<(usize, f64)>,
+}
+
+/// Whether two tracks play alike: the same interpolation, times and values.
+fn same<T: PartialEq>(a: Option<&Track<T>>, b: Option<&Track<T>>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => {
+            a.sampling == b.sampling && a.times == b.times && a.values == b.values
+        }
+        _ => false,
+    }
+}
+
+/// The certified bound between `a` (played by the glTF rules) and `b` (played as `player`
+/// plays it) within `tolerance`: refined within 10% of the samples, and where the chains'
+/// sum is beyond the tolerance, within 0.2% and further wherever a node's bound is beyond
+/// what the others' first bounds leave it along its chains while its samples are within.
+pub fn certify_pair(
+    graph: &SceneGraph,
+    (a, b): (&[Channel], &[Channel]),
+    player: Player,
+    tolerance: f64,
+) -> PairBound {
+    let floor = FLOOR * tolerance;
+    let none = |_: usize| f64::INFINITY;
+    let first = certified(graph, (a, b), player, (floor, TIGHT), &none);
+    if first.total <= tolerance {
+        return first;
+    }
+    let room = |n: usize| tolerance - chain_others(graph, &first.nodes, n);
+    certified(graph, (a, b), player, (floor, CLOSE), &room)
+}
+
+/// The nodes whose translation, rotation or scale either play animates.
+fn animated_nodes(graph: &SceneGraph, a: &[Channel], b: &[Channel]) -> Vec<usize> {
+    let nodes: BTreeSet<usize> = a
+        .iter()
+        .chain(b)
+        .filter(|c| !matches!(c.values, ChannelValues::Weights(_)))
+        .map(|c| c.node)
+        .filter(|&n| n < graph.nodes.len())
+        .collect();
+    nodes.into_iter().collect()
+}
+
+/// The first and last key time of either play.
+fn span(a: &[Channel], b: &[Channel]) -> (f64, f64) {
+    let end = a
+        .iter()
+        .chain(b)
+        .filter_map(|c| c.times.last().copied())
+        .fold(0.0f64, f64::max);
+    let start = a
+        .iter()
+        .chain(b)
+        .filter_map(|c| c.times.first().copied())
+        .fold(end, f64::min);
+    (start, end)
+}
+
+/// [`certify_pair`]'s pass at one closeness.
+fn certified(
+    graph: &SceneGraph,
+    (a, b): (&[Channel], &[Channel]),
+    player: Player,
+    (floor, tight): (f64, f64),
+    room: &(dyn Fn(usize) -> f64 + Sync),
+) -> PairBound {
+    let animated = ranges(graph, &[a, b]);
+    let (start, end) = span(a, b);
+    // Each node's bound on its own, on all cores.
+    let bounds: Vec<(usize, f64, f64)> = animated_nodes(graph, a, b)
+        .par_iter()
+        .map(|&n| {
+            let (ta, ra) = tracks(a, n);
+            let (tb, rb) = tracks(b, n);
+            // Channels that play alike cancel: left out of both paths.
+            let same_t = same(ta.as_ref(), tb.as_ref());
+            let rotation_alike = player == Player::Gltf
+                || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
+            let same_r = rotation_alike && same(ra.as_ref(), rb.as_ref());
+            // A point p below the node moves by its scale's change times |p| as well.
+            let reach = unscaled_reach(graph, n, &animated);
+            let scale = gap(
+                scale_track(a, n).as_ref(),
+                scale_track(b, n).as_ref(),
+                rest_scale(graph, n),
+            ) * reach;
+            let stretch = stretch(graph, n, &animated);
+            if same_t && same_r {
+                return (n, scale * stretch, start);
+            }
+            let rest = rest(graph, n);
+            let pa = channel_path(
+                ta.filter(|_| !same_t).as_ref(),
+                ra.filter(|_| !same_r).as_ref(),
+                rest,
+                LinearRotation::Slerp,
+                (start, end),
+            );
+            let pb = channel_path(
+                tb.filter(|_| !same_t).as_ref(),
+                rb.filter(|_| !same_r).as_ref(),
+                rest,
+                linear_rotation(player),
+                (start, end),
+            );
+            let corners = measured_corners(graph, n, &animated);
+            // What `room` leaves the node's own bound.
+            let decide = room(n) / stretch - scale;
+            let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);
+            (n, (c.bound + scale) * stretch, c.bound_time)
+        })
+        .collect();
+    let mut worst = (0.0f64, start);
+    for &(_, v, time) in &bounds {
+        if v > worst.0 {
+            worst = (v, time);
+        }
+    }
+    let nodes: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _)| (n, v)).collect();
+    PairBound {
+        total: chain_total(graph, &nodes),
+        time: worst.1,
+        nodes,
+    }
+}
+
+/// The largest deviation between `a` played in `graph_a` (by the glTF rules) and `b` played in
+/// `graph_b` (as `player` plays it) at the corners of every mesh of `graph_a`'s scenes (each
+/// file's own box of the node, corner for corner), and the number of times compared: dense
+/// times, every key and every midpoint of either.
+pub fn sample_pair(
+    (graph_a, graph_b): (&SceneGraph, &SceneGraph),
+    (a, b): (&[Channel], &[Channel]),
+    player: Player,
+) -> (Worst, usize) {
+    let mut all: Vec<Channel> = a.to_vec();
+    all.extend(b.iter().cloned());
+    let times = sample_times(&all);
+    let meshes = super::playback::mesh_nodes(graph_a);
+    // On all cores, in runs of times whose worst are taken in order (as one pass would).
+    let runs: Vec<Worst> = times
+        .par_chunks(256)
+        .map(|run| {
+            let mut w = Worst::default();
+            for &t in run {
+                let expected = played_worlds(graph_a, a, t, Player::Gltf);
+                let actual = played_worlds(graph_b, b, t, player);
+                w.compare((graph_a, Some(graph_b)), &meshes, &expected, &actual, t);
+            }
+            w
+        })
+        .collect();
+    let worst = runs.into_iter().fold(Worst::default(), Worst::then);
+    (worst, times.len())
+}

@@ -1,0 +1,283 @@
+//! How the tolerance is shared along chains of re-keyed nodes. A vertex below several
+//! animated nodes carries all their errors, so along every chain from a root down, the nodes'
+//! errors (each in scene units: its own bound times the stretch of the nodes above it) must
+//! add up to the tolerance `T` at most.
+//!
+//! Each re-keyed node gets a menu: its own keys kept (no error, no bytes saved), or its
+//! re-keying within each share of a ladder (`T`, `T/2`, `T/4`, ... down to a quarter of `T`
+//! over the longest chain through it, and `T` over that chain's length), each with the bound
+//! it reaches and the bytes it saves. The choice from every menu that saves most bytes in all
+//! with every chain within `T` is found exactly on a grid of `T / GRID` (each bound rounded
+//! up to it) by dynamic programming over the forest of re-keyed nodes: the best a subtree can
+//! save within what its chain leaves, for every amount left. A node whose keys save little
+//! thereby leaves its share to the nodes of its chains that save more with it; kept nodes add
+//! nothing, so their chains go to the others whole.
+
+use rayon::prelude::*;
+
+use super::channels::NodeChannels;
+use super::kept::{Kept, KeptReason, Path};
+use super::node::{rekey_node, NodeJob, Rekeyed};
+use crate::scene::SceneGraph;
+
+/// Steps of the tolerance in the allocation.
+const GRID: usize = 512;
+
+/// One way to re-key a node: its new keys (`None`: its own kept) and what was said of it.
+pub(super) struct Choice {
+    pub(super) rekeyed: Option<Rekeyed>,
+    pub(super) kept: Vec<Kept>,
+    /// Its bound in scene units, as planned (or as certified once written).
+    pub(super) error: f64,
+}
+
+impl Choice {
+    fn saved(&self) -> usize {
+        self.rekeyed.as_ref().map_or(0, |r| r.saved)
+    }
+
+    fn forced(&self) -> bool {
+        self.rekeyed.as_ref().is_some_and(|r| r.forced)
+    }
+}
+
+/// A re-keyed node's choices; the first keeps its own keys where that is allowed (not where
+/// Blender plays them too far off).
+pub(super) struct Menu {
+    pub(super) node: usize,
+    pub(super) choices: Vec<Choice>,
+}
+
+/// The most moving nodes along a chain through each of `rekey` (above and below it).
+fn depths(graph: &SceneGraph, rekey: &[usize]) -> Vec<usize> {
+    let on_chain = |a: usize, b: usize| graph.is_ancestor_or_self(a, b);
+    rekey
+        .iter()
+        .map(|&n| {
+            let above = rekey.iter().filter(|&&o| on_chain(o, n)).count();
+            // The longest chain below n: the most re-keyed nodes between n and one below it.
+            let below = rekey
+                .iter()
+                .filter(|&&m| m != n && on_chain(n, m))
+                .map(|&m| {
+                    rekey
+                        .iter()
+                        .filter(|&&o| o != n && on_chain(n, o) && on_chain(o, m))
+                        .count()
+                })
+                .max()
+                .unwrap_or(0);
+            above + below
+        })
+        .collect()
+}
+
+/// The shares of `tolerance` a node on chains of `depth` moving nodes is re-keyed within,
+/// largest first.
+fn ladder(tolerance: f64, depth: usize) -> Vec<f64> {
+    let mut shares = vec![tolerance];
+    if depth > 1 {
+        let mut s = tolerance;
+        while s > tolerance / (4.0 * depth as f64) {
+            s *= 0.5;
+            shares.push(s);
+        }
+        shares.push(tolerance / depth as f64);
+    }
+    shares.sort_by(|a, b| b.total_cmp(a));
+    shares.dedup();
+    shares
+}
+
+/// The channels a node keeps where it keeps its own keys.
+fn own_paths(ch: &NodeChannels) -> Vec<Path> {
+    [Path::Translation, Path::Rotation, Path::Scale]
+        .into_iter()
+        .filter(|&p| ch.channel(p).is_some())
+        .collect()
+}
+
+/// Each node's menu: re-keyed within every share of its ladder, largest first, until a share
+/// gains nothing; on all cores.
+pub(super) fn menus(
+    job: NodeJob,
+    rekey: &[usize],
+    per: &[Option<NodeChannels>],
+    tolerance: f64,
+) -> Vec<Menu> {
+    let depth = depths(job.graph, rekey);
+    let jobs: Vec<(usize, usize, f64)> = rekey
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &n)| {
+            ladder(tolerance, depth[i])
+                .into_iter()
+                .map(move |s| (i, n, s))
+        })
+        .collect();
+    let mut tried: Vec<(usize, Choice)> = jobs
+        .par_iter()
+        .map(|&(i, node, share)| {
+            let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+            let mut kept = Vec::new();
+            let rekeyed = rekey_node(job, (node, ch), share, &mut kept);
+            let error = rekeyed.as_ref().map_or(0.0, |r| r.report.certified_error);
+            (
+                i,
+                Choice {
+                    rekeyed,
+                    kept,
+                    error,
+                },
+            )
+        })
+        .collect();
+    let mut menus: Vec<Menu> = rekey
+        .iter()
+        .map(|&node| Menu {
+            node,
+            choices: Vec::new(),
+        })
+        .collect();
+    tried.reverse();
+    while let Some((i, c)) = tried.pop() {
+        let m = &mut menus[i];
+        if m.choices.is_empty() && !c.forced() {
+            m.choices.push(keep_choice(job, m.node, per, &c));
+        }
+        // A share that gains nothing: smaller ones gain nothing either.
+        if c.saved() > 0 || c.forced() {
+            m.choices.push(c);
+        }
+    }
+    menus
+}
+
+/// Keeping a node's own keys: what its largest share said of the channels it keeps, or, where
+/// that share re-keyed it, that the tolerance went to the other nodes of its chains.
+fn keep_choice(job: NodeJob, node: usize, per: &[Option<NodeChannels>], first: &Choice) -> Choice {
+    let kept = if first.rekeyed.is_none() {
+        first.kept.clone()
+    } else {
+        let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+        vec![Kept::new(
+            &job.graph.label(node),
+            &own_paths(ch),
+            KeptReason::Allocated,
+        )]
+    };
+    Choice {
+        rekeyed: None,
+        kept,
+        error: 0.0,
+    }
+}
+
+/// A bound in steps of the grid, rounded up.
+fn steps(error: f64, tolerance: f64) -> usize {
+    if error <= 0.0 {
+        return 0;
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let s = (error / tolerance * GRID as f64).ceil().min(1e9) as usize;
+    s
+}
+
+/// The choice per menu that saves most bytes in all with every chain's bounds within
+/// `tolerance` (a forced choice wherever the keep choice is not allowed).
+pub(super) fn allocate(graph: &SceneGraph, menus: &[Menu], tolerance: f64) -> Vec<usize> {
+    let n = menus.len();
+    let parent: Vec<Option<usize>> = (0..n)
+        .map(|i| {
+            // The nearest re-keyed node above.
+            let mut p = graph.nodes[menus[i].node].parent;
+            while let Some(q) = p {
+                if let Some(j) = menus.iter().position(|m| m.node == q) {
+                    return Some(j);
+                }
+                p = graph.nodes[q].parent;
+            }
+            None
+        })
+        .collect();
+    let children: Vec<Vec<usize>> = (0..n)
+        .map(|i| (0..n).filter(|&j| parent[j] == Some(i)).collect())
+        .collect();
+    // Below first: every node after the nodes below it.
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    let mut stack: Vec<usize> = (0..n).filter(|&i| parent[i].is_none()).collect();
+    while let Some(i) = stack.pop() {
+        order.push(i);
+        stack.extend(&children[i]);
+    }
+    order.reverse();
+    // best[i][g]: the most the subtree of i saves within g steps, and i's choice for it.
+    let mut best: Vec<Vec<(i128, usize)>> = vec![Vec::new(); n];
+    for &i in &order {
+        let row: Vec<(i128, usize)> = (0..=GRID)
+            .map(|g| subtree_best(&menus[i], &children[i], &best, (g, tolerance)))
+            .collect();
+        best[i] = row;
+    }
+    let mut chosen = vec![0; n];
+    let mut todo: Vec<(usize, usize)> = (0..n)
+        .filter(|&i| parent[i].is_none())
+        .map(|i| (i, GRID))
+        .collect();
+    while let Some((i, g)) = todo.pop() {
+        let c = best[i][g].1;
+        chosen[i] = c;
+        let left = g.saturating_sub(steps(menus[i].choices[c].error, tolerance));
+        todo.extend(children[i].iter().map(|&j| (j, left)));
+    }
+    chosen
+}
+
+/// The most a node's subtree saves within `g` steps, and the node's choice for it: of the
+/// choices within `g`, the one whose bytes and its children's best within what it leaves add
+/// up most (on a tie the smaller bound). A subtree none of whose choices fits saves
+/// `i128::MIN / 4`: such a `g` is never chosen where any fits.
+fn subtree_best(
+    menu: &Menu,
+    children: &[usize],
+    best: &[Vec<(i128, usize)>],
+    (g, tolerance): (usize, f64),
+) -> (i128, usize) {
+    let none = (i128::MIN / 4, 0);
+    menu.choices
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| steps(c.error, tolerance) <= g)
+        .map(|(k, c)| {
+            let left = g - steps(c.error, tolerance);
+            let below: i128 = children.iter().map(|&j| best[j][left].0).sum();
+            (i128::try_from(c.saved()).unwrap_or(i128::MAX) + below, k)
+        })
+        .fold(none, |a, b| if b.0 > a.0 { b } else { a })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ladders_reach_below_an_even_share_of_the_chain() {
+        assert_eq!(ladder(1.0, 1), vec![1.0]);
+        let l = ladder(1.0, 10);
+        assert_eq!(l[0], 1.0);
+        assert!(l.contains(&0.1));
+        assert!(*l.last().unwrap() <= 1.0 / 40.0, "{l:?}");
+        assert!(l.windows(2).all(|w| w[0] > w[1]));
+    }
+
+    #[test]
+    fn steps_round_up_so_that_chains_stay_within() {
+        assert_eq!(steps(0.0, 1.0), 0);
+        assert_eq!(steps(1e-12, 1.0), 1);
+        assert_eq!(steps(1.0, 1.0), GRID);
+        // Bounds that fill the grid exactly add up to the tolerance at most.
+        let k = 3;
+        let e = k as f64 / GRID as f64;
+        assert_eq!(steps(e, 1.0), k);
+    }
+}
