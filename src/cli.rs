@@ -45,6 +45,9 @@ pub enum Command {
     /// Reparameterize Bézier motions by lambda (Eq. 27: w_i -> lambda^(n-i) w_i): same path,
     /// other speed. Writes a motion spec.
     Reparam(ReparamArgs),
+    /// Run the jobs of a JSON-lines manifest (bake, reduce, verify, fit, info), N at a time,
+    /// one JSON report line per job; resumable, and split into shards for array jobs.
+    Batch(BatchArgs),
 }
 
 /// `frames`.
@@ -301,6 +304,26 @@ pub struct ReparamArgs {
     /// Output spec file, or `-` for standard output.
     #[arg(short, long)]
     pub output: PathBuf,
+}
+
+/// `batch`.
+#[derive(Debug, Args)]
+pub struct BatchArgs {
+    /// The manifest: JSON lines, one job a line, e.g. `{"command": "reduce", "input": "a.glb",
+    /// "output": "out/a.glb", "tolerance": 1e-4}`; relative paths are relative to its folder.
+    pub manifest: PathBuf,
+    /// Jobs run at once [default: the cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only the jobs whose 0-based line i has i % N == K (`K/N`, 0 <= K < N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Write the report lines to this file instead of standard output.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Redo every job, even one whose output is up to date.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `--interpolation`.

@@ -6,22 +6,30 @@
 //! returns an [`Outcome`], which prints itself and gives the exit code.
 
 mod bake;
+mod batch;
 mod frames;
 mod info;
+mod invoke;
+mod manifest;
 mod picture;
 mod reduce;
 mod reparam;
+mod resume;
 mod verify;
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
+pub use batch::{run_batch, run_line, BatchJob, BatchOutcome, ReportLine, Shard, Status};
 pub use frames::{FramesJob, Times, TrajectoryJob};
 pub use info::{info, InfoJob};
+pub use invoke::{argv, error_message, run_to_json, ArgsError, JsonRun, RunError};
+pub use manifest::{parse_line, LineError, Manifest, ManifestError, ManifestJob, BATCH_COMMANDS};
 pub use picture::{PictureFormat, PlotJob, PreviewJob};
 pub use reduce::{run_fit, run_reduce, FitJob, ReduceJob, ReduceOutcome};
 pub use reparam::ReparamJob;
+pub use resume::{record_path, Record};
 pub use verify::{run_verify, run_verify_against, VerifyAgainstJob, VerifyJob};
 
 use crate::bake::{BakeError, OptionsError, ToleranceError};
@@ -132,6 +140,12 @@ pub enum UsageError {
     /// `verify` with neither a spec and its input nor `--against`.
     #[error("verify needs --motion SPEC --input FILE, or --against FILE")]
     VerifyReference,
+    /// `--shard` that is not `K/N` with `0 <= K < N`.
+    #[error("--shard: expected K/N with 0 <= K < N, found `{0}`")]
+    Shard(String),
+    /// `--jobs 0`.
+    #[error("--jobs must be at least 1")]
+    Jobs,
 }
 
 /// Why `reparam` cannot take a motion.
@@ -282,6 +296,9 @@ pub enum JobError {
         /// Why.
         source: WriteBackError,
     },
+    /// A `batch` manifest that cannot be run.
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
 }
 
 /// A checked job, one per command.
@@ -309,6 +326,8 @@ pub enum Job {
     Reduce(ReduceJob, Printing),
     /// `fit`, with whether to print JSON.
     Fit(FitJob, Printing),
+    /// `batch`.
+    Batch(BatchJob),
 }
 
 /// How a report is printed.
@@ -359,6 +378,7 @@ impl TryFrom<Command> for Job {
                 };
                 Job::Fit(a.try_into()?, printing)
             }
+            Command::Batch(a) => Job::Batch(a.try_into()?),
         })
     }
 }
@@ -378,6 +398,8 @@ pub enum Outcome {
     Reduce(ReduceOutcome, Printing),
     /// A fit.
     Fit(crate::fit::FitReport, Printing),
+    /// A batch, whose report lines are written as its jobs end.
+    Batch(BatchOutcome),
 }
 
 impl Job {
@@ -401,15 +423,18 @@ impl Job {
             Job::Reparam(j) => written(j.run()),
             Job::Reduce(j, p) => Ok(Outcome::Reduce(run_reduce(j)?, *p)),
             Job::Fit(j, p) => Ok(Outcome::Fit(run_fit(j)?, *p)),
+            Job::Batch(j) => Ok(Outcome::Batch(run_batch(j)?)),
         }
     }
 }
 
 impl Outcome {
-    /// The exit code: 1 for a verification beyond the tolerance, else 0.
+    /// The exit code: 1 for a verification beyond the tolerance, or a batch with a failed
+    /// job; else 0.
     pub fn exit_code(&self) -> u8 {
         match self {
             Outcome::Verify(r, _) if !r.passed() => 1,
+            Outcome::Batch(o) if o.failed > 0 => 1,
             _ => 0,
         }
     }
@@ -425,7 +450,7 @@ impl Outcome {
     /// Prints the report (text or JSON) to `out`.
     pub fn print(&self, out: &mut dyn Write) -> io::Result<()> {
         match self {
-            Outcome::Written => Ok(()),
+            Outcome::Written | Outcome::Batch(_) => Ok(()),
             Outcome::Bake(o, p) if p.json => print_json(out, o),
             Outcome::Bake(_, p) if p.quiet => Ok(()),
             Outcome::Bake(o, _) => bake::print_summary(out, o),
