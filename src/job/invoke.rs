@@ -22,7 +22,7 @@ use clap::{CommandFactory, Parser};
 use serde_json::{Map, Value};
 
 use super::{Job, JobError, Outcome};
-use crate::cli::Cli;
+use crate::cli::{Cli, Command};
 
 /// Why named arguments cannot be written as an argument vector (exit code 2).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -234,19 +234,11 @@ fn scalar(key: &str, value: &Value, base: Option<&Path>) -> Result<OsString, Arg
     }
 }
 
-/// Parses `args` as the binary does (with `--json` added where the command has it), runs the
-/// job and keeps what `--json` prints, its exit code and its warnings.
+/// Parses `args` as the binary does, runs the job as if `--json` were given where the command
+/// has it, and keeps what `--json` prints, its exit code and its warnings.
 pub fn run_to_json(args: &[OsString]) -> Result<JsonRun, RunError> {
-    let mut args = args.to_vec();
-    if let Some(command) = args.get(1).and_then(|c| c.to_str()) {
-        let has_json = Cli::command()
-            .find_subcommand(command)
-            .is_some_and(|s| s.get_arguments().any(|a| a.get_id() == "json"));
-        if has_json && !args.iter().any(|a| a == "--json") {
-            args.insert(2, "--json".into());
-        }
-    }
-    let cli = Cli::try_parse_from(&args).map_err(RunError::Parse)?;
+    let mut cli = Cli::try_parse_from(args).map_err(RunError::Parse)?;
+    force_json(&mut cli.command);
     let job = Job::try_from(cli.command).map_err(JobError::from)?;
     let outcome = job.run(&mut |_, _| {})?;
     let mut json = Vec::new();
@@ -274,4 +266,22 @@ pub fn run_to_json(args: &[OsString]) -> Result<JsonRun, RunError> {
         warnings: outcome.warnings().to_vec(),
         verdict,
     })
+}
+
+/// `--json` for the commands that have it, set after parsing so that clap's messages are
+/// those of the arguments as given.
+fn force_json(command: &mut Command) {
+    match command {
+        Command::Bake(a) => a.json = true,
+        Command::Verify(a) => a.json = true,
+        Command::Reduce(a) => a.json = true,
+        Command::Fit(a) => a.json = true,
+        Command::Info(a) => a.json = true,
+        Command::Frames(_)
+        | Command::Trajectory(_)
+        | Command::Preview(_)
+        | Command::Plot(_)
+        | Command::Reparam(_)
+        | Command::Batch(_) => {}
+    }
 }
