@@ -283,7 +283,7 @@ fn a_malformed_manifest_exits_2_naming_the_line_and_runs_nothing() {
         ("{\"file\": \"a.glb\"}", "jobs.jsonl:2: no \"command\""),
         ("{\"command\": \"preview\", \"motion\": \"a.json\"}", "jobs.jsonl:2: unknown command `preview`"),
         ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerence\": 1}", "jobs.jsonl:2: reduce: unexpected argument '--tolerence' found"),
-        ("{\"command\": \"reduce\", \"output\": \"b.glb\"}", "jobs.jsonl:2: reduce: the following required arguments were not provided"),
+        ("{\"command\": \"reduce\", \"output\": \"b.glb\"}", "jobs.jsonl:2: reduce: the following required arguments were not provided: <INPUT>"),
         ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerance\": -1}", "jobs.jsonl:2: reduce: --tolerance"),
         ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"animation\": {\"a\": 1}}", "jobs.jsonl:2: `animation`: expected a string"),
         ("{\"command\": \"reduce\", \"input\": \"x.glb\", \"output\": \"./out/a.glb\"}", "jobs.jsonl:2: ./out/a.glb: line 1 writes this output too"),
@@ -457,4 +457,103 @@ fn a_job_whose_output_is_up_to_date_is_skipped_until_its_inputs_or_options_chang
         ["ok", "ok", "ok"]
     );
     assert_eq!(std::fs::read(d.join("out/a.glb")).unwrap(), a);
+}
+
+#[test]
+fn named_arguments_become_the_command_lines_argument_vector() {
+    let keys = json!({
+        "input": "in/a.glb", "output": "out/a.glb", "tolerance": 1e-4, "quiet": true,
+        "json": false, "player": null, "animation": ["Walk", "-Run"], "rotations": "short",
+    });
+    let base = Path::new("/lib");
+    let args = ratmotion::job::argv("reduce", keys.as_object().unwrap(), Some(base)).unwrap();
+    // serde_json keeps keys in order of their names: animation, input, json, output, ...
+    let expected = [
+        "ratmotion",
+        "reduce",
+        "--animation=Walk",
+        "--animation=-Run",
+        "--output=/lib/out/a.glb",
+        "--quiet",
+        "--rotations=short",
+        "--tolerance=0.0001",
+        "--",
+        "/lib/in/a.glb",
+    ];
+    assert_eq!(args, expected.map(std::ffi::OsString::from));
+    let keys = json!({"motion": "/abs/s.json", "point": [[1, -2, 0.5], [0, 0, 1]], "output": "-"});
+    let args = ratmotion::job::argv("trajectory", keys.as_object().unwrap(), Some(base)).unwrap();
+    let expected = [
+        "ratmotion",
+        "trajectory",
+        "--motion=/abs/s.json",
+        "--output=-",
+        "--point",
+        "1",
+        "-2",
+        "0.5",
+        "--point",
+        "0",
+        "0",
+        "1",
+    ];
+    assert_eq!(args, expected.map(std::ffi::OsString::from));
+    let bad = json!({"input": {"a": 1}});
+    assert!(ratmotion::job::argv("info", bad.as_object().unwrap(), None).is_err());
+}
+
+#[test]
+fn an_in_process_run_prints_what_the_binary_prints_with_json() {
+    let d = dir("in-process");
+    let h = animated(&d);
+    for (args, file) in [
+        (vec!["info", text(&h)], None),
+        (
+            vec!["reduce", text(&h), "-o", "", "--interpolation", "cubic"],
+            Some("r.glb"),
+        ),
+        (
+            vec!["fit", text(&h), "--node", "Arm", "-o", ""],
+            Some("arm.json"),
+        ),
+    ] {
+        let mut by_binary: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        let mut in_process = by_binary.clone();
+        if let Some(file) = file {
+            let o = by_binary.iter().position(|a| a.is_empty()).unwrap();
+            by_binary[o] = text(&d.join("binary").join(file)).to_string();
+            in_process[o] = text(&d.join("process").join(file)).to_string();
+        }
+        std::fs::create_dir_all(d.join("binary")).unwrap();
+        std::fs::create_dir_all(d.join("process")).unwrap();
+        let out = bin().args(&by_binary).arg("--json").output().unwrap();
+        assert!(out.status.success());
+        let argv: Vec<std::ffi::OsString> = std::iter::once("ratmotion".to_string())
+            .chain(in_process)
+            .map(Into::into)
+            .collect();
+        let run = ratmotion::job::run_to_json(&argv).unwrap();
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        let binary_dir = text(&d.join("binary")).to_string();
+        let process_dir = text(&d.join("process")).to_string();
+        assert_eq!(
+            run.json,
+            stdout.replace(&binary_dir, &process_dir),
+            "{args:?}"
+        );
+        assert_eq!(run.exit, 0);
+        if let Some(file) = file {
+            assert_eq!(
+                std::fs::read(d.join("binary").join(file)).unwrap(),
+                std::fs::read(d.join("process").join(file)).unwrap()
+            );
+        }
+    }
+    let err = ratmotion::job::run_to_json(&["ratmotion", "info", "missing.glb"].map(Into::into))
+        .unwrap_err();
+    let out = bin().args(["info", "missing.glb"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(format!("ratmotion: error: {}\n", err.message()), stderr);
+    assert!(!err.is_usage());
 }

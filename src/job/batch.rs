@@ -18,7 +18,7 @@ use std::time::Instant;
 use serde::Serialize;
 use serde_json::Value;
 
-use super::invoke::run_to_json;
+use super::invoke::{run_to_json, RunError};
 use super::manifest::{Manifest, ManifestJob};
 use super::resume::{fingerprint, forget, remember, up_to_date};
 use super::{JobError, UsageError};
@@ -160,10 +160,10 @@ pub fn run_line(job: &ManifestJob, force: bool) -> ReportLine {
             line.exit = exit;
             line.error = verdict;
         }
-        Ok(Err(message)) => {
+        Ok(Err(failure)) => {
             line.status = Status::Failed;
             line.exit = 2;
-            line.error = Some(message);
+            line.error = Some(super::invoke::error_message(&failure));
         }
         Err(_) => {
             line.status = Status::Failed;
@@ -175,10 +175,29 @@ pub fn run_line(job: &ManifestJob, force: bool) -> ReportLine {
     line
 }
 
-/// A job's status, report, exit code and verdict, or the message of its failure.
+/// Why a job of a batch failed with exit code 2.
+#[derive(Debug, thiserror::Error)]
+pub enum LineFailure {
+    /// The job itself, as the command line would have failed.
+    #[error("{}", .0.message())]
+    Run(#[from] RunError),
+    /// The output's record could not be removed or written.
+    #[error(transparent)]
+    Record(#[from] crate::io::OutputError),
+    /// The output's folder could not be made.
+    #[error("{}: cannot make the output folder: {source}", folder.display())]
+    Folder {
+        /// The folder.
+        folder: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+/// A job's status, report, exit code and verdict.
 type Ran = (Status, Value, u8, Option<String>);
 
-fn run_checked(job: &ManifestJob, force: bool) -> Result<Ran, String> {
+fn run_checked(job: &ManifestJob, force: bool) -> Result<Ran, LineFailure> {
     let hash = fingerprint(&job.command, &job.keys, &job.input_paths);
     if let Some(output) = &job.output_path {
         if !force {
@@ -186,25 +205,28 @@ fn run_checked(job: &ManifestJob, force: bool) -> Result<Ran, String> {
                 return Ok((Status::Skipped, record.summary, 0, None));
             }
         }
-        forget(output).map_err(|e| super::invoke::error_message(&e))?;
+        forget(output)?;
         make_folder(output)?;
     }
-    let run = run_to_json(&job.args).map_err(|e| e.message())?;
+    let run = run_to_json(&job.args)?;
     let summary = run.summary();
     if run.exit != 0 {
         return Ok((Status::Failed, summary, run.exit, run.verdict));
     }
     if let Some(output) = &job.output_path {
-        remember(output, &hash, &summary).map_err(|e| super::invoke::error_message(&e))?;
+        remember(output, &hash, &summary)?;
     }
     Ok((Status::Ok, summary, 0, None))
 }
 
 /// Makes the output's folder when it is missing.
-fn make_folder(output: &Path) -> Result<(), String> {
+fn make_folder(output: &Path) -> Result<(), LineFailure> {
     match output.parent() {
         Some(dir) if !dir.as_os_str().is_empty() && !dir.is_dir() => std::fs::create_dir_all(dir)
-            .map_err(|e| format!("{}: cannot make the output folder: {e}", dir.display())),
+            .map_err(|source| LineFailure::Folder {
+                folder: dir.to_path_buf(),
+                source,
+            }),
         _ => Ok(()),
     }
 }

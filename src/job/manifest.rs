@@ -313,14 +313,21 @@ fn serde_message(e: &serde_json::Error) -> String {
     text.strip_suffix(&place).unwrap_or(&text).to_string()
 }
 
-/// Clap's message on one line: the error and its tips, without the usage and help lines.
+/// Clap's message on one line: the error and its tips, without the usage and help lines
+/// (`; ` between lines, a space after one that ends in `:`).
 pub(crate) fn one_line(e: &clap::Error) -> String {
-    e.render()
-        .to_string()
+    let rendered = e.render().to_string();
+    let mut out = String::new();
+    let lines = rendered
         .lines()
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more"))
-        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
-        .collect::<Vec<_>>()
-        .join("; ")
+        .map(|l| l.strip_prefix("error: ").unwrap_or(l));
+    for line in lines {
+        if !out.is_empty() {
+            out.push_str(if out.ends_with(':') { " " } else { "; " });
+        }
+        out.push_str(line);
+    }
+    out
 }

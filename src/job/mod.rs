@@ -21,7 +21,9 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
-pub use batch::{run_batch, run_line, BatchJob, BatchOutcome, ReportLine, Shard, Status};
+pub use batch::{
+    run_batch, run_line, BatchJob, BatchOutcome, LineFailure, ReportLine, Shard, Status,
+};
 pub use frames::{FramesJob, Times, TrajectoryJob};
 pub use info::{info, InfoJob};
 pub use invoke::{argv, error_message, run_to_json, ArgsError, JsonRun, RunError};
