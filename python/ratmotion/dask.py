@@ -101,12 +101,18 @@ def run_manifest(
         )
         for job in jobs
     ]
+    from distributed import wait
+
+    wait(futures)
+    finished = [f for f in futures if f.status == "finished"]
+    # One transfer for all the finished lines; a lost job's error is asked of its future.
+    results = dict(zip((f.key for f in finished), client.gather(finished)))
     lines: List[Dict[str, Any]] = []
     for job, future in zip(jobs, futures):
-        try:
-            lines.append(future.result())
-        except Exception as e:  # KilledWorker after too many deaths, or a task that raised
-            lines.append(_lost(job, e))
+        if future.key in results:
+            lines.append(results[future.key])
+        else:  # KilledWorker after too many deaths, or a task that raised
+            lines.append(_lost(job, future.exception()))
     if report is not None:
         tmp = f"{os.fspath(report)}.{os.getpid()}.{time.time_ns()}.tmp"
         with open(tmp, "w", encoding="utf-8") as f:
