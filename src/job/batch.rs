@@ -268,7 +268,8 @@ pub fn run_batch(job: &BatchJob) -> Result<BatchOutcome, JobError> {
             pending.insert(i, line);
             while let Some(line) = pending.remove(&due) {
                 outcome.count(&line);
-                if let Err(e) = sink.write(&line) {
+                // Above the bar, when both are on one terminal.
+                if let Err(e) = bar.suspend(|| sink.write(&line)) {
                     // Nobody reads the report: stop taking jobs, let the running ones end.
                     next.store(selected.len(), Ordering::Relaxed);
                     return Err(e);
