@@ -446,6 +446,14 @@ fn a_job_whose_output_is_up_to_date_is_skipped_until_its_inputs_or_options_chang
         ["skipped", "ok", "ok"]
     );
 
+    // The same manifest named from another folder finds its records.
+    let parent = d.parent().unwrap();
+    let named = format!("{}/jobs.jsonl", d.file_name().unwrap().to_str().unwrap());
+    assert_eq!(
+        statuses(&run(parent, &["batch", &named])),
+        ["skipped", "skipped", "ok"]
+    );
+
     // --force redoes everything, to the same bytes.
     write_manifest(&d.join("jobs.jsonl"), &jobs(1e-3));
     assert_eq!(

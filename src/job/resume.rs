@@ -58,8 +58,10 @@ pub fn fingerprint(command: &str, keys: &Map<String, Value>, inputs: &[PathBuf])
         files.push(input.clone());
         files.extend(companions(input));
     }
+    // The paths as written are in the options; the files' places on this machine (the
+    // manifest's folder as reached from here) are not hashed, so that a manifest named from
+    // another folder, or by an absolute path as the Dask runner names it, finds its records.
     for file in files {
-        part(file.as_os_str().as_encoded_bytes());
         match std::fs::read(&file) {
             Ok(bytes) => part(Sha256::digest(&bytes).as_slice()),
             Err(_) => part(b"(missing)"),
