@@ -129,6 +129,15 @@ pub enum KeyError {
     /// More keys than the limit.
     #[error("more than {0} keys would be needed for one channel (a larger tolerance is needed)")]
     TooMany(usize),
+    /// CUBICSPLINE rotation tangents (per second) that 16-bit components cannot hold.
+    #[error(
+        "16-bit rotations hold CUBICSPLINE tangents in [-1, 1] per second; this rotation's \
+         tangents reach {rate:.2} (it turns faster than 2 radians a second)"
+    )]
+    ShortTangents {
+        /// The largest tangent component found.
+        rate: f64,
+    },
     /// 16-bit rotations round too coarsely for the tolerance.
     #[error(
         "16-bit rotations turn points up to {reach:.3e} from the origin by up to {rounding:.1e} \
@@ -309,6 +318,16 @@ fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
     }
 }
 
+/// A CUBICSPLINE rotation tangent as it is stored: f32, or with 16-bit rotations each component
+/// rounded to the nearest integer step and held in `[-1, 1]` (placement refuses rotations
+/// whose tangents leave it: [`KeyError::ShortTangents`]).
+fn stored_tangent(job: &KeyJob, v: DVec4) -> DVec4 {
+    match job.rotations {
+        Rotations::Float => f32_vec4(v),
+        Rotations::Short => nearest_short(v),
+    }
+}
+
 /// The 16-bit rounding of a unit quaternion to the nearest integers (the rounding that
 /// [`short_rounding`] bounds).
 fn nearest_short(q: DVec4) -> DVec4 {
@@ -387,8 +406,8 @@ pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> Sto
         time: f32_of(t),
         translation: stored_translation(job, before.translation),
         rotation: stored_rotation(job, q),
-        in_tangent: (f32_vec3(tin.0), f32_vec4(tin.1)),
-        out_tangent: (f32_vec3(tout.0), f32_vec4(tout.1)),
+        in_tangent: (f32_vec3(tin.0), stored_tangent(job, tin.1)),
+        out_tangent: (f32_vec3(tout.0), stored_tangent(job, tout.1)),
     }
 }
 
@@ -878,6 +897,12 @@ fn key_deviation(r: &Reference, job: &KeyJob, k: &StoredKey) -> f64 {
 /// only C0 for linear playback, C0 or C1 for cubic), so that the played motion stays within
 /// the tolerance at the corners.
 pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, KeyError> {
+    if job.rotations == Rotations::Short && job.interpolation == Interpolation::Cubic {
+        let rate = tangent_rate(r);
+        if rate > SHORT_TANGENT {
+            return Err(KeyError::ShortTangents { rate });
+        }
+    }
     if r.candidates.len() >= 2 {
         return place_at_candidates(r, job);
     }
@@ -948,6 +973,23 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
     }
     // The last key sits exactly at the end.
     finish(r, job, keys)
+}
+
+/// The largest rotation tangent component that 16-bit CUBICSPLINE keys are placed for (a
+/// little below 1: tangents are found at samples, and the bound covers what is stored).
+const SHORT_TANGENT: f64 = 0.95;
+
+/// The largest component of the reference's rotation rate `q' = (0, w) q / 2`, at 64 samples
+/// per second and at least 256 over its domain.
+fn tangent_rate(r: &Reference) -> f64 {
+    let (a, b) = r.domain;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = ((b - a) * 64.0).ceil().clamp(256.0, 1e6) as usize;
+    (0..=n)
+        .map(|i| a + (b - a) * i as f64 / n as f64)
+        .flat_map(|t| [Side::Before, Side::After].map(|s| r.path.state(t, s)))
+        .map(|s| rotation_rate(&s).abs().max_element())
+        .fold(0.0, f64::max)
 }
 
 /// Keys at given times (the dense mode), checked like the adaptive ones but never split.

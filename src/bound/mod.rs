@@ -268,15 +268,16 @@ fn refine(
         .collect();
     let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
-    // Keys off unit norm: the same on any sub-interval, added to each.
+    // Keys off unit norm: the same on any sub-interval, added to each once refined (the
+    // samples do not see it, so refinement decides against what it leaves of `decide`).
     let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
-    if excess > 0.0 {
-        let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
-        c.bound += excess * far;
-    }
-    // Undecided: the bound beyond `decide`, every sample within it.
-    let undecided = c.bound > decide && *seen <= decide;
+    let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
+    let excess = if excess > 0.0 { excess * far } else { 0.0 };
+    let room = decide - excess;
+    // Undecided: the bound beyond what `decide` leaves, every sample within it.
+    let undecided = c.bound > room && *seen <= room;
     if (c.bound <= floor.max(tight * *seen) && !undecided) || halvings == 0 {
+        c.bound += excess;
         return c;
     }
     let m = 0.5 * (s + e);

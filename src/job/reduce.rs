@@ -48,12 +48,6 @@ impl TryFrom<ReduceArgs> for ReduceJob {
             });
         }
         let rotations: crate::bake::Rotations = a.rotations.into();
-        if interpolation == Interpolation::Cubic && rotations == crate::bake::Rotations::Short {
-            return Err(UsageError::Options {
-                flags: "--rotations short --interpolation cubic",
-                source: OptionsError::ShortCubic,
-            });
-        }
         Ok(ReduceJob {
             input: a.input,
             output: a.output,
@@ -77,6 +71,8 @@ pub struct ReduceOutcome {
     pub report: ReduceReport,
     /// The files written and their sizes in bytes.
     pub files: Vec<(PathBuf, u64)>,
+    /// The input's size in bytes (with the files it refers to).
+    pub input_bytes: u64,
 }
 
 /// Loads, re-keys and writes.
@@ -110,15 +106,23 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
     }
     let mut inputs: Vec<PathBuf> = vec![job.input.clone()];
     inputs.extend(loaded.resources);
+    let input_bytes = inputs
+        .iter()
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum();
     let refs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
     let written = write(doc, &job.output, job.container, &refs)?;
     Ok(ReduceOutcome {
         report,
         files: written.files,
+        input_bytes,
     })
 }
 
-/// The summary: per animation, keys and bytes before and after, and the largest error.
+/// The summary: per animation, keys and bytes before and after, the samplers by what became
+/// of them, the largest error and the certified bound; per node and per kept channel with
+/// `--verbose`; then the notes and the files written, with the input's size.
 pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::Result<()> {
     let r = &o.report;
     writeln!(
@@ -127,17 +131,26 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
         r.interpolation, r.player, r.tolerance, r.tolerance_basis
     )?;
     for a in &r.animations {
+        let name = a
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animations[{}]", a.index));
         writeln!(
             out,
-            "  animation `{}`: {} -> {} keys, {} -> {} bytes of animation data, largest error \
-             {:.3e}, certified bound {:.3e}",
-            a.name.as_deref().unwrap_or("-"),
+            "  animation `{name}`: {} -> {} keys, {} -> {} bytes of animation data, largest \
+             error {:.3e}, certified bound {:.3e}",
             a.keys_before,
             a.keys_after,
             a.bytes_before,
             a.bytes_after,
             a.max_error,
             a.certified_error
+        )?;
+        let s = a.samplers;
+        writeln!(
+            out,
+            "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as they were",
+            s.cubicspline, s.linear, s.kept
         )?;
         for n in &a.nodes {
             writeln!(
@@ -157,7 +170,12 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
         writeln!(out, "  note: {n}")?;
     }
     for (f, size) in &o.files {
-        writeln!(out, "  wrote {} ({size} bytes)", f.display())?;
+        writeln!(
+            out,
+            "  wrote {} ({size} bytes; the input {} bytes)",
+            f.display(),
+            o.input_bytes
+        )?;
     }
     Ok(())
 }

@@ -49,6 +49,14 @@ pub enum KeptReason {
     AnimationNotSmaller,
     /// The tolerance went to other nodes of its chains, which save more bytes with it.
     Allocated,
+    /// Rotation keys off unit length: played as stored, they move points farther than new keys
+    /// could follow.
+    OffUnit {
+        /// How far they may put a point from their unit rotations.
+        excess: f64,
+        /// The node's tolerance.
+        tolerance: f64,
+    },
     /// Stored as floats: 16-bit rounding alone moves points beyond twice the tolerance.
     FloatsRoundTooFar {
         /// The farthest corner's distance from the origin.
@@ -101,6 +109,7 @@ impl Kept {
                 | KeptReason::Unplaceable(_)
                 | KeptReason::OtherTookTolerance(_)
                 | KeptReason::Allocated
+                | KeptReason::OffUnit { .. }
         )
     }
 
@@ -147,6 +156,12 @@ impl std::fmt::Display for Kept {
                 f,
                 "{node}.{paths} (its own keys kept, exactly: the tolerance went to the nodes of \
                  its chains that save more with it)"
+            ),
+            KeptReason::OffUnit { excess, tolerance } => write!(
+                f,
+                "{node}.{paths} (its own keys kept, exactly: they are off unit length, and a \
+                 player that slerps them as stored puts points up to {excess:.3e} from their \
+                 unit rotations, more than half the tolerance {tolerance:.3e} here)"
             ),
             KeptReason::AnimationNotSmaller => write!(
                 f,

@@ -302,17 +302,11 @@ fn moving(n: &Node, paths: &[Path], interpolation: Interpolation) -> Moving {
 }
 
 /// How rotations are stored for a placement: floats where the worst case of 16-bit rounding
-/// is more than twice `tolerance` at the corners (said in `kept`), or for CUBICSPLINE keys
-/// (whose tangents do not fit 16 bits in general). Below that, the rounding each key gets (the
-/// best of 16, mostly far below the worst case) may fit: placement tries, and falls back to
-/// floats where it does not.
-fn rotations_for(
-    n: &Node,
-    corners: &[DVec3],
-    (tolerance, interpolation): (f64, Interpolation),
-    kept: &mut Vec<Kept>,
-) -> Rotations {
-    if n.job.opts.rotations != Rotations::Short || interpolation == Interpolation::Cubic {
+/// is more than twice `tolerance` at the corners (said in `kept`). Below that, the rounding
+/// each key gets (the best of 16, mostly far below the worst case) may fit: placement tries,
+/// and falls back to floats where it does not (or where CUBICSPLINE tangents leave `[-1, 1]`).
+fn rotations_for(n: &Node, corners: &[DVec3], tolerance: f64, kept: &mut Vec<Kept>) -> Rotations {
+    if n.job.opts.rotations != Rotations::Short {
         return Rotations::Float;
     }
     let rounding = short_rounding(reach(corners));
@@ -384,7 +378,9 @@ fn place(
                 rotations = Rotations::Float;
             }
             Err(KeyError::TooMany(m)) if m == most => return Ok(None),
-            Err(e @ KeyError::ShortRotations { .. }) if rotations == Rotations::Short => {
+            Err(e @ (KeyError::ShortRotations { .. } | KeyError::ShortTangents { .. }))
+                if rotations == Rotations::Short =>
+            {
                 kept.push(n.kept(&[Path::Rotation], KeptReason::FloatsUnplaceable(e)));
                 rotations = Rotations::Float;
             }
@@ -428,7 +424,7 @@ pub(super) fn placed(
     let mark = kept.len();
     // Without a rotation written, its keys' rotations are the input's as they play.
     let rotations = if has_r {
-        rotations_for(n, corners, (tolerance, interpolation), kept)
+        rotations_for(n, corners, tolerance, kept)
     } else {
         Rotations::Float
     };
@@ -732,13 +728,27 @@ pub(super) fn rekey_node(
     };
     let mut taken = Taken::default();
     take_still_and_scale(&n, &mut taken, kept);
-    let moving: Vec<Path> = [Path::Translation, Path::Rotation]
+    let mut moving: Vec<Path> = [Path::Translation, Path::Rotation]
         .into_iter()
         .filter(|&p| {
             n.ch.channel(p)
                 .is_some_and(|(_, s, _)| s != Sampling::Step && !taken.paths.contains(&p))
         })
         .collect();
+    // Rotation keys off unit length, played as stored (three.js draws `n^2 R p + (1 - n^2) p`),
+    // move points by more than new keys could follow: they stay, exactly (they then add
+    // nothing, played alike in both files).
+    let excess = off_unit_excess(&n);
+    if moving.contains(&Path::Rotation) && excess > OFF_UNIT_SHARE * n.tolerance {
+        moving.retain(|&p| p != Path::Rotation);
+        kept.push(n.kept(
+            &[Path::Rotation],
+            KeptReason::OffUnit {
+                excess,
+                tolerance: n.tolerance,
+            },
+        ));
+    }
     // Blender plays a LINEAR rotation's own keys by nlerp: keeping them costs what that departs
     // from the input's slerp. Beyond half of what is left, they are re-keyed whatever the bytes;
     // else every plan is placed within what is left beside it.
@@ -756,6 +766,24 @@ pub(super) fn rekey_node(
         taken.add_error(nlerped);
     }
     taken.rekeyed(&n)
+}
+
+/// Rotation keys whose length moves points by more than this fraction of the node's tolerance
+/// (played as stored) stay as they are.
+const OFF_UNIT_SHARE: f64 = 0.5;
+
+/// How far a player that slerps the node's own LINEAR rotation keys as stored (not normalized)
+/// may put a point from their unit rotations, at the farthest corner
+/// ([`crate::bound::slerp_excess`]); 0 for other rotations.
+fn off_unit_excess(n: &Node) -> f64 {
+    let Some((_, Sampling::Linear, _, v)) = n.ch.rotation.as_ref() else {
+        return 0.0;
+    };
+    let worst = v
+        .windows(2)
+        .map(|w| crate::bound::slerp_excess(glam::DVec4::from(w[0]), glam::DVec4::from(w[1])))
+        .fold(0.0, f64::max);
+    worst * reach(&symmetric_half(&n.corners))
 }
 
 /// How far Blender's nlerp of the node's own LINEAR rotation keys departs from their slerp at

@@ -201,7 +201,10 @@ impl Writer {
                 }
                 if let Some(c) = rotation {
                     let o = if rotations == Rotations::Short {
-                        let v: Vec<f64> = keys.iter().flat_map(|k| k.rotation.to_array()).collect();
+                        let v: Vec<f64> = rotation_values(&keys, interpolation)
+                            .into_iter()
+                            .map(f64::from)
+                            .collect();
                         self.shorts(doc, &v)
                     } else {
                         self.floats(doc, &rotation_values(&keys, interpolation), "VEC4")
