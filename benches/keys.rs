@@ -108,6 +108,7 @@ fn bezier_spec(n: usize) -> SpecFile {
             motion: AnyMotion::Bezier(m),
         }],
         single: true,
+        warnings: Vec::new(),
     }
 }
 
@@ -136,6 +137,7 @@ fn bspline_spec(spans: usize) -> SpecFile {
             motion: AnyMotion::BSpline(m),
         }],
         single: true,
+        warnings: Vec::new(),
     }
 }
 

@@ -27,6 +27,7 @@ pub enum Command {
     /// The exact trajectory of model points, as rational Bézier pieces of degree 2n (JSON).
     Trajectory(TrajectoryArgs),
     /// Bake the motions of a spec into a glTF animation on a mesh (OBJ, glTF or GLB).
+    #[command(after_help = BAKE_HELP)]
     Bake(BakeArgs),
     /// Re-import a baked file and compare it with the exact motion (exit 1 beyond tolerance).
     Verify(VerifyArgs),
@@ -47,6 +48,20 @@ pub enum Command {
     Reparam(ReparamArgs),
 }
 
+/// The motion spec in brief, after `bake --help`.
+const BAKE_HELP: &str = "\
+A motion spec is one motion, or {\"motions\": [...]}, each with a `target` node (or none:
+the whole model) and at least two poses:
+  {\"translation\": [x, y, z], \"rotation\": {\"axis\": [0, 1, 0], \"angle_deg\": 90}}
+                                an absolute pose (in the frame of the target's parent)
+  {\"node\": \"Head\"}              the rest pose of the input's node `Head`
+  {\"node\": \"Head\", \"rotate\": {\"axis\": [1, 0, 0], \"angle_deg\": 40}, \"translate\": [0, 0.1, 0]}
+                                `Head`'s rest pose, moved then turned in its own frame
+                                (N . T(translate) . R(rotate)): a bone turned in pose mode
+Rotations are {\"quaternion\": [x, y, z, w]}, {\"axis\": ..., \"angle_deg\" | \"angle_rad\": ...}
+or {\"euler_deg\": [x, y, z]}; `start` delays a bezier or bspline motion (seconds). The
+README's motion-spec reference has every field.";
+
 /// `frames`.
 #[derive(Debug, Args)]
 #[command(group = clap::ArgGroup::new("times").required(true).args(["fps", "at"]))]
@@ -55,7 +70,7 @@ pub struct FramesArgs {
     #[arg(long)]
     pub motion: PathBuf,
     /// Frames per second.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub fps: Option<f64>,
     /// Sample at the times listed in this file (numbers separated by white space or commas,
     /// or a JSON array) instead of on the --fps grid.
@@ -80,7 +95,7 @@ pub struct TrajectoryArgs {
     pub motion: PathBuf,
     /// A model point (repeatable: every point's trajectory is written).
     #[arg(long, required = true, num_args = 3, value_names = ["X", "Y", "Z"],
-          allow_negative_numbers = true, action = clap::ArgAction::Append)]
+          allow_hyphen_values = true, action = clap::ArgAction::Append)]
     pub point: Vec<f64>,
     /// Output file, or `-` for standard output.
     #[arg(short, long)]
@@ -101,12 +116,13 @@ pub struct BakeArgs {
     /// Output: `.glb`, or `.gltf` with a `.bin` beside it.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Sampler interpolation: adaptive LINEAR keys, or CUBICSPLINE with exact tangents.
-    #[arg(long, value_enum, default_value = "linear")]
+    /// Sampler interpolation: adaptive LINEAR keys, or CUBICSPLINE with exact tangents
+    /// (any case; `cubicspline` too).
+    #[arg(long, value_enum, default_value = "linear", ignore_case = true)]
     pub interpolation: InterpolationArg,
     /// Largest vertex deviation from the exact motion, in scene units
     /// [default: 1e-4 of the driven meshes' bounding-box diagonal].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Whose playback the tolerance holds for: the glTF spec (slerp) or Blender (nlerp).
     #[arg(long, value_enum, default_value = "gltf")]
@@ -119,7 +135,7 @@ pub struct BakeArgs {
     #[arg(long, requires = "fps")]
     pub dense: bool,
     /// Frames per second for --dense.
-    #[arg(long, requires = "dense", allow_negative_numbers = true)]
+    #[arg(long, requires = "dense", allow_hyphen_values = true)]
     pub fps: Option<f64>,
     /// Put the buffer into the .gltf as a data URI instead of a .bin file.
     #[arg(long)]
@@ -130,12 +146,15 @@ pub struct BakeArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// A line per motion in the summary.
+    #[arg(long, short)]
+    pub verbose: bool,
 }
 
 /// `verify`.
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
-    /// The baked (or re-keyed) file.
+    /// The baked (or re-keyed) file: `.gltf` or `.glb`.
     pub output: PathBuf,
     /// The motion spec it was baked from.
     #[arg(
@@ -145,11 +164,11 @@ pub struct VerifyArgs {
         conflicts_with = "against"
     )]
     pub motion: Option<PathBuf>,
-    /// The mesh file it was baked from.
+    /// The mesh file it was baked from (`.obj`, `.gltf` or `.glb`).
     #[arg(long, requires = "motion", conflicts_with = "against")]
     pub input: Option<PathBuf>,
-    /// Compare with the file it was re-keyed from (`reduce`): both files' animations played,
-    /// instead of a motion spec.
+    /// Compare with the `.gltf` or `.glb` file it was re-keyed from (`reduce`): both files'
+    /// animations played, instead of a motion spec.
     #[arg(long)]
     pub against: Option<PathBuf>,
     /// With --against: compare only this animation (by name); may be given several times.
@@ -157,7 +176,7 @@ pub struct VerifyArgs {
     pub animations: Vec<String>,
     /// Tolerance in scene units [default: as `bake`'s; with `--against`, 1e-4 of the
     /// bounding-box diagonal of the compared file's scene at rest].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Whose playback to check.
     #[arg(long, value_enum, default_value = "gltf")]
@@ -165,6 +184,9 @@ pub struct VerifyArgs {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A line per channel in the report.
+    #[arg(long, short)]
+    pub verbose: bool,
 }
 
 /// `reduce`.
@@ -177,10 +199,11 @@ pub struct ReduceArgs {
     pub output: PathBuf,
     /// Largest vertex deviation from the input's own playback, in scene units
     /// [default: 1e-4 of the scene's bounding-box diagonal].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
-    /// The new keys' interpolation: LINEAR, or CUBICSPLINE with fitted tangents.
-    #[arg(long, value_enum, default_value = "linear")]
+    /// The new keys' interpolation: LINEAR, or CUBICSPLINE with fitted tangents (any case;
+    /// `cubicspline` too).
+    #[arg(long, value_enum, default_value = "linear", ignore_case = true)]
     pub interpolation: InterpolationArg,
     /// Whose playback of the new keys the tolerance holds for.
     #[arg(long, value_enum, default_value = "gltf")]
@@ -189,7 +212,8 @@ pub struct ReduceArgs {
     /// rounding is part of the bound).
     #[arg(long, value_enum, default_value = "float")]
     pub rotations: RotationsArg,
-    /// Re-key only this animation (by name); may be given several times [default: all].
+    /// Re-key only this animation (by name, `animations[i]` for an unnamed one); may be
+    /// given several times [default: all].
     #[arg(long = "animation")]
     pub animations: Vec<String>,
     /// Print the summary as JSON on stdout.
@@ -198,6 +222,9 @@ pub struct ReduceArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// A line per node in the summary.
+    #[arg(long, short)]
+    pub verbose: bool,
 }
 
 /// `fit`.
@@ -208,15 +235,16 @@ pub struct FitArgs {
     /// The animated node, by name.
     #[arg(long)]
     pub node: String,
-    /// The animation [default: the first that moves the node].
+    /// The animation, by name (`animations[i]` for an unnamed one) [default: the first that
+    /// moves the node].
     #[arg(long)]
     pub animation: Option<String>,
     /// Output: the motion spec (JSON).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Largest vertex deviation from the animation, in scene units
-    /// [default: 1e-4 of the scene's bounding-box diagonal].
-    #[arg(long, allow_negative_numbers = true)]
+    /// Largest vertex deviation from the animation, in scene units [default: as `bake`'s for
+    /// a motion on the node: 1e-4 of the diagonal of what it moves, at its first key].
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// The B-spline degree.
     #[arg(long, default_value_t = 3)]
@@ -229,11 +257,14 @@ pub struct FitArgs {
 /// `info`.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    /// A `.gltf` or `.glb` file.
+    /// A `.gltf`, `.glb` or `.obj` file.
     pub file: PathBuf,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// A line per node and per channel.
+    #[arg(long, short)]
+    pub verbose: bool,
 }
 
 /// `preview`.
@@ -252,7 +283,7 @@ pub struct PreviewArgs {
     #[arg(long, default_value_t = 9)]
     pub instants: usize,
     /// A model point whose trajectory is drawn (repeatable) [default: the box centre].
-    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true,
+    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_hyphen_values = true,
           action = clap::ArgAction::Append)]
     pub point: Vec<f64>,
     /// A second motion, drawn in another colour in the same frame.
@@ -279,7 +310,7 @@ pub struct PlotArgs {
     #[arg(long)]
     pub compare: Option<PathBuf>,
     /// The model point [default: the origin].
-    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_negative_numbers = true)]
+    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], allow_hyphen_values = true)]
     pub point: Vec<f64>,
     /// Output: `.svg` or `.png`.
     #[arg(short, long)]
@@ -296,7 +327,7 @@ pub struct ReparamArgs {
     #[arg(long)]
     pub motion: PathBuf,
     /// The factor lambda (positive: lambda < 1 speeds up the start, lambda > 1 slows it).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub lambda: f64,
     /// Output spec file, or `-` for standard output.
     #[arg(short, long)]
@@ -309,6 +340,7 @@ pub enum InterpolationArg {
     /// LINEAR samplers.
     Linear,
     /// CUBICSPLINE samplers.
+    #[value(alias = "cubicspline")]
     Cubic,
 }
 

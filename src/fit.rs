@@ -26,7 +26,8 @@ pub struct FitOptions {
     pub node: String,
     /// The animation, by name; `None`: the first that animates the node.
     pub animation: Option<String>,
-    /// Tolerance in scene units; `None`: 1e-4 of the scene's diagonal.
+    /// Tolerance in scene units; `None`: as `bake`'s default for a motion on the node (1e-4
+    /// of the diagonal of what the node moves, at the animation's first key).
     pub tolerance: Option<f64>,
     /// The B-spline degree (in dual-quaternion space).
     pub degree: usize,
@@ -55,6 +56,18 @@ pub enum FitError {
          scale, so it cannot be fitted (a scale held at the rest value can)"
     )]
     Scale {
+        /// The animation.
+        animation: String,
+        /// The node.
+        node: String,
+    },
+    /// STEP keys that jump: a motion is continuous.
+    #[error(
+        "animation `{animation}` moves node `{node}` by STEP keys, which jump from one value to \
+         the next: a rational motion is continuous, so it cannot follow them (`ratmotion \
+         reduce` re-keys the animation itself)"
+    )]
+    Step {
         /// The animation.
         animation: String,
         /// The node.
@@ -90,6 +103,9 @@ pub struct FitReport {
     pub animation: String,
     /// The tolerance, in scene units.
     pub tolerance: f64,
+    /// Where it comes from: `given`, `diagonal` (1e-4 of the diagonal of what the node moves,
+    /// as `bake` takes it) or `absolute` (1e-4: the node moves nothing that draws).
+    pub tolerance_basis: &'static str,
     /// Control poses of the spec.
     pub controls: usize,
     /// The node's key times in the animation (its translation's and rotation's, each once).
@@ -102,7 +118,7 @@ pub struct FitReport {
     pub certified_error: f64,
     /// The largest deviation sampled.
     pub max_error: f64,
-    /// The animation's first key time (the spec's time 0).
+    /// The animation's first key time: the spec's `start`.
     pub start: f64,
     /// Its duration.
     pub duration: f64,
@@ -149,27 +165,32 @@ pub fn fit(
         .clone()
         .unwrap_or_else(|| format!("animations[{a}]"));
     let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
-    let tolerance = opts
-        .tolerance
-        .or_else(|| crate::reduce::scene_tolerance(graph))
-        .unwrap_or(1e-4);
     let stretch = geometry::stretch(graph, node, &animated);
-    let Some(scale_error) = held_scale(graph, node, per[node].as_ref(), &animated, tolerance)
-    else {
+    let ch = per[node].take();
+    let moves = |c: &&crate::reduce::NodeChannels| c.translation.is_some() || c.rotation.is_some();
+    let (tolerance, tolerance_basis) = match (opts.tolerance, ch.as_ref().filter(moves)) {
+        (Some(t), _) => (t, "given"),
+        (None, Some(c)) => bake_tolerance(graph, node, &c.reference(graph, node), c.domain().0),
+        (None, None) => (1e-4, "absolute"),
+    };
+    let Some(scale_error) = held_scale(graph, node, ch.as_ref(), &animated, tolerance) else {
         return Err(FitError::Scale {
             animation: anim_name,
             node: opts.node.clone(),
         });
     };
-    let Some(ch) = per[node]
-        .take()
-        .filter(|c| c.translation.is_some() || c.rotation.is_some())
-    else {
+    let Some(ch) = ch.filter(|c| moves(&c)) else {
         return Err(FitError::NotAnimated(format!(
             "animation `{anim_name}` does not move node `{}`",
             opts.node
         )));
     };
+    if jumps(&ch) {
+        return Err(FitError::Step {
+            animation: anim_name,
+            node: opts.node.clone(),
+        });
+    }
     let times = ch.times();
     let (start, end) = ch.domain();
     let reference = ch.reference(graph, node);
@@ -196,11 +217,12 @@ pub fn fit(
         best = best.min(c.bound * stretch + scale_error);
         (c.bound <= local_tol).then(|| {
             (
-                spec_json(m, &opts.node),
+                spec_json(&m.clone().delayed(start), &opts.node),
                 FitReport {
                     node: opts.node.clone(),
                     animation: anim_name.clone(),
                     tolerance,
+                    tolerance_basis,
                     controls: m.controls().len(),
                     keys: keys.len(),
                     knots,
@@ -240,6 +262,53 @@ pub fn fit(
             });
         }
         controls = (controls * 3 / 2 + 1).min(MAX_CONTROLS);
+    }
+}
+
+/// Whether a STEP translation or rotation of the node changes its value at a key.
+fn jumps(ch: &crate::reduce::NodeChannels) -> bool {
+    use crate::bound::channels::Sampling;
+    let t = ch
+        .translation
+        .as_ref()
+        .is_some_and(|(_, s, _, v)| *s == Sampling::Step && v.windows(2).any(|w| w[0] != w[1]));
+    let r = ch.rotation.as_ref().is_some_and(|(_, s, _, v)| {
+        *s == Sampling::Step && v.windows(2).any(|w| w[0] != w[1] && w[0] != -w[1])
+    });
+    t || r
+}
+
+/// `bake`'s default tolerance for a motion on `node` that starts where the node's animation
+/// does (`reference` at `start`): 1e-4 of the diagonal of what the node moves there, from the
+/// same placement and rule the bake takes ([`crate::bake::placement`]); the scene's diagonal
+/// where the node cannot be a bake's target.
+fn bake_tolerance(
+    graph: &SceneGraph,
+    node: usize,
+    reference: &dyn RigidPath,
+    start: f64,
+) -> (f64, &'static str) {
+    use crate::bake::placement::{default_tolerance, resolve, Place, Placement, ToleranceBasis};
+    let s = reference.state(start, Side::After);
+    let pose = crate::math::pose::Pose::new(s.rotation, s.translation);
+    let one = crate::math::dual::Dual::ONE;
+    let Ok(held) = crate::motion::BezierMotion::try_new(vec![pose, pose], vec![one, one], 1.0)
+    else {
+        return (1e-4, "absolute");
+    };
+    let placements = [Placement {
+        place: Place::Node(node),
+        motion: &held,
+        name: None,
+    }];
+    match resolve(graph, &placements) {
+        Ok(targets) => match default_tolerance(&targets, &placements) {
+            (t, ToleranceBasis::Absolute) => (t, "absolute"),
+            (t, _) => (t, "diagonal"),
+        },
+        Err(_) => {
+            crate::reduce::scene_tolerance(graph).map_or((1e-4, "absolute"), |t| (t, "diagonal"))
+        }
     }
 }
 

@@ -284,12 +284,21 @@ fn messages_name_what_the_user_wrote() {
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert!(err.contains("--fps") && err.contains("--at"), "{err}");
-    // verify names interpolations as glTF writes them, as info does.
+    // verify names interpolations as glTF writes them, as info does (its channel lines are
+    // --verbose's).
     for (mode, name) in [("linear", "LINEAR"), ("cubic", "CUBICSPLINE")] {
         baked(d, "v.glb", &["--interpolation", mode]);
         let o = run(
             d,
-            &["verify", "v.glb", "--motion", &fig5, "--input", &teapot],
+            &[
+                "verify",
+                "v.glb",
+                "--motion",
+                &fig5,
+                "--input",
+                &teapot,
+                "--verbose",
+            ],
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let text = String::from_utf8_lossy(&o.stdout);

@@ -1917,7 +1917,7 @@ fn key_times_with_nan_are_refused_or_flagged_never_a_panic() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(
-        e.contains("channels[0]: the key times do not increase"),
+        e.contains("channels[0]: key 7: the time is NaN, not a finite number"),
         "{e}"
     );
     assert!(!out.exists());

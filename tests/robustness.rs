@@ -207,6 +207,7 @@ fn bezier_of_degree_30() {
             motion: ratmotion::spec::AnyMotion::Bezier(m),
         }],
         single: true,
+        warnings: Vec::new(),
     };
     std::fs::write(&spec, doc.to_json().unwrap().to_string()).unwrap();
     for i in [Interpolation::Linear, Interpolation::Cubic] {

@@ -180,7 +180,7 @@ fn refusals_name_line_field_and_expectation() {
         ("{\"motions\": [{\"poses\": [{}, {}]}], \"name\": \"x\"}", 1, "", "not both"),
         ("{\"motions\": []}", 1, "motions", "empty"),
         ("{\"motions\": [{\"poses\": [{}, {}]},\n {\"poses\": [{}, {\"weight\": 0}]}]}", 2, "motions[1].poses[1].weight", "non-zero"),
-        ("{\"motions\": [{\"poses\": [{}, {}]},\n {\"kind\": \"interpolate\", \"poses\": [{\"time\": 3}, {\"time\": 1}]}\n]}", 3, "motions[1].poses[1].time", "increase strictly"),
+        ("{\"motions\": [{\"poses\": [{}, {}]},\n {\"kind\": \"interpolate\", \"poses\": [{\"time\": 3}, {\"time\": 1}]}\n]}", 2, "motions[1].poses[1].time", "increase strictly"),
         ("{\"motions\": [{\"motions\": []}]}", 1, "motions[0].motions", "only a file's top level"),
         ("{\"poses\": [{}, {}]} trailing", 1, "", "trailing characters"),
         ("{\"poses\": [{}, {}]", 1, "", "EOF"),

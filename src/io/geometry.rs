@@ -53,6 +53,15 @@ impl GltfView {
     /// An accessor's components as f64, element after element (integers dequantized when
     /// normalized); `None` when its data cannot be read (compressed, or not in buffer 0).
     pub(crate) fn read_f64(&self, bin: &[u8], index: usize) -> Option<Vec<f64>> {
+        // Infinite or NaN data (invalid glTF) is taken as unreadable: the bound falls back to
+        // declared or conservative boxes rather than carry it.
+        self.read_f64_as_stored(bin, index)
+            .filter(|v| v.iter().all(|x| x.is_finite()))
+    }
+
+    /// The components of accessor `index`, dequantized, as stored (NaN and infinities too);
+    /// `None` where they cannot be read.
+    pub(crate) fn read_f64_as_stored(&self, bin: &[u8], index: usize) -> Option<Vec<f64>> {
         use gltf::accessor::Iter;
         let acc = self.gltf.accessors().nth(index)?;
         let info = self.accessors.get(index)?;
@@ -92,17 +101,14 @@ impl GltfView {
                 }
             };
         }
-        let values: Option<Vec<f64>> = match c {
+        match c {
             ComponentType::I8 => read!(i8),
             ComponentType::U8 => read!(u8),
             ComponentType::I16 => read!(i16),
             ComponentType::U16 => read!(u16),
             ComponentType::U32 => read!(u32),
             ComponentType::F32 => read!(f32),
-        };
-        // Infinite or NaN data (invalid glTF) is taken as unreadable: the bound falls back to
-        // declared or conservative boxes rather than carry it.
-        values.filter(|v| v.iter().all(|x| x.is_finite()))
+        }
     }
 
     /// The declared `min`/`max` of a VEC3 accessor, dequantized.

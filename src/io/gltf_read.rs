@@ -153,7 +153,7 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
             }
         ))
     })?;
-    let Value::Object(root) = value else {
+    let Value::Object(mut root) = value else {
         return Err(gltf_err("the glTF JSON is not an object".into()));
     };
     let resources = resource_files(&root, file);
@@ -176,7 +176,9 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
     // (a panic on a bad index, found by fuzzing): check it first.
     check_position_indices(&root, file)?;
     // Nor does it check a channel's target: its node and path are read unchecked.
-    check_animation_targets(&root, file)?;
+    super::animation_check::check_targets(&root, file)?;
+    // KHR_animation_pointer channels follow each animation's node channels (io::pointer).
+    super::pointer::pointer_channels_last(&mut root);
     // The gltf crate checks structure and indices of the document as written, before its
     // buffers are consolidated and its image files moved into buffer views.
     GltfView::check(&root).map_err(|e| gltf_err(e.to_string()))?;
@@ -247,61 +249,6 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
                         comp.map_or("?".to_string(), |c| c.to_string())
                     ),
                 });
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Every animation channel's target names a node of the file and one of the four paths the
-/// core spec has (gltf-json 1.4.1 validates neither, and its reader unwraps both).
-fn check_animation_targets(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
-    let nodes = root
-        .get("nodes")
-        .and_then(Value::as_array)
-        .map_or(0, Vec::len);
-    let err = |message: String| InputError::Gltf {
-        file: file.to_path_buf(),
-        message: format!("invalid glTF: {message}"),
-    };
-    let animations = root.get("animations").and_then(Value::as_array);
-    for (a, animation) in animations.into_iter().flatten().enumerate() {
-        let channels = animation.get("channels").and_then(Value::as_array);
-        for (c, channel) in channels.into_iter().flatten().enumerate() {
-            let at = format!("animations[{a}].channels[{c}].target");
-            let Some(target) = channel.get("target") else {
-                continue; // a missing target is the gltf crate's to report
-            };
-            match target.get("path").and_then(Value::as_str) {
-                Some("translation" | "rotation" | "scale" | "weights") => {}
-                Some("pointer") => {
-                    return Err(err(format!(
-                        "{at}.path: \"pointer\" (KHR_animation_pointer): ratmotion reads node \
-                         animations only (translation, rotation, scale, weights)"
-                    )))
-                }
-                _ => {
-                    return Err(err(match target.get("path") {
-                        None => format!("{at}.path is missing"),
-                        Some(p) => format!(
-                            "{at}.path: {p} is not one of \"translation\", \"rotation\", \
-                             \"scale\", \"weights\""
-                        ),
-                    }))
-                }
-            }
-            let node = target.get("node");
-            let ok = node
-                .and_then(Value::as_u64)
-                .and_then(|v| usize::try_from(v).ok())
-                .is_some_and(|v| v < nodes);
-            if !ok {
-                return Err(err(match node {
-                    None => format!("{at}.node is missing"),
-                    Some(n) => {
-                        format!("{at}.node: {n} is not a node index (the file has {nodes} nodes)")
-                    }
-                }));
             }
         }
     }
@@ -491,10 +438,14 @@ fn embed_image_files(doc: &mut Document, base: &Path, file: &Path) -> Result<(),
             continue;
         };
         let bytes = read_uri(&uri, base, file, format!("images[{i}]"))?;
-        let mime = image_mime(&bytes, &uri);
         let view = doc.push_view(&bytes, None);
         let image = &mut doc.array_mut("images")[i];
         if let Value::Object(obj) = image {
+            // A declared type stands; else the bytes tell it.
+            let mime = obj
+                .get("mimeType")
+                .and_then(Value::as_str)
+                .map_or_else(|| image_mime(&bytes, &uri).to_string(), str::to_string);
             obj.remove("uri");
             obj.insert("bufferView".into(), json!(view));
             obj.insert("mimeType".into(), json!(mime));

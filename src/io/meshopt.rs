@@ -17,6 +17,71 @@ const EXT: &str = "EXT_meshopt_compression";
 /// The most bytes one view is decoded into.
 const MAX_DECODED: usize = 1 << 30;
 
+/// Why a compressed view cannot be decoded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MeshoptError {
+    /// A filter the extension does not define for the stride.
+    #[error("the filter {filter} with a {stride}-byte stride is not one the extension defines")]
+    Filter {
+        /// The filter as written.
+        filter: String,
+        /// The stride in bytes.
+        stride: usize,
+    },
+    /// A mode and stride not decoded here.
+    #[error("mode {mode} with a byteStride of {stride} is not decoded here")]
+    Mode {
+        /// The mode as written.
+        mode: String,
+        /// The stride in bytes.
+        stride: usize,
+    },
+    /// A field that must be a count.
+    #[error("`{0}` is missing or not a count")]
+    Missing(&'static str),
+    /// Compressed data in another buffer than the file's own.
+    #[error("the compressed data is not in the file's own buffer")]
+    OtherBuffer,
+    /// More than [`MAX_DECODED`] bytes.
+    #[error(
+        "{count} elements of {stride} bytes are more than ratmotion decodes ({MAX_DECODED} bytes)"
+    )]
+    TooLarge {
+        /// Elements.
+        count: usize,
+        /// Bytes per element.
+        stride: usize,
+    },
+    /// A decoded size that is not the view's.
+    #[error("count * byteStride = {decoded} bytes, but the view's byteLength is {view}")]
+    Length {
+        /// `count * byteStride`.
+        decoded: usize,
+        /// The view's byteLength.
+        view: usize,
+    },
+    /// Compressed bytes outside the buffer.
+    #[error("the compressed data lies outside the buffer")]
+    Outside,
+    /// meshoptimizer's decoder refused the data.
+    #[error("meshoptimizer cannot decode it: {0}")]
+    Decode(String),
+}
+
+/// A compressed view that cannot be decoded, by its index.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("bufferViews[{view}].extensions.{EXT}: {source}")]
+pub struct ViewDecodeError {
+    /// The buffer view.
+    pub view: usize,
+    /// Why.
+    pub source: MeshoptError,
+}
+
+fn decode_error(e: meshopt::Error) -> MeshoptError {
+    MeshoptError::Decode(e.to_string())
+}
+
 /// An index in a JSON value.
 fn index(v: &Value) -> Option<usize> {
     v.as_u64().and_then(|x| usize::try_from(x).ok())
@@ -58,9 +123,12 @@ fn halves<const K: usize>(b: &[u8]) -> Vec<[u16; K]> {
 }
 
 /// Decodes `count` ATTRIBUTES elements of `4 N` bytes, then applies the filter.
-fn words<const N: usize>(encoded: &[u8], count: usize, filter: &str) -> Result<Vec<u8>, String> {
-    let w: Vec<Words<N>> =
-        meshopt::decode_vertex_buffer(encoded, count).map_err(|e| e.to_string())?;
+fn words<const N: usize>(
+    encoded: &[u8],
+    count: usize,
+    filter: &str,
+) -> Result<Vec<u8>, MeshoptError> {
+    let w: Vec<Words<N>> = meshopt::decode_vertex_buffer(encoded, count).map_err(decode_error)?;
     let mut v: Vec<[u32; N]> = w.into_iter().map(|x| x.0).collect();
     let raw = bytes_of(&v, |x: u32| x.to_ne_bytes().to_vec());
     match (filter, N) {
@@ -101,10 +169,10 @@ fn words<const N: usize>(encoded: &[u8], count: usize, filter: &str) -> Result<V
             }
             Ok(bytes_of(&q, |x: i16| x.to_ne_bytes().to_vec()))
         }
-        (other, _) => Err(format!(
-            "the filter {other} with a {}-byte stride is not one the extension defines",
-            4 * N
-        )),
+        (other, _) => Err(MeshoptError::Filter {
+            filter: other.to_string(),
+            stride: 4 * N,
+        }),
     }
 }
 
@@ -114,8 +182,8 @@ fn decode(
     (mode, filter): (&str, &str),
     count: usize,
     stride: usize,
-) -> Result<Vec<u8>, String> {
-    let e = |x: meshopt::Error| x.to_string();
+) -> Result<Vec<u8>, MeshoptError> {
+    let e = decode_error;
     match (mode, stride) {
         ("TRIANGLES", 2) => meshopt::decode_index_buffer::<u16>(encoded, count)
             .map(|v| v.iter().flat_map(|x| x.to_ne_bytes()).collect())
@@ -138,19 +206,20 @@ fn decode(
         ("ATTRIBUTES", 32) => words::<8>(encoded, count, filter),
         ("ATTRIBUTES", 48) => words::<12>(encoded, count, filter),
         ("ATTRIBUTES", 64) => words::<16>(encoded, count, filter),
-        (m, s) => Err(format!(
-            "mode {m} with a byteStride of {s} is not decoded here"
-        )),
+        (m, s) => Err(MeshoptError::Mode {
+            mode: m.to_string(),
+            stride: s,
+        }),
     }
 }
 
 /// Decodes one compressed view into new bytes of buffer 0 and points the view at them.
-fn decode_view(doc: &mut Document, i: usize) -> Result<(), String> {
+fn decode_view(doc: &mut Document, i: usize) -> Result<(), MeshoptError> {
     let ext = doc.array("bufferViews")[i]["extensions"][EXT].clone();
-    let get = |k: &str| index(&ext[k]).ok_or_else(|| format!("`{k}` is missing or not a count"));
+    let get = |k: &'static str| index(&ext[k]).ok_or(MeshoptError::Missing(k));
     let mode = ext["mode"].as_str().unwrap_or("");
     if index(&ext["buffer"]).unwrap_or(0) != 0 {
-        return Err("the compressed data is not in the file's own buffer".into());
+        return Err(MeshoptError::OtherBuffer);
     }
     let (offset, length) = (index(&ext["byteOffset"]).unwrap_or(0), get("byteLength")?);
     let (stride, count) = (get("byteStride")?, get("count")?);
@@ -159,17 +228,18 @@ fn decode_view(doc: &mut Document, i: usize) -> Result<(), String> {
     let decoded = count
         .checked_mul(stride)
         .filter(|&n| n <= MAX_DECODED)
-        .ok_or_else(|| format!("{count} elements of {stride} bytes are more than ratmotion decodes ({MAX_DECODED} bytes)"))?;
+        .ok_or(MeshoptError::TooLarge { count, stride })?;
     let view_length = index(&doc.array("bufferViews")[i]["byteLength"]).unwrap_or(0);
     if decoded != view_length {
-        return Err(format!(
-            "count * byteStride = {decoded} bytes, but the view's byteLength is {view_length}"
-        ));
+        return Err(MeshoptError::Length {
+            decoded,
+            view: view_length,
+        });
     }
     let encoded = offset
         .checked_add(length)
         .and_then(|end| doc.bin.get(offset..end))
-        .ok_or("the compressed data lies outside the buffer")?
+        .ok_or(MeshoptError::Outside)?
         .to_vec();
     let filter = ext["filter"].as_str().unwrap_or("NONE");
     let bytes = decode(&encoded, (mode, filter), count, stride)?;
@@ -227,9 +297,9 @@ pub fn compressed(doc: &Document) -> bool {
         .any(|v| v.pointer(&format!("/extensions/{EXT}")).is_some())
 }
 
-/// Decodes every compressed view that animation data reads; returns how many, or what is
-/// wrong (`bufferViews[i]...: why`).
-pub fn decode_animation_views(doc: &mut Document) -> Result<usize, String> {
+/// Decodes every compressed view that animation data reads; returns how many, or the first
+/// view that cannot be decoded.
+pub fn decode_animation_views(doc: &mut Document) -> Result<usize, ViewDecodeError> {
     let views = animation_views(doc);
     decode_views(doc, &views, true)
 }
@@ -245,7 +315,7 @@ fn decode_views(
     doc: &mut Document,
     views: &BTreeSet<usize>,
     strict: bool,
-) -> Result<usize, String> {
+) -> Result<usize, ViewDecodeError> {
     let mut n = 0;
     for &i in views {
         let has = doc
@@ -257,7 +327,7 @@ fn decode_views(
         }
         match decode_view(doc, i) {
             Ok(()) => n += 1,
-            Err(e) if strict => return Err(format!("bufferViews[{i}].extensions.{EXT}: {e}")),
+            Err(source) if strict => return Err(ViewDecodeError { view: i, source }),
             Err(_) => {}
         }
     }

@@ -1,6 +1,7 @@
 //! The only owner of glTF: reading meshes (OBJ, glTF, GLB) into a [`Document`] with its
 //! validated [`GltfView`], and writing documents (and every other output) safely.
 
+mod animation_check;
 mod atomic;
 mod compact;
 mod document;
@@ -8,10 +9,15 @@ pub mod extensions;
 mod geometry;
 mod gltf_read;
 mod gltf_write;
-mod meshopt;
+pub mod meshopt;
 mod obj;
+pub mod pointer;
 mod view;
 
+pub use animation_check::{
+    AnimationError, AnimationPlace, AnimationProblem, Problem as AnimationProblemKind,
+    UNIT_TOLERANCE,
+};
 pub(crate) use atomic::same_file;
 pub use atomic::{write_atomic, Destination, OutputError};
 pub use compact::compact;
@@ -38,11 +44,13 @@ pub enum InputError {
         /// What the system said.
         source: std::io::Error,
     },
-    /// The file's extension is not one we read.
-    #[error("{}: unknown input type; expected .obj, .gltf or .glb", file.display())]
+    /// The file's extension is not one the command reads.
+    #[error("{}: unknown input type; expected {expected}", file.display())]
     Extension {
         /// The file.
         file: PathBuf,
+        /// What the command reads: `.obj, .gltf or .glb`, `a glTF file, .gltf or .glb`.
+        expected: &'static str,
     },
     /// A malformed GLB container.
     #[error("{}: byte {offset}: {message}", file.display())]
@@ -86,6 +94,17 @@ pub enum InputError {
         /// The extension's name.
         name: String,
     },
+    /// Keys compressed with `EXT_meshopt_compression` that cannot be decoded.
+    #[error("{}: {source}", file.display())]
+    Meshopt {
+        /// The file.
+        file: PathBuf,
+        /// The view and why.
+        source: meshopt::ViewDecodeError,
+    },
+    /// An animation that breaks a glTF rule (its place: animation, channel, key).
+    #[error(transparent)]
+    Animation(Box<AnimationError>),
     /// The OBJ file could not be parsed.
     #[error("{}: {message}", file.display())]
     Obj {
@@ -134,11 +153,30 @@ impl Loaded {
         Ok(n)
     }
 
+    /// Every problem of the file's animations against the glTF rules (at most one per
+    /// channel), for a listing (`info`).
+    pub fn animation_problems(&self) -> Vec<AnimationProblem> {
+        animation_check::problems(&self.view, &self.document.json, &self.document.bin)
+    }
+
+    /// The file's animations against the glTF rules: the first problem, as an error naming
+    /// `file`, for the commands that play them (keys compressed with
+    /// `EXT_meshopt_compression` are read once decoded: see [`Loaded::decode_animations`]).
+    pub fn check_animations(&self, file: &Path) -> Result<(), InputError> {
+        match self.animation_problems().into_iter().next() {
+            None => Ok(()),
+            Some(problem) => Err(InputError::Animation(Box::new(AnimationError {
+                file: file.to_path_buf(),
+                problem,
+            }))),
+        }
+    }
+
     /// Decodes the views animation data reads, without rebuilding the view.
     fn decode_keys(&mut self, file: &Path) -> Result<usize, InputError> {
-        meshopt::decode_animation_views(&mut self.document).map_err(|message| InputError::Gltf {
+        meshopt::decode_animation_views(&mut self.document).map_err(|source| InputError::Meshopt {
             file: file.to_path_buf(),
-            message,
+            source,
         })
     }
 
@@ -190,6 +228,19 @@ pub fn load(path: &Path) -> Result<Loaded, InputError> {
         Some(Extension::Gltf | Extension::Glb) => gltf_read::load(path),
         _ => Err(InputError::Extension {
             file: path.to_path_buf(),
+            expected: ".obj, .gltf or .glb",
+        }),
+    }
+}
+
+/// Loads a `.gltf` or `.glb` file (the commands that read animations or scenes take nothing
+/// else).
+pub fn load_gltf(path: &Path) -> Result<Loaded, InputError> {
+    match Extension::of(path) {
+        Some(Extension::Gltf | Extension::Glb) => gltf_read::load(path),
+        _ => Err(InputError::Extension {
+            file: path.to_path_buf(),
+            expected: "a glTF file, .gltf or .glb",
         }),
     }
 }
@@ -230,15 +281,55 @@ impl Extension {
     }
 }
 
-/// The MIME type of image bytes, from their magic numbers, else from the file extension.
+/// The MIME type of image bytes, from their magic numbers (PNG, JPEG, and the formats that
+/// `KHR_texture_basisu`, `EXT_texture_webp`, `EXT_texture_avif` and `MSFT_texture_dds` supply:
+/// KTX2, WebP, AVIF, DDS), else from the file name's extension; JPEG when neither tells.
 pub(crate) fn image_mime(bytes: &[u8], name: &str) -> &'static str {
+    const KTX2: &[u8] = b"\xabKTX 20\xbb\r\n\x1a\n";
+    let ext = name.rsplit('.').next().unwrap_or("").to_ascii_lowercase();
+    let brand = bytes.get(8..12);
     if bytes.starts_with(b"\x89PNG") {
         "image/png"
     } else if bytes.starts_with(&[0xff, 0xd8]) {
         "image/jpeg"
-    } else if name.to_ascii_lowercase().ends_with(".png") {
-        "image/png"
+    } else if bytes.starts_with(KTX2) {
+        "image/ktx2"
+    } else if bytes.starts_with(b"RIFF") && bytes.get(8..12) == Some(b"WEBP") {
+        "image/webp"
+    } else if bytes.get(4..8) == Some(b"ftyp") && matches!(brand, Some(b"avif" | b"avis")) {
+        "image/avif"
+    } else if bytes.starts_with(b"DDS ") {
+        "image/vnd-ms.dds"
     } else {
-        "image/jpeg"
+        match ext.as_str() {
+            "png" => "image/png",
+            "ktx2" => "image/ktx2",
+            "webp" => "image/webp",
+            "avif" => "image/avif",
+            "dds" => "image/vnd-ms.dds",
+            _ => "image/jpeg",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::image_mime;
+
+    #[test]
+    fn image_types_come_from_their_magic_numbers_before_their_names() {
+        let cases: [(&[u8], &str); 6] = [
+            (b"\x89PNG\r\n\x1a\n", "image/png"),
+            (b"\xff\xd8\xff\xe0", "image/jpeg"),
+            (b"\xabKTX 20\xbb\r\n\x1a\n\0\0\0\0", "image/ktx2"),
+            (b"RIFF\x10\0\0\0WEBPVP8 ", "image/webp"),
+            (b"\0\0\0\x1cftypavif\0\0\0\0", "image/avif"),
+            (b"DDS |\0\0\0", "image/vnd-ms.dds"),
+        ];
+        for (bytes, mime) in cases {
+            assert_eq!(image_mime(bytes, "a.png"), mime, "{bytes:?}");
+        }
+        assert_eq!(image_mime(b"????", "x.KTX2"), "image/ktx2");
+        assert_eq!(image_mime(b"????", "x"), "image/jpeg");
     }
 }

@@ -7,6 +7,7 @@
 
 use glam::{DMat4, DQuat, DVec3};
 
+use super::pointer::{self, PointerChannel};
 use super::Document;
 use crate::scene::{Local, Node, SceneError, SceneGraph};
 
@@ -166,8 +167,11 @@ pub struct ChannelInfo {
 pub struct AnimationInfo {
     /// Its name.
     pub name: Option<String>,
-    /// Its channels.
+    /// Its node channels: channel `c` here is channel `c` of the document.
     pub channels: Vec<ChannelInfo>,
+    /// Its `KHR_animation_pointer` channels, which follow the node channels in the document
+    /// (see [`super::pointer`]).
+    pub pointers: Vec<PointerChannel>,
 }
 
 /// A channel's values, widened to f64 (integer rotations dequantized).
@@ -319,13 +323,25 @@ impl GltfView {
         let gltf = gltf::Document::from_json_without_validation(root);
         let accessors: Vec<AccessorInfo> = gltf.accessors().map(accessor_info).collect();
         let accessors_len = accessors.len();
-        let animations = gltf
-            .animations()
-            .map(|a| AnimationInfo {
+        let json_animations = doc.array("animations");
+        let mut animations = Vec::new();
+        for (i, a) in gltf.animations().enumerate() {
+            let (pointers, ordered) = json_animations
+                .get(i)
+                .map_or((Vec::new(), true), pointer::pointer_channels);
+            if !ordered {
+                return Err(ViewError(format!(
+                    "animations[{i}]: a {} channel comes before a node channel; \
+                     the loader puts them after (io::load)",
+                    pointer::EXTENSION
+                )));
+            }
+            animations.push(AnimationInfo {
                 name: a.name().map(str::to_string),
                 channels: a.channels().map(channel_info).collect(),
-            })
-            .collect();
+                pointers,
+            });
+        }
         let instancing = doc
             .array("nodes")
             .iter()
@@ -488,6 +504,12 @@ impl GltfView {
         empty(info.input) || empty(info.output)
     }
 
+    /// The key times of a sampler input accessor as stored (none where they cannot be read):
+    /// for `KHR_animation_pointer` channels, which [`GltfView::channel_data`] does not read.
+    pub fn key_times(&self, bin: &[u8], input: usize) -> Vec<f64> {
+        self.read_f64_as_stored(bin, input).unwrap_or_default()
+    }
+
     /// The key times and values of channel `channel` of animation `animation`.
     ///
     /// # Panics
@@ -608,8 +630,10 @@ fn check_count(
 fn deserialize(
     json: &serde_json::Map<String, serde_json::Value>,
 ) -> Result<gltf::json::Root, ViewError> {
-    // The field a wrong type is at, as a JSON path.
-    serde_path_to_error::deserialize(json).map_err(|e| {
+    // The field a wrong type is at, as a JSON path; pointer channels are not the gltf
+    // crate's to read.
+    let json = pointer::without_pointers(json);
+    serde_path_to_error::deserialize(json.as_ref()).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         if path.is_empty() || path == "." {

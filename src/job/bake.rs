@@ -171,7 +171,9 @@ pub fn run_bake(
         r => r,
     };
     let loaded = io::load(&job.input)?;
-    check_kept_channels(&loaded, &job.input)?;
+    // The input's own animations pass through: one that breaks a glTF rule would make the
+    // output invalid too. Compressed keys pass through unread (only their declarations).
+    loaded.check_animations(&job.input)?;
     let spec = super::spec_in_input(spec, &job.spec, &loaded, &job.input)?;
     let placements = placements(&spec, loaded.source, &job.spec)?;
     let graph = loaded.scene_graph(&job.input)?;
@@ -209,6 +211,7 @@ pub fn run_bake(
     let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let written = write(doc, &job.output, job.container, &refs)?;
     let mut warnings = loaded.warnings;
+    warnings.extend(spec.warnings.iter().cloned());
     warnings.extend(also_driven(&loaded.view, &report));
     if !report.within_tolerance {
         warnings.push(format!(
@@ -225,30 +228,13 @@ pub fn run_bake(
     })
 }
 
-/// The input's own animations pass through as they are: one whose accessors do not fit its
-/// channels (types, counts) would make the output invalid too, so it is refused here. Only the
-/// accessors' declarations are read, so compressed keys pass through unread.
-fn check_kept_channels(loaded: &io::Loaded, file: &Path) -> Result<(), JobError> {
-    let view = &loaded.view;
-    for (a, an) in view.animations.iter().enumerate() {
-        for c in 0..an.channels.len() {
-            view.check_channel(a, c)
-                .map_err(|source| JobError::Verify {
-                    file: file.to_path_buf(),
-                    source: source.into(),
-                })?;
-        }
-    }
-    Ok(())
-}
-
 /// A warning for each driven node that another animation of the input also drives on
 /// translation or rotation: players apply whichever animation plays.
 fn also_driven(view: &crate::io::GltfView, report: &BakeReport) -> Vec<String> {
     use crate::io::ChannelPath;
     let mut out = Vec::new();
     for c in &report.channels {
-        for a in &view.animations {
+        for (i, a) in view.animations.iter().enumerate() {
             let paths: Vec<&str> = a
                 .channels
                 .iter()
@@ -263,7 +249,7 @@ fn also_driven(view: &crate::io::GltfView, report: &BakeReport) -> Vec<String> {
                     c.motion,
                     c.node_name.as_deref().unwrap_or("-"),
                     paths.join(" and "),
-                    a.name.as_deref().unwrap_or("(unnamed)")
+                    super::info::animation_label(a.name.as_deref(), i)
                 ));
             }
         }
@@ -271,9 +257,17 @@ fn also_driven(view: &crate::io::GltfView, report: &BakeReport) -> Vec<String> {
     out
 }
 
-/// The summary: per motion the node it drives, its keys per channel and its largest error,
-/// then the files written.
-pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Result<()> {
+/// Motion lines the summary shows before it sums them up in one.
+const MOTION_LINES: usize = 3;
+
+/// The summary: the animation, then per motion the node it drives, its keys per channel and
+/// its largest error (one line for them all when there are more than a few, unless
+/// `verbose`), then the files written.
+pub(super) fn print_summary(
+    out: &mut dyn Write,
+    o: &BakeOutcome,
+    verbose: bool,
+) -> std::io::Result<()> {
     let r = &o.report;
     writeln!(
         out,
@@ -284,19 +278,25 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Re
         r.player,
         r.tolerance
     )?;
-    for c in &r.channels {
-        writeln!(
-            out,
-            "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at t = {:.6} s, \
-             certified bound {:.3e}",
-            c.motion,
-            c.name.as_deref().map_or(String::new(), |n| format!(" `{n}`")),
-            c.node_name.as_deref().unwrap_or("-"),
-            c.keys,
-            c.max_error,
-            c.max_error_time,
-            c.certified_error
-        )?;
+    if verbose || r.channels.len() <= MOTION_LINES {
+        for c in &r.channels {
+            writeln!(
+                out,
+                "  motions[{}]{} -> node `{}`: {} keys per channel, largest error {:.3e} at \
+                 t = {:.3} s, certified bound {:.3e}",
+                c.motion,
+                c.name
+                    .as_deref()
+                    .map_or(String::new(), |n| format!(" `{n}`")),
+                c.node_name.as_deref().unwrap_or("-"),
+                c.keys,
+                c.max_error,
+                c.max_error_time,
+                c.certified_error
+            )?;
+        }
+    } else {
+        print_motions_in_one(out, r)?;
     }
     match r.tolerance_basis {
         crate::bake::ToleranceBasis::Absolute => writeln!(
@@ -317,4 +317,34 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &BakeOutcome) -> std::io::Re
         writeln!(out, "  wrote {} ({size} bytes)", f.display())?;
     }
     Ok(())
+}
+
+/// Every motion in one line: how many, the nodes, keys per channel and the largest errors.
+fn print_motions_in_one(out: &mut dyn Write, r: &BakeReport) -> std::io::Result<()> {
+    let keys = r.channels.iter().map(|c| c.keys);
+    let (fewest, most) = (keys.clone().min().unwrap_or(0), keys.max().unwrap_or(0));
+    let worst = r
+        .channels
+        .iter()
+        .max_by(|a, b| a.max_error.total_cmp(&b.max_error));
+    let mut nodes: Vec<String> = r
+        .channels
+        .iter()
+        .take(MOTION_LINES)
+        .map(|c| format!("`{}`", c.node_name.as_deref().unwrap_or("-")))
+        .collect();
+    nodes.push(format!("{} more", r.channels.len() - MOTION_LINES));
+    writeln!(
+        out,
+        "  {} motions (nodes {}; --verbose lists them): {fewest} to {most} keys per channel, \
+         largest error {:.3e}{}, certified bound {:.3e}",
+        r.channels.len(),
+        nodes.join(", "),
+        r.max_error,
+        worst.map_or(String::new(), |c| format!(
+            " at t = {:.3} s (motions[{}])",
+            c.max_error_time, c.motion
+        )),
+        r.certified_error
+    )
 }

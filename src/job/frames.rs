@@ -78,8 +78,8 @@ impl TryFrom<FramesArgs> for FramesJob {
 }
 
 impl FramesJob {
-    /// Samples every motion and writes the frames.
-    pub fn run(&self) -> Result<(), JobError> {
+    /// Samples every motion and writes the frames; returns the spec's warnings.
+    pub fn run(&self) -> Result<Vec<String>, JobError> {
         let spec = super::load_spec(&self.spec, self.scene.as_deref())?;
         let (fps, frames): (Option<f64>, Vec<_>) = match &self.times {
             Times::Grid(fps) => {
@@ -125,7 +125,7 @@ impl FramesJob {
             FramesFormat::Json => write_json(fps, &sampled, w),
             FramesFormat::Csv => write_csv(&sampled, w),
         })?;
-        Ok(())
+        Ok(spec.warnings.clone())
     }
 }
 
@@ -156,15 +156,15 @@ impl TryFrom<TrajectoryArgs> for TrajectoryJob {
 }
 
 impl TrajectoryJob {
-    /// Writes the trajectories as JSON.
-    pub fn run(&self) -> Result<(), JobError> {
+    /// Writes the trajectories as JSON; returns the spec's warnings.
+    pub fn run(&self) -> Result<Vec<String>, JobError> {
         let spec = super::load_spec(&self.spec, self.scene.as_deref())?;
         let doc = trajectory_json(&spec, &self.points);
         write_atomic(&self.output, &[&self.spec], |w| {
             serde_json::to_writer_pretty(&mut *w, &doc)?;
             w.write_all(b"\n")
         })?;
-        Ok(())
+        Ok(spec.warnings)
     }
 }
 

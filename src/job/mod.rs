@@ -41,12 +41,7 @@ pub(crate) fn load_spec(
     let Some(scene) = scene else {
         return Ok(crate::spec::SpecFile::load(spec)?);
     };
-    let loaded = crate::io::load(scene)?;
-    if loaded.source != crate::io::Source::Gltf {
-        return Err(JobError::NotGltf {
-            file: scene.to_path_buf(),
-        });
-    }
+    let loaded = crate::io::load_gltf(scene)?;
     let graph = loaded.scene_graph(scene)?;
     let nodes = crate::spec::NodePoses::new(&graph, loaded.document.array("nodes"), scene);
     Ok(crate::spec::SpecFile::load_in(spec, Some(&nodes))?)
@@ -318,6 +313,9 @@ pub struct Printing {
     pub json: bool,
     /// Nothing but errors.
     pub quiet: bool,
+    /// The text summary with a line per node, channel and motion (`--verbose`); else at most
+    /// about ten lines per file.
+    pub verbose: bool,
 }
 
 impl TryFrom<Command> for Job {
@@ -331,6 +329,7 @@ impl TryFrom<Command> for Job {
                 let printing = Printing {
                     json: a.json,
                     quiet: a.quiet,
+                    verbose: a.verbose,
                 };
                 Job::Bake(a.try_into()?, printing)
             }
@@ -339,6 +338,7 @@ impl TryFrom<Command> for Job {
                 let printing = Printing {
                     json: a.json,
                     quiet: false,
+                    verbose: a.verbose,
                 };
                 Job::Info(InfoJob { file: a.file }, printing)
             }
@@ -349,6 +349,7 @@ impl TryFrom<Command> for Job {
                 let printing = Printing {
                     json: a.json,
                     quiet: a.quiet,
+                    verbose: a.verbose,
                 };
                 Job::Reduce(a.try_into()?, printing)
             }
@@ -356,6 +357,7 @@ impl TryFrom<Command> for Job {
                 let printing = Printing {
                     json: a.json,
                     quiet: false,
+                    verbose: false,
                 };
                 Job::Fit(a.try_into()?, printing)
             }
@@ -366,12 +368,12 @@ impl TryFrom<Command> for Job {
 /// What a job did.
 #[derive(Debug)]
 pub enum Outcome {
-    /// Files were written (or standard output); nothing to report.
-    Written,
+    /// Files were written (or standard output); nothing to report but the spec's warnings.
+    Written(Vec<String>),
     /// A bake.
     Bake(BakeOutcome, Printing),
-    /// A verification.
-    Verify(VerifyReport, Printing),
+    /// A verification, with the spec's warnings.
+    Verify(VerifyReport, Printing, Vec<String>),
     /// The summary of a file.
     Info(serde_json::Value, Printing),
     /// A re-keying.
@@ -388,13 +390,16 @@ impl Job {
 
     /// Runs the job; `progress(done, total)` is called as a bake places its motions.
     pub fn run(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<Outcome, JobError> {
-        let written = |r: Result<(), JobError>| r.map(|()| Outcome::Written);
+        let written = |r: Result<Vec<String>, JobError>| r.map(Outcome::Written);
         match self {
             Job::Frames(j) => written(j.run()),
             Job::Trajectory(j) => written(j.run()),
             Job::Bake(j, p) => Ok(Outcome::Bake(run_bake(j, progress)?, *p)),
-            Job::Verify(j, p) => Ok(Outcome::Verify(run_verify(j)?, *p)),
-            Job::VerifyAgainst(j, p) => Ok(Outcome::Verify(run_verify_against(j)?, *p)),
+            Job::Verify(j, p) => {
+                let (report, warnings) = verify::run_verify_warned(j)?;
+                Ok(Outcome::Verify(report, *p, warnings))
+            }
+            Job::VerifyAgainst(j, p) => Ok(Outcome::Verify(run_verify_against(j)?, *p, Vec::new())),
             Job::Info(j, p) => Ok(Outcome::Info(info(&j.file)?, *p)),
             Job::Preview(j) => written(j.run()),
             Job::Plot(j) => written(j.run()),
@@ -409,7 +414,7 @@ impl Outcome {
     /// The exit code: 1 for a verification beyond the tolerance, else 0.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Outcome::Verify(r, _) if !r.passed() => 1,
+            Outcome::Verify(r, _, _) if !r.passed() => 1,
             _ => 0,
         }
     }
@@ -418,6 +423,7 @@ impl Outcome {
     pub fn warnings(&self) -> &[String] {
         match self {
             Outcome::Bake(o, p) if !p.quiet => &o.warnings,
+            Outcome::Verify(_, _, w) | Outcome::Written(w) => w,
             _ => &[],
         }
     }
@@ -425,14 +431,14 @@ impl Outcome {
     /// Prints the report (text or JSON) to `out`.
     pub fn print(&self, out: &mut dyn Write) -> io::Result<()> {
         match self {
-            Outcome::Written => Ok(()),
+            Outcome::Written(_) => Ok(()),
             Outcome::Bake(o, p) if p.json => print_json(out, o),
             Outcome::Bake(_, p) if p.quiet => Ok(()),
-            Outcome::Bake(o, _) => bake::print_summary(out, o),
-            Outcome::Verify(r, p) if p.json => print_json(out, r),
-            Outcome::Verify(r, _) => verify::print_summary(out, r),
+            Outcome::Bake(o, p) => bake::print_summary(out, o, p.verbose),
+            Outcome::Verify(r, p, _) if p.json => print_json(out, r),
+            Outcome::Verify(r, p, _) => verify::print_summary(out, r, p.verbose),
             Outcome::Info(v, p) if p.json => print_json(out, v),
-            Outcome::Info(v, _) => info::print_summary(out, v),
+            Outcome::Info(v, p) => info::print_summary(out, v, p.verbose),
             Outcome::Reduce(o, p) if p.json => print_json(out, o),
             Outcome::Reduce(_, p) if p.quiet => Ok(()),
             Outcome::Reduce(o, _) => reduce::print_summary(out, o),

@@ -126,8 +126,8 @@ impl TryFrom<PreviewArgs> for PreviewJob {
 }
 
 impl PreviewJob {
-    /// Draws and writes the picture.
-    pub fn run(&self) -> Result<(), JobError> {
+    /// Draws and writes the picture; returns the specs' warnings.
+    pub fn run(&self) -> Result<Vec<String>, JobError> {
         let scene = self.scene.as_deref();
         let spec = super::load_spec(&self.spec, scene)?;
         let other = self
@@ -155,7 +155,10 @@ impl PreviewJob {
         let mut inputs = vec![self.spec.as_path()];
         inputs.extend(self.mesh.as_deref());
         inputs.extend(self.compare.as_deref());
-        write_picture(&pic.picture, &self.output, self.format, &inputs)
+        write_picture(&pic.picture, &self.output, self.format, &inputs)?;
+        let mut warnings = spec.warnings.clone();
+        warnings.extend(other.into_iter().flat_map(|o| o.warnings));
+        Ok(warnings)
     }
 }
 
@@ -196,17 +199,20 @@ impl TryFrom<PlotArgs> for PlotJob {
 }
 
 impl PlotJob {
-    /// Plots and writes the picture.
-    pub fn run(&self) -> Result<(), JobError> {
+    /// Plots and writes the picture; returns the specs' warnings.
+    pub fn run(&self) -> Result<Vec<String>, JobError> {
         let mut series = Vec::new();
+        let mut warnings = Vec::new();
         for f in std::iter::once(&self.spec).chain(&self.compare) {
             let s = super::load_spec(f, self.scene.as_deref())?;
+            warnings.extend(s.warnings.iter().cloned());
             let m = &s.motions[0];
             let label = m.name.clone().unwrap_or_else(|| f.display().to_string());
             series.push((label, speeds(&m.motion, self.point, 400)));
         }
         let mut inputs = vec![self.spec.as_path()];
         inputs.extend(self.compare.as_deref());
-        write_picture(&plot(&series), &self.output, self.format, &inputs)
+        write_picture(&plot(&series), &self.output, self.format, &inputs)?;
+        Ok(warnings)
     }
 }

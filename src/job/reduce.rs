@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::{JobError, UsageError};
 use crate::bake::{Interpolation, OptionsError, Player};
 use crate::cli::ReduceArgs;
-use crate::io::{self, write, Container, Extension, Source};
+use crate::io::{self, write, Container, Extension};
 use crate::reduce::{reduce, ReduceOptions, ReduceReport};
 
 /// A checked reduce job.
@@ -81,15 +81,17 @@ pub struct ReduceOutcome {
 
 /// Loads, re-keys and writes.
 pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
-    let mut loaded = io::load(&job.input)?;
-    if loaded.source != Source::Gltf {
-        return Err(JobError::NotGltf {
-            file: job.input.clone(),
-        });
-    }
+    let mut loaded = io::load_gltf(&job.input)?;
     let undecoded = loaded.document.clone();
     let decoded = loaded.decode_animations(&job.input)?;
+    loaded.check_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
+    let pointers: usize = loaded
+        .view
+        .animations
+        .iter()
+        .map(|a| a.pointers.len())
+        .sum();
     let (mut doc, mut report) = reduce(loaded.document, &loaded.view, &graph, &job.options)
         .map_err(|source| JobError::Reduce {
             file: job.input.clone(),
@@ -107,6 +109,13 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
                     .to_string(),
             );
         }
+    }
+    if pointers > 0 {
+        report.notes.push(format!(
+            "{pointers} KHR_animation_pointer channels (materials, lights, cameras) are kept as \
+             they are, their times and values untouched; the node channels beside them are \
+             re-keyed"
+        ));
     }
     let mut inputs: Vec<PathBuf> = vec![job.input.clone()];
     inputs.extend(loaded.resources);
@@ -206,13 +215,9 @@ impl TryFrom<crate::cli::FitArgs> for FitJob {
 
 /// Loads, fits and writes the spec; returns the report.
 pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
-    let mut loaded = io::load(&job.input)?;
-    if loaded.source != Source::Gltf {
-        return Err(JobError::NotGltf {
-            file: job.input.clone(),
-        });
-    }
+    let mut loaded = io::load_gltf(&job.input)?;
     loaded.decode_animations(&job.input)?;
+    loaded.check_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
     let (spec, report) = crate::fit::fit(&loaded.view, &loaded.document.bin, &graph, &job.options)
         .map_err(|source| JobError::Fit {
@@ -230,22 +235,23 @@ pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
     Ok(report)
 }
 
-/// The fit's summary.
+/// The fit's summary: a line, and a note on where the knots are.
 pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::io::Result<()> {
     writeln!(
         out,
-        "fit node `{}` of animation `{}`: a degree-{} B-spline of {} control poses over {:.6} s \
-         (the animation's t = {:.6} s is the spec's 0), largest error {:.3e}, certified bound \
-         {:.3e}, tolerance {:.3e}",
+        "fit node `{}` of animation `{}`: a degree-{} B-spline of {} control poses from \
+         t = {:.3} s over {:.3} s (the spec's `start` is the animation's first key), largest \
+         error {:.3e}, certified bound {:.3e}, tolerance {:.3e} ({})",
         r.node,
         r.animation,
         r.degree,
         r.controls,
-        r.duration,
         r.start,
+        r.duration,
         r.max_error,
         r.certified_error,
-        r.tolerance
+        r.tolerance,
+        r.tolerance_basis
     )?;
     if r.knots == "keys" {
         writeln!(

@@ -33,8 +33,8 @@ impl TryFrom<ReparamArgs> for ReparamJob {
 }
 
 impl ReparamJob {
-    /// Reparameterizes every motion and writes the spec.
-    pub fn run(&self) -> Result<(), JobError> {
+    /// Reparameterizes every motion and writes the spec (no warnings).
+    pub fn run(&self) -> Result<Vec<String>, JobError> {
         let spec = SpecFile::load(&self.spec)?;
         let mut motions = Vec::new();
         for (i, m) in spec.motions.iter().enumerate() {
@@ -68,6 +68,7 @@ impl ReparamJob {
         let out = SpecFile {
             motions,
             single: spec.single,
+            warnings: Vec::new(),
         };
         let doc = out.to_json().map_err(|source| JobError::WriteBack {
             spec: self.spec.clone(),
@@ -77,6 +78,6 @@ impl ReparamJob {
             serde_json::to_writer_pretty(&mut *w, &doc)?;
             w.write_all(b"\n")
         })?;
-        Ok(())
+        Ok(Vec::new())
     }
 }

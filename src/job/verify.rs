@@ -46,6 +46,7 @@ pub(super) fn verify_job(a: VerifyArgs) -> Result<super::Job, UsageError> {
     let printing = super::Printing {
         json: a.json,
         quiet: false,
+        verbose: a.verbose,
     };
     let tolerance = tolerance(a.tolerance)?;
     let player = a.player.into();
@@ -76,22 +77,29 @@ pub(super) fn verify_job(a: VerifyArgs) -> Result<super::Job, UsageError> {
 
 /// Re-imports the baked file and compares it with the exact motions applied to the input.
 pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
+    run_verify_warned(job).map(|(report, _)| report)
+}
+
+/// As [`run_verify`], with the spec's warnings.
+pub(super) fn run_verify_warned(job: &VerifyJob) -> Result<(VerifyReport, Vec<String>), JobError> {
     // A spec error comes before the input's, except that node poses need the input.
     let spec = match SpecFile::load(&job.spec) {
         Err(e) if !e.needs_scene() => return Err(e.into()),
         r => r,
     };
     let original = io::load(&job.input)?;
+    original.check_animations(&job.input)?;
     let spec = super::spec_in_input(spec, &job.spec, &original, &job.input)?;
-    let mut baked = io::load(&job.output)?;
+    let mut baked = io::load_gltf(&job.output)?;
     baked.decode_all(&job.output)?;
+    baked.check_animations(&job.output)?;
     let placements = placements(&spec, original.source, &job.spec)?;
     let graph = original.scene_graph(&job.input)?;
     let output = Baked {
         view: &baked.view,
         bin: &baked.document.bin,
     };
-    verify(
+    let report = verify(
         output,
         &graph,
         &placements,
@@ -102,19 +110,18 @@ pub fn run_verify(job: &VerifyJob) -> Result<VerifyReport, JobError> {
     .map_err(|source| JobError::Verify {
         file: job.output.clone(),
         source,
-    })
+    })?;
+    Ok((report, spec.warnings))
 }
 
 /// Plays both files' animations and compares them.
 pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobError> {
-    let mut original = io::load(&job.against)?;
-    let mut baked = io::load(&job.output)?;
+    let mut original = io::load_gltf(&job.against)?;
+    let mut baked = io::load_gltf(&job.output)?;
     for (file, l) in [(&job.against, &mut original), (&job.output, &mut baked)] {
-        if l.source != io::Source::Gltf {
-            return Err(JobError::NotGltf { file: file.clone() });
-        }
         // Nothing is written: geometry is decoded as well, for the bounds.
         l.decode_all(file)?;
+        l.check_animations(file)?;
     }
     verify_against(
         Baked {
@@ -141,20 +148,54 @@ pub fn run_verify_against(job: &VerifyAgainstJob) -> Result<VerifyReport, JobErr
     })
 }
 
-/// The report: keys per channel, problems, and the largest deviation against the tolerance.
-pub(super) fn print_summary(out: &mut dyn Write, r: &VerifyReport) -> std::io::Result<()> {
-    for (node, path, interp, keys) in &r.channels {
-        writeln!(out, "channel {node}.{path}: {keys} keys, {interp}")?;
+/// Problem lines the report shows before it counts the rest.
+const PROBLEM_LINES: usize = 3;
+
+/// The report: the problems (the first few unless `verbose`), what the bound covers, and the
+/// largest deviation against the tolerance; with `verbose`, keys per channel first.
+pub(super) fn print_summary(
+    out: &mut dyn Write,
+    r: &VerifyReport,
+    verbose: bool,
+) -> std::io::Result<()> {
+    if verbose {
+        for (node, path, interp, keys) in &r.channels {
+            writeln!(out, "channel {node}.{path}: {keys} keys, {interp}")?;
+        }
+    } else {
+        let keys: usize = r.channels.iter().map(|c| c.3).sum();
+        writeln!(
+            out,
+            "{}: {} channels, {keys} keys (--verbose lists them)",
+            if r.animation == "(all)" {
+                "every animation".to_string()
+            } else {
+                format!("animation `{}`", r.animation)
+            },
+            r.channels.len()
+        )?;
     }
-    for p in &r.problems {
+    let shown = if verbose {
+        r.problems.len()
+    } else {
+        PROBLEM_LINES
+    };
+    for p in r.problems.iter().take(shown) {
         writeln!(out, "problem: {p}")?;
+    }
+    if r.problems.len() > shown {
+        writeln!(
+            out,
+            "and {} more problems (--verbose lists them)",
+            r.problems.len() - shown
+        )?;
     }
     if !r.bound.is_empty() {
         writeln!(out, "bound: {}", r.bound.join(", "))?;
     }
     writeln!(
         out,
-        "largest deviation {:.3e} at node `{}`, t = {:.6} s ({} times compared); certified \
+        "largest deviation {:.3e} at node `{}`, t = {:.3} s ({} times compared); certified \
          bound {:.3e} over all times; tolerance {:.3e}: {}",
         r.max_error,
         r.max_error_node.as_deref().unwrap_or("-"),

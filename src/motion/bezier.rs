@@ -11,11 +11,13 @@ use crate::math::dual_quat::{qconj, qmul, quat_to_vec4, DualQuat};
 use crate::math::pose::Pose;
 
 /// A rational Bézier motion of degree `n = poses - 1` in dual-quaternion space (degree `2n`
-/// in its point trajectories), with the parameter `[0, 1]` mapped onto `[0, duration]` s.
+/// in its point trajectories), with the parameter `[0, 1]` mapped onto
+/// `[start, start + duration]` s (`start` 0 unless [`BezierMotion::delayed`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BezierMotion {
     poses: Vec<Pose>,
     weights: Vec<Dual>,
+    start: f64,
     duration: f64,
     curve: PiecewiseBezier,
 }
@@ -42,9 +44,30 @@ impl BezierMotion {
         Ok(BezierMotion {
             poses,
             weights,
+            start: 0.0,
             duration,
             curve,
         })
+    }
+
+    /// The same motion starting at `start` seconds instead of 0 (a finite time).
+    pub fn delayed(self, start: f64) -> BezierMotion {
+        let controls = self.curve.pieces()[0].controls.clone();
+        let curve = PiecewiseBezier::new(vec![BezierPiece::new(
+            start,
+            start + self.duration,
+            controls,
+        )]);
+        BezierMotion {
+            start,
+            curve,
+            ..self
+        }
+    }
+
+    /// When the motion starts, in seconds.
+    pub fn start(&self) -> f64 {
+        self.start
     }
 
     /// The control poses `C_i`.
@@ -69,10 +92,10 @@ impl BezierMotion {
 
     /// The translation that the dual parts of the weights add (Eqs. 36-37):
     /// `sum_i w0_i B_i^n(s) (q_i Q* - Q q_i*) / (Q Q*)` with `Q = sum_i B_i^n(s) w_i q_i`,
-    /// `s = t / duration`. Zero at both ends.
+    /// `s = (t - start) / duration`. Zero at both ends.
     pub fn dual_weight_offset(&self, t: f64) -> DVec3 {
         let n = self.degree();
-        let s = (t / self.duration).clamp(0.0, 1.0);
+        let s = ((t - self.start) / self.duration).clamp(0.0, 1.0);
         let q: Vec<_> = self
             .poses
             .iter()

@@ -81,6 +81,24 @@ impl BSplineMotion {
         })
     }
 
+    /// The same motion with its knots moved by `start - knots[0]` seconds, so that it starts
+    /// at `start` (a finite time).
+    pub fn delayed(self, start: f64) -> BSplineMotion {
+        let shift = start - self.knots[0];
+        let knots = self.knots.iter().map(|k| k + shift).collect();
+        let pieces = self
+            .curve
+            .pieces()
+            .iter()
+            .map(|p| BezierPiece::new(p.start + shift, p.end + shift, p.controls.clone()))
+            .collect();
+        BSplineMotion {
+            knots,
+            curve: PiecewiseBezier::new(pieces),
+            ..self
+        }
+    }
+
     /// The degree `p` in dual-quaternion space.
     pub fn degree(&self) -> usize {
         self.degree

@@ -23,6 +23,7 @@ impl BezierMotion {
             .map(|(i, &w)| w * lambda.powi(i32::try_from(n - i).unwrap_or(i32::MAX)))
             .collect();
         BezierMotion::try_new(self.poses().to_vec(), weights, self.duration())
+            .map(|m| m.delayed(self.start()))
     }
 }
 

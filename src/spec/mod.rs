@@ -7,6 +7,7 @@
 
 mod field;
 mod nodes;
+mod position;
 mod raw;
 
 use std::path::{Path, PathBuf};
@@ -17,7 +18,7 @@ use serde_json::{json, Value};
 
 use field::FieldError;
 pub use field::{FieldPath, Segment};
-pub use nodes::{NodePoses, NEEDS_SCENE};
+pub use nodes::{NodePoseError, NodePoses, NEEDS_SCENE};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -98,6 +99,10 @@ thread_local! {
     /// serde carries only a message out of a `try_from`, so the place travels beside it.
     static LIST_FAILURE: std::cell::RefCell<Option<FieldError>> =
         const { std::cell::RefCell::new(None) };
+    /// The motions built so far while a file is parsed, and the warnings of each: (motion,
+    /// message).
+    static WARNINGS: std::cell::RefCell<(usize, Vec<(usize, String)>)> =
+        const { std::cell::RefCell::new((0, Vec::new())) };
 }
 
 /// Any of the three kinds of motion.
@@ -138,6 +143,16 @@ impl AnyMotion {
             AnyMotion::Interpolate(_) => Kind::Interpolate,
         }
     }
+
+    /// The same motion starting at `start` seconds (bezier and bspline; an interpolating
+    /// motion keeps the times of its keys).
+    pub fn delayed(self, start: f64) -> AnyMotion {
+        match self {
+            AnyMotion::Bezier(m) => AnyMotion::Bezier(m.delayed(start)),
+            AnyMotion::BSpline(m) => AnyMotion::BSpline(m.delayed(start)),
+            m @ AnyMotion::Interpolate(_) => m,
+        }
+    }
 }
 
 /// One checked motion of a spec, with its name and target.
@@ -159,6 +174,9 @@ pub struct SpecFile {
     pub motions: Vec<MotionSpec>,
     /// Whether the file was one motion object (not `{"motions": [...]}`).
     pub single: bool,
+    /// What the spec says that is valid but likely not meant (a motion that mixes poses
+    /// written as nodes with absolute poses), each naming the file and the poses.
+    pub warnings: Vec<String>,
 }
 
 /// The error at the member `key` of the motion.
@@ -194,6 +212,11 @@ impl TryFrom<RawMotion> for MotionSpec {
 }
 
 fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
+    let motion = WARNINGS.with(|w| {
+        let mut w = w.borrow_mut();
+        w.0 += 1;
+        w.0 - 1
+    });
     let kind = raw.kind.unwrap_or_default();
     let Some(raw_poses) = raw.poses else {
         return Err(FieldError::at(
@@ -208,6 +231,9 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
         ));
     }
     let written = written_poses(&raw_poses, raw.target.as_deref())?;
+    if let Some(w) = mixed_poses(&raw_poses) {
+        WARNINGS.with(|l| l.borrow_mut().1.push((motion, w)));
+    }
     let mut rotations: Vec<DQuat> = written.iter().map(|p| p.rotation).collect();
     if !raw.keep_signs.unwrap_or(false) {
         continuous_signs(&mut rotations);
@@ -218,7 +244,6 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
         .map(|(&r, p)| Pose::new(r, p.translation))
         .collect();
     let weights: Vec<Dual> = raw_poses.iter().map(|p| p.weight.0).collect();
-    let n = poses.len();
     if kind != Kind::Interpolate {
         if let Some(i) = raw_poses.iter().position(|p| p.time.is_some()) {
             return Err(at_pose(
@@ -231,46 +256,23 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
     if kind != Kind::Bspline && raw.knots.is_some() {
         return Err(at("knots", "`knots` belongs to bspline motions"));
     }
-    let duration = raw.duration.unwrap_or(1.0);
-    if kind != Kind::Interpolate && (duration <= 0.0 || duration.is_nan()) {
-        return Err(at(
-            "duration",
-            format!("expected a positive number of seconds, found {duration}"),
-        ));
-    }
+    let start = start_of(raw.start, kind)?;
     let motion = match kind {
-        Kind::Bezier => {
-            if let Some(d) = raw.degree.filter(|&d| d != n - 1) {
-                return Err(at(
-                    "degree",
-                    format!(
-                        "a bezier motion's degree is poses - 1 = {}, found {d}",
-                        n - 1
-                    ),
-                ));
-            }
-            BezierMotion::try_new(poses, weights, duration).map(AnyMotion::Bezier)
-        }
-        Kind::Bspline => {
-            let degree = match raw.degree {
-                Some(0) => return Err(at("degree", "expected at least 1, found 0")),
-                Some(d) if d > n - 1 => {
-                    return Err(at(
-                        "degree",
-                        format!("degree {d} needs at least {} poses, found {n}", d + 1),
-                    ))
-                }
-                Some(d) => d,
-                None => DEFAULT_DEGREE.min(n - 1),
-            };
-            let knots = raw.knots.unwrap_or_else(|| uniform_knots(degree, n));
-            BSplineMotion::try_new(&poses, &weights, degree, &knots, duration)
-                .map(AnyMotion::BSpline)
-        }
         Kind::Interpolate => {
             let times: Vec<Option<f64>> = raw_poses.iter().map(|p| p.time).collect();
             interpolating(raw.duration, raw.degree, &times, &poses, &weights)?
                 .map(AnyMotion::Interpolate)
+        }
+        _ => {
+            let duration = raw.duration.unwrap_or(1.0);
+            if duration <= 0.0 || duration.is_nan() {
+                return Err(at(
+                    "duration",
+                    format!("expected a positive number of seconds, found {duration}"),
+                ));
+            }
+            controlled(kind, raw.degree, raw.knots, (poses, weights), duration)?
+                .map(|m| m.delayed(start))
         }
     }
     .map_err(|e| motion_error_field(&e, kind))?;
@@ -281,9 +283,63 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
     })
 }
 
+/// A motion's `start`: a time `>= 0` for bezier and bspline motions (default 0); interpolate
+/// motions take theirs from the poses.
+fn start_of(start: Option<f64>, kind: Kind) -> Result<f64, FieldError> {
+    match start {
+        None => Ok(0.0),
+        Some(_) if kind == Kind::Interpolate => Err(at(
+            "start",
+            "interpolate motions take their times from the poses; remove `start`",
+        )),
+        Some(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        Some(s) => Err(at(
+            "start",
+            format!("expected a time of at least 0 seconds (glTF key times are >= 0), found {s}"),
+        )),
+    }
+}
+
+/// A bezier or bspline motion from its control poses and weights.
+fn controlled(
+    kind: Kind,
+    degree: Option<usize>,
+    knots: Option<Vec<f64>>,
+    (poses, weights): (Vec<Pose>, Vec<Dual>),
+    duration: f64,
+) -> Result<Result<AnyMotion, MotionError>, FieldError> {
+    let n = poses.len();
+    if kind == Kind::Bezier {
+        if let Some(d) = degree.filter(|&d| d != n - 1) {
+            return Err(at(
+                "degree",
+                format!(
+                    "a bezier motion's degree is poses - 1 = {}, found {d}",
+                    n - 1
+                ),
+            ));
+        }
+        return Ok(BezierMotion::try_new(poses, weights, duration).map(AnyMotion::Bezier));
+    }
+    let degree = match degree {
+        Some(0) => return Err(at("degree", "expected at least 1, found 0")),
+        Some(d) if d > n - 1 => {
+            return Err(at(
+                "degree",
+                format!("degree {d} needs at least {} poses, found {n}", d + 1),
+            ))
+        }
+        Some(d) => d,
+        None => DEFAULT_DEGREE.min(n - 1),
+    };
+    let knots = knots.unwrap_or_else(|| uniform_knots(degree, n));
+    Ok(BSplineMotion::try_new(&poses, &weights, degree, &knots, duration).map(AnyMotion::BSpline))
+}
+
 /// Each pose as written: its translation and rotation (defaults: none, identity), or the
 /// rest transform of its `node` in the scene (for a motion with `target`, in the frame of the
-/// target's parent).
+/// target's parent) followed by its `translate` and `rotate` in the node's own frame:
+/// `N . T(translate) . R(rotate)`.
 fn written_poses(raw: &[raw::RawPose], target: Option<&str>) -> Result<Vec<Pose>, FieldError> {
     if let Some(t) = target.filter(|_| raw.iter().any(|p| p.node.is_some())) {
         nodes::check_target(t).map_err(|m| at("target", m))?;
@@ -296,17 +352,73 @@ fn written_poses(raw: &[raw::RawPose], target: Option<&str>) -> Result<Vec<Pose>
                     return Err(at_pose(
                         i,
                         "node",
-                        "a pose has `node` or `translation`/`rotation`, never both",
+                        "a pose has `node` or an absolute `translation`/`rotation`, never both; \
+                         `translate` and `rotate` move and turn the node from its rest pose",
                     ));
                 }
-                nodes::resolve(name, target).map_err(|m| at_pose(i, "node", m))
+                let n = nodes::resolve(name, target).map_err(|m| at_pose(i, "node", m))?;
+                let r = p.rotate.as_ref().map_or(DQuat::IDENTITY, |r| r.0);
+                let t = p.translate.as_ref().map_or(glam::DVec3::ZERO, |t| t.0);
+                Ok(Pose::new(n.rotation * r, n.translation + n.rotation * t))
             }
-            None => Ok(Pose::new(
-                p.rotation.as_ref().map_or(DQuat::IDENTITY, |r| r.0),
-                p.translation.as_ref().map_or(glam::DVec3::ZERO, |t| t.0),
-            )),
+            None => {
+                if let Some(key) = [
+                    ("rotate", p.rotate.is_some()),
+                    ("translate", p.translate.is_some()),
+                ]
+                .iter()
+                .find_map(|&(k, given)| given.then_some(k))
+                {
+                    return Err(at_pose(
+                        i,
+                        key,
+                        format!(
+                            "`{key}` is relative to a node's rest pose: give the pose a `node`, \
+                             or write an absolute `{}`",
+                            if key == "rotate" {
+                                "rotation"
+                            } else {
+                                "translation"
+                            }
+                        ),
+                    ));
+                }
+                Ok(Pose::new(
+                    p.rotation.as_ref().map_or(DQuat::IDENTITY, |r| r.0),
+                    p.translation.as_ref().map_or(glam::DVec3::ZERO, |t| t.0),
+                ))
+            }
         })
         .collect()
+}
+
+/// The warning for a motion whose poses mix node poses and absolute ones, naming them.
+fn mixed_poses(raw: &[raw::RawPose]) -> Option<String> {
+    let (node, absolute): (Vec<usize>, Vec<usize>) =
+        (0..raw.len()).partition(|&i| raw[i].node.is_some());
+    if node.is_empty() || absolute.is_empty() {
+        return None;
+    }
+    let list = |l: &[usize]| {
+        let mut s: Vec<String> = l.iter().take(4).map(|i| format!("poses[{i}]")).collect();
+        if l.len() > 4 {
+            s.push(format!("{} more", l.len() - 4));
+        }
+        s.join(", ")
+    };
+    let first = raw[node[0]].node.as_deref().unwrap_or_default();
+    Some(format!(
+        "{} absolute beside the node poses {} (`{first}`): an absolute pose is in the frame of \
+         the target's parent (or the scene), not relative to the node, and a translation left \
+         out is 0 there; {{\"node\": \"{first}\", \"rotate\": ...}} turns the node from its rest \
+         pose",
+        if absolute.len() == 1 {
+            format!("{} is", list(&absolute))
+        } else {
+            format!("{} are", list(&absolute))
+        },
+        list(&node),
+    ))
 }
 
 /// The interpolating motion through `poses` at `times` (each required).
@@ -403,6 +515,7 @@ impl SpecFile {
             message,
         };
         LIST_FAILURE.with(|f| f.borrow_mut().take());
+        WARNINGS.with(|w| *w.borrow_mut() = (0, Vec::new()));
         let mut de = serde_json::Deserializer::from_slice(bytes);
         let raw: RawMotion = match serde_path_to_error::deserialize(&mut de) {
             Ok(raw) => raw,
@@ -410,9 +523,15 @@ impl SpecFile {
                 let path = FieldPath::from_serde(e.path());
                 let e = e.into_inner();
                 let (line, column) = (e.line(), e.column());
-                // A motion of a list that failed its cross-field checks: its own place.
+                // A motion of a list that failed its cross-field checks: the place of the
+                // field in the text.
                 return Err(match LIST_FAILURE.with(|f| f.borrow_mut().take()) {
-                    Some(f) => invalid(line, column, path.join(f.path), f.message),
+                    Some(f) => {
+                        let path = path.join(f.path);
+                        let (line, column) =
+                            position::locate(bytes, &path).unwrap_or((line, column));
+                        invalid(line, column, path, f.message)
+                    }
                     None => invalid(line, column, path, serde_message(&e)),
                 });
             }
@@ -430,6 +549,7 @@ impl SpecFile {
                 let has_motion_fields = raw.name.is_some()
                     || raw.target.is_some()
                     || raw.kind.is_some()
+                    || raw.start.is_some()
                     || raw.duration.is_some()
                     || raw.degree.is_some()
                     || raw.knots.is_some()
@@ -456,26 +576,29 @@ impl SpecFile {
                 Ok(SpecFile {
                     motions,
                     single: false,
+                    warnings: warnings(file, false),
                 })
             }
             None => {
                 let motion = build_motion(raw).map_err(|f| {
-                    // Cross-field errors of a single-motion file are placed at its end.
+                    // Cross-field errors are placed at the field in the text (else the end).
                     let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
-                    invalid(lines, 1, f.path, f.message)
+                    let (line, column) = position::locate(bytes, &f.path).unwrap_or((lines, 1));
+                    invalid(line, column, f.path, f.message)
                 })?;
                 Ok(SpecFile {
                     motions: vec![motion],
                     single: true,
+                    warnings: warnings(file, true),
                 })
             }
         }
     }
 
     /// The spec as JSON: Bézier and B-spline motions are written in full (control poses as
-    /// unit quaternions, weights as `[w, w0]`, B-spline knots in seconds, `keep_signs: true` so
-    /// that the signs are kept as written). Interpolating motions are refused, naming the
-    /// motion.
+    /// unit quaternions, weights as `[w, w0]`, B-spline knots in seconds, a `start` other
+    /// than 0, `keep_signs: true` so that the signs are kept as written). Interpolating
+    /// motions are refused, naming the motion.
     pub fn to_json(&self) -> Result<Value, WriteBackError> {
         let motions = self
             .motions
@@ -496,9 +619,26 @@ impl SpecFile {
     }
 }
 
+/// The warnings of the motions built while `file` was parsed, each naming the file (and the
+/// motion, in a list).
+fn warnings(file: &Path, single: bool) -> Vec<String> {
+    WARNINGS
+        .with(|w| std::mem::take(&mut w.borrow_mut().1))
+        .into_iter()
+        .map(|(i, w)| {
+            if single {
+                format!("{}: {w}", file.display())
+            } else {
+                format!("{}: motions[{i}]: {w}", file.display())
+            }
+        })
+        .collect()
+}
+
 /// A B-spline motion as a `bspline` spec object (without `name` and `target`): each control
 /// dual quaternion `(r, d)` as the pose `(r / |r|, translation)` with the dual weight
-/// `|r| + eps (d . r / |r|)`, the knots in seconds, `keep_signs: true`.
+/// `|r| + eps (d . r / |r|)`, the knots in seconds (and `start`, the first, when it is not 0),
+/// `keep_signs: true`.
 pub fn bspline_json(m: &BSplineMotion) -> serde_json::Map<String, Value> {
     let poses: Vec<Value> = m
         .controls()
@@ -519,6 +659,9 @@ pub fn bspline_json(m: &BSplineMotion) -> serde_json::Map<String, Value> {
     let knots = m.knots();
     let mut obj = serde_json::Map::new();
     obj.insert("kind".into(), json!("bspline"));
+    if knots[0] != 0.0 {
+        obj.insert("start".into(), json!(knots[0]));
+    }
     obj.insert("degree".into(), json!(m.degree()));
     obj.insert("duration".into(), json!(knots[knots.len() - 1] - knots[0]));
     obj.insert("knots".into(), json!(knots));
@@ -564,6 +707,9 @@ fn motion_to_json(m: &MotionSpec) -> Option<Value> {
         obj.insert("target".into(), json!(target));
     }
     obj.insert("kind".into(), json!("bezier"));
+    if b.start() != 0.0 {
+        obj.insert("start".into(), json!(b.start()));
+    }
     obj.insert("duration".into(), json!(b.duration()));
     obj.insert("keep_signs".into(), json!(true));
     obj.insert("poses".into(), Value::Array(poses));

@@ -15,6 +15,68 @@ use crate::scene::SceneGraph;
 /// How far a node's scale may be from 1 for its transform to be a pose.
 const SCALE_TOLERANCE: f64 = 1e-6;
 
+/// Why a node cannot give a pose.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NodePoseError {
+    /// Several nodes have the name.
+    #[error("several nodes of {} are named `{name}`: {what} needs a name of its own", file.display())]
+    Shared {
+        /// The scene file.
+        file: PathBuf,
+        /// The name.
+        name: String,
+        /// What needs it: `a node pose`, `the target`.
+        what: &'static str,
+    },
+    /// No node has the name.
+    #[error("{} has no node named `{name}`; the named nodes are: {}", file.display(), names_list(names))]
+    Missing {
+        /// The scene file.
+        file: PathBuf,
+        /// The name.
+        name: String,
+        /// The names there are.
+        names: Vec<String>,
+    },
+    /// The node's transform is not rigid in the frame the pose is in.
+    #[error(
+        "node `{name}` of {} has the scale [{}, {}, {}] in {frame}: a pose is rigid, so its \
+         node's scale must be 1 (within {SCALE_TOLERANCE:e})",
+        file.display(), scale.x, scale.y, scale.z
+    )]
+    Scaled {
+        /// The scene file.
+        file: PathBuf,
+        /// The node.
+        name: String,
+        /// Its scale there.
+        scale: DVec3,
+        /// The frame: `the scene`, or that of the target's parent.
+        frame: String,
+    },
+    /// A node pose read where there is no scene.
+    #[error(
+        "`{name}`: {NEEDS_SCENE}: bake and verify read it from their glTF input, frames, \
+         trajectory, preview and plot from --scene FILE"
+    )]
+    NoScene {
+        /// The node.
+        name: String,
+    },
+}
+
+fn names_list(names: &[String]) -> String {
+    if names.is_empty() {
+        "(none)".to_string()
+    } else {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// The rest world transforms of a scene's named nodes, and each one's parent's.
 #[derive(Clone, Debug)]
 pub struct NodePoses {
@@ -61,32 +123,25 @@ impl NodePoses {
         }
     }
 
-    fn lookup(&self, name: &str, what: &str) -> Result<(DMat4, DMat4), String> {
+    fn lookup(&self, name: &str, what: &'static str) -> Result<(DMat4, DMat4), NodePoseError> {
         match self.nodes.get(name) {
             Some(Some(m)) => Ok(*m),
-            Some(None) => Err(format!(
-                "several nodes of {} are named `{name}`: {what} needs a name of its own",
-                self.file.display()
-            )),
-            None => Err(format!(
-                "{} has no node named `{name}`; the named nodes are: {}",
-                self.file.display(),
-                if self.names.is_empty() {
-                    "(none)".to_string()
-                } else {
-                    self.names
-                        .iter()
-                        .map(|n| format!("`{n}`"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                }
-            )),
+            Some(None) => Err(NodePoseError::Shared {
+                file: self.file.clone(),
+                name: name.to_string(),
+                what,
+            }),
+            None => Err(NodePoseError::Missing {
+                file: self.file.clone(),
+                name: name.to_string(),
+                names: self.names.clone(),
+            }),
         }
     }
 
     /// The pose of node `name`: its world transform at rest, or with a `target`, that in the
     /// frame of the target's parent.
-    pub fn pose(&self, name: &str, target: Option<&str>) -> Result<Pose, String> {
+    pub fn pose(&self, name: &str, target: Option<&str>) -> Result<Pose, NodePoseError> {
         let (world, _) = self.lookup(name, "a node pose")?;
         let (m, frame) = match target {
             None => (world, "the scene".to_string()),
@@ -105,14 +160,12 @@ impl NodePoses {
             .iter()
             .fold(0.0f64, |a, x| a.max(x.abs()));
         if (s - DVec3::ONE).abs().max_element() > SCALE_TOLERANCE || off > SCALE_TOLERANCE * 10.0 {
-            return Err(format!(
-                "node `{name}` of {} has the scale [{}, {}, {}] in {frame}: a pose is rigid, \
-                 so its node's scale must be 1 (within {SCALE_TOLERANCE:e})",
-                self.file.display(),
-                s.x,
-                s.y,
-                s.z
-            ));
+            return Err(NodePoseError::Scaled {
+                file: self.file.clone(),
+                name: name.to_string(),
+                scale: s,
+                frame,
+            });
         }
         Ok(Pose::new(r.normalize(), t))
     }
@@ -165,7 +218,7 @@ pub(super) fn with_scene<T>(scene: Option<&NodePoses>, f: impl FnOnce() -> T) ->
 }
 
 /// Checks that a motion's `target` names one node of the current scene (where there is one).
-pub(super) fn check_target(target: &str) -> Result<(), String> {
+pub(super) fn check_target(target: &str) -> Result<(), NodePoseError> {
     SCENE.with(|s| match s.borrow().as_ref() {
         Some(scene) => scene.lookup(target, "the target").map(|_| ()),
         None => Ok(()),
@@ -176,13 +229,12 @@ pub(super) fn check_target(target: &str) -> Result<(), String> {
 pub const NEEDS_SCENE: &str = "a pose written as a node is read off a glTF scene";
 
 /// The pose of node `name` in the current scene (for a motion with `target`).
-pub(super) fn resolve(name: &str, target: Option<&str>) -> Result<Pose, String> {
+pub(super) fn resolve(name: &str, target: Option<&str>) -> Result<Pose, NodePoseError> {
     SCENE.with(|s| match s.borrow().as_ref() {
         Some(scene) => scene.pose(name, target),
-        None => Err(format!(
-            "`{name}`: {NEEDS_SCENE}: bake and verify read it from their glTF input, frames, \
-             trajectory, preview and plot from --scene FILE"
-        )),
+        None => Err(NodePoseError::NoScene {
+            name: name.to_string(),
+        }),
     })
 }
 
@@ -234,7 +286,7 @@ mod tests {
     fn under_a_scaled_parent_a_pose_is_rigid_in_the_targets_parent_frame_only() {
         let np = NodePoses::new(&graph(), &[], Path::new("scene.glb"));
         // In the world, Key carries Rig's scale: refused, naming it.
-        let e = np.pose("Key", None).unwrap_err();
+        let e = np.pose("Key", None).unwrap_err().to_string();
         assert!(e.contains("`Key`") && e.contains("scale [2"), "{e}");
         // In the frame of Box's parent (Rig), Key is its own local transform.
         let p = np.pose("Key", Some("Box")).unwrap();
@@ -245,8 +297,9 @@ mod tests {
     #[test]
     fn shared_and_missing_names_are_refused() {
         let np = NodePoses::new(&graph(), &[], Path::new("scene.glb"));
-        assert!(np.pose("Twin", None).unwrap_err().contains("several nodes"));
-        let e = np.pose("Nope", None).unwrap_err();
+        let twin = np.pose("Twin", None).unwrap_err();
+        assert!(matches!(twin, NodePoseError::Shared { .. }), "{twin}");
+        let e = np.pose("Nope", None).unwrap_err().to_string();
         assert!(e.contains("`Rig`, `Box`, `Key`, `Twin`"), "{e}");
     }
 }

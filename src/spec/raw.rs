@@ -50,6 +50,8 @@ pub(crate) struct RawMotion {
     pub name: Option<String>,
     pub target: Option<String>,
     pub kind: Option<Kind>,
+    /// When a bezier or bspline motion starts, in seconds (default 0).
+    pub start: Option<f64>,
     pub duration: Option<f64>,
     pub degree: Option<usize>,
     pub knots: Option<Vec<f64>>,
@@ -97,6 +99,10 @@ pub(crate) struct RawPose {
     pub rotation: Option<Rotation>,
     /// A node of a glTF scene whose rest transform is the pose (never with the two above).
     pub node: Option<String>,
+    /// With `node`: a turn in the node's own frame, about its origin.
+    pub rotate: Option<Rotation>,
+    /// With `node`: a move in the node's own frame, before `rotate`.
+    pub translate: Option<Translation>,
     #[serde(default)]
     pub weight: Weight,
     pub time: Option<f64>,

@@ -219,3 +219,69 @@ pub fn temp_dir(suite: &str, name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// A glTF file's JSON and its buffer 0: a GLB's chunks, or a `.gltf` with its buffer in a file
+/// beside it or in a data URI.
+pub fn gltf_parts(path: &std::path::Path) -> (serde_json::Value, Vec<u8>) {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+    {
+        return glb_parts(path);
+    }
+    use base64::Engine;
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let bin = match json["buffers"][0]["uri"].as_str() {
+        None => Vec::new(),
+        Some(u) if u.starts_with("data:") => base64::engine::general_purpose::STANDARD
+            .decode(u.split_once(',').unwrap().1)
+            .unwrap(),
+        Some(u) => std::fs::read(path.parent().unwrap().join(u)).unwrap(),
+    };
+    (json, bin)
+}
+
+/// A JSON number as an index or a size.
+pub fn index(v: &serde_json::Value) -> usize {
+    usize::try_from(v.as_u64().unwrap()).unwrap()
+}
+
+/// The bytes of the elements of accessor `i` (tightly packed, as animation data is).
+pub fn accessor_bytes(json: &serde_json::Value, bin: &[u8], i: usize) -> Vec<u8> {
+    let a = &json["accessors"][i];
+    let v = &json["bufferViews"][index(&a["bufferView"])];
+    let width = match a["type"].as_str().unwrap() {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        _ => 4,
+    };
+    let size = match a["componentType"].as_u64().unwrap() {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        _ => 4,
+    };
+    let offset = |x: &serde_json::Value| x.as_u64().map_or(0, |_| index(x));
+    let start = offset(&v["byteOffset"]) + offset(&a["byteOffset"]);
+    bin[start..start + index(&a["count"]) * width * size].to_vec()
+}
+
+/// The bytes of image `i`: its buffer view's, or the file its URI names beside `path`.
+pub fn image_bytes(
+    path: &std::path::Path,
+    json: &serde_json::Value,
+    bin: &[u8],
+    i: usize,
+) -> Vec<u8> {
+    let image = &json["images"][i];
+    match image["uri"].as_str() {
+        Some(u) => std::fs::read(path.parent().unwrap().join(u)).unwrap(),
+        None => {
+            let v = &json["bufferViews"][index(&image["bufferView"])];
+            let start = v["byteOffset"]
+                .as_u64()
+                .map_or(0, |_| index(&v["byteOffset"]));
+            bin[start..start + index(&v["byteLength"])].to_vec()
+        }
+    }
+}
