@@ -26,7 +26,7 @@ for f in ../fixtures/paper/*.json ../fixtures/hierarchy_targets.json ../bench/sp
   { printf '\0'; cat "$f"; } >"$corpus/bake_verify/0_$(basename "$f")"
   { printf '\1'; cat "$f"; } >"$corpus/bake_verify/1_$(basename "$f")"
 done
-cp ../tests/bad/*.json "$corpus/spec/"
+cp ../tests/bad/*.json seeds/spec/*.json "$corpus/spec/"
 head -c 20000 ../fixtures/teapot.obj >"$corpus/obj/teapot_head.obj"
 cp ../tests/bad/*.obj "$corpus/obj/"
 cp ../fixtures/hierarchy.glb ../tests/bad/*.glb "$corpus/gltf/"
@@ -34,9 +34,15 @@ cp ../fixtures/hierarchy.glb ../tests/bad/*.glb "$corpus/gltf/"
 # shape-key exports, gltfpack's quantized and meshopt outputs, glTF-Transform's Draco, and
 # hand-written instancing, quantization and a required texture extension.
 cp seeds/gltf/*.glb "$corpus/gltf/"
+# Animations other tools write (issue #25): Blender's rig, STEP, shape keys and scale, the
+# hand-made one-key, 8/16-bit, sparse, sign-flipping, far and KHR_animation_pointer files, every
+# malformed one of tests/bad/, and textures whose image an extension supplies.
+cp ../fixtures/animations/*.gltf ../fixtures/animations/*.glb ../tests/bad/anim_*.gltf \
+  ../fixtures/textures/*.glb "$corpus/gltf/"
 # Animated files for reduce: ratmotion's bakes of the hierarchy (adaptive and dense at 24 fps),
 # the test's circle beside a swing, gltfpack's meshopt-compressed keys, the hierarchy itself.
 cp seeds/reduce/*.glb seeds/gltf/fig5_dense60_gltfpack_cc.glb ../fixtures/hierarchy.glb "$corpus/reduce/"
+cp ../fixtures/animations/*.gltf ../fixtures/animations/*.glb ../tests/bad/anim_*.gltf "$corpus/reduce/"
 cargo fuzz build --release --debug-assertions 2>&1 | tail -1
 status=0
 for t in spec obj gltf bake_verify reduce; do

@@ -258,3 +258,65 @@ fn written_bezier_specs_read_back_to_the_same_motion() {
         .to_string()
         .contains("only bezier"));
 }
+
+#[test]
+fn start_delays_bezier_and_bspline_motions_and_is_written_back() {
+    for body in [
+        r#""kind": "bezier", "duration": 2, "poses": [{}, {"translation": [1, 2, 0], "weight": [2, 1]}, {"rotation": {"axis": [0, 0, 1], "angle_deg": 90}}]"#,
+        r#""kind": "bspline", "duration": 2, "poses": [{}, {"translation": [1, 0, 0]}, {"translation": [1, 1, 0]}, {"rotation": {"axis": [1, 0, 0], "angle_deg": 60}}, {"translation": [0, 1, 2]}]"#,
+    ] {
+        let plain = parse(&format!("{{{body}}}")).unwrap();
+        let late = parse(&format!("{{\"start\": 0.7, {body}}}")).unwrap();
+        let (a, b) = (&plain.motions[0].motion, &late.motions[0].motion);
+        assert_eq!(a.domain(), (0.0, 2.0));
+        assert_eq!(b.domain(), (0.7, 2.7));
+        for i in 0..=20 {
+            let t = 0.1 * f64::from(i);
+            let (p, q) = (a.pose(t), b.pose(t + 0.7));
+            assert!(p.translation.distance(q.translation) < 1e-12, "{body} {t}");
+            assert!(p.rotation.dot(q.rotation).abs() > 1.0 - 1e-15);
+        }
+        // Written back with its start, and read back to the same motion.
+        let json = late.to_json().unwrap();
+        assert_eq!(json["start"], 0.7, "{json}");
+        let again = parse(&json.to_string()).unwrap();
+        assert_eq!(again.motions[0].motion.domain(), (0.7, 2.7));
+        let (p, q) = (again.motions[0].motion.pose(1.9), b.pose(1.9));
+        assert!(p.translation.distance(q.translation) < 1e-12);
+    }
+    for (text, says) in [
+        (
+            r#"{"start": -0.5, "poses": [{}, {}]}"#,
+            "at least 0 seconds",
+        ),
+        (r#"{"start": 1e400, "poses": [{}, {}]}"#, ""),
+        (
+            r#"{"kind": "interpolate", "start": 1, "poses": [{"time": 0}, {"time": 1}]}"#,
+            "remove `start`",
+        ),
+        (
+            r#"{"motions": [{"poses": [{}, {}]}], "start": 1}"#,
+            "not both",
+        ),
+    ] {
+        let (_, _, m) = err(text);
+        assert!(m.contains(says), "{text}: {m}");
+    }
+}
+
+#[test]
+fn relative_poses_need_a_node_and_errors_sit_at_their_field() {
+    let (line, field, m) =
+        err("{\"poses\": [{},\n {\"rotate\": {\"axis\": [1, 0, 0], \"angle_deg\": 5}}]}");
+    assert_eq!((line, field.as_str()), (2, "poses[1].rotate"));
+    assert!(m.contains("relative to a node's rest pose"), "{m}");
+    let (line, field, _) = err("{\"poses\": [{},\n\n {\"translate\": [1, 0, 0]}]}");
+    assert_eq!((line, field.as_str()), (3, "poses[1].translate"));
+    // Node poses need a scene; without one the spec says so (and no warning is made).
+    let e = parse("{\"poses\": [{\"node\": \"A\"}, {}]}").unwrap_err();
+    assert!(e.needs_scene(), "{e}");
+    // A cross-field error of one motion is placed at its field, not at the end of the file.
+    let (line, field, _) =
+        err("{\n \"duration\": 1,\n \"degree\": 5,\n \"poses\": [{}, {}]\n}\n\n\n");
+    assert_eq!((line, field.as_str()), (3, "degree"));
+}

@@ -2,8 +2,9 @@
 //! whose `Glb::from_slice` panics in debug builds on a header length under 12), then the
 //! typed view's readers: the scene graph with every node's geometry (quantized and compressed
 //! positions, skins, instancing, morph targets), every mesh's triangles and every channel's
-//! data (and again after decoding meshopt-compressed keys); then, on every document that loads, a whole-model bake and its verification, which
-//! must pass.
+//! data (and again after decoding meshopt-compressed keys, with the check of the animations
+//! against the glTF rules that the commands make); then, on every document that loads, a
+//! whole-model bake and its verification, which must pass.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use ratmotion::bake::{bake, BakeOptions, Interpolation, Player, Tolerance};
@@ -32,7 +33,13 @@ fuzz_target!(|data: &[u8]| {
             for c in 0..anim.channels.len() {
                 let _ = decoded.view.channel_data(&decoded.document.bin, a, c);
             }
+            for p in &anim.pointers {
+                let _ = decoded.view.key_times(&decoded.document.bin, p.input);
+            }
         }
+        // The check every command that plays animations makes (issue #25), and info's list.
+        let _ = decoded.check_animations(path);
+        let _ = decoded.animation_problems();
     }
     let Ok(graph) = loaded.view.scene_graph(bin) else {
         return;

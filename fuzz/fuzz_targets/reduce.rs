@@ -1,5 +1,5 @@
-//! `reduce` on any glTF/GLB that loads (its meshopt-compressed keys decoded, as the command
-//! does), with LINEAR, LINEAR with 16-bit rotations, CUBICSPLINE keys or LINEAR keys for
+//! `reduce` on any glTF/GLB that loads (its meshopt-compressed keys decoded and its animations
+//! checked against the glTF rules, as the command does), with LINEAR, LINEAR with 16-bit rotations, CUBICSPLINE keys or LINEAR keys for
 //! Blender's player (by the input's length), then `verify --against` of what it wrote against
 //! the input, with the same player: re-keying never panics, what it writes is a document the
 //! view reads, and where the input passes `verify --against` itself and reduce says it is
@@ -16,7 +16,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut loaded) = ratmotion::io::from_bytes(data, path) else {
         return;
     };
-    if loaded.decode_animations(path).is_err() {
+    // As the command: keys decoded, then the animations checked against the glTF rules.
+    if loaded.decode_animations(path).is_err() || loaded.check_animations(path).is_err() {
         return;
     }
     let Ok(graph) = loaded.scene_graph(path) else {

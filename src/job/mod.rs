@@ -247,12 +247,6 @@ pub enum JobError {
         /// Why.
         source: ReparamError,
     },
-    /// An input that must be glTF.
-    #[error("{}: this needs a glTF or GLB file with animations", file.display())]
-    NotGltf {
-        /// The input.
-        file: PathBuf,
-    },
     /// The re-keying.
     #[error("{}: {source}", file.display())]
     Reduce {
