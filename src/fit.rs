@@ -166,31 +166,12 @@ pub fn fit(
         .unwrap_or_else(|| format!("animations[{a}]"));
     let (mut per, animated) = crate::reduce::node_channels(view, bin, a, &mut Vec::new(), graph)?;
     let stretch = geometry::stretch(graph, node, &animated);
-    let ch = per[node].take();
-    let moves = |c: &&crate::reduce::NodeChannels| c.translation.is_some() || c.rotation.is_some();
-    let (tolerance, tolerance_basis) = match (opts.tolerance, ch.as_ref().filter(moves)) {
-        (Some(t), _) => (t, "given"),
-        (None, Some(c)) => bake_tolerance(graph, node, &c.reference(graph, node), c.domain().0),
-        (None, None) => (1e-4, "absolute"),
-    };
-    let Some(scale_error) = held_scale(graph, node, ch.as_ref(), &animated, tolerance) else {
-        return Err(FitError::Scale {
-            animation: anim_name,
-            node: opts.node.clone(),
-        });
-    };
-    let Some(ch) = ch.filter(|c| moves(&c)) else {
-        return Err(FitError::NotAnimated(format!(
-            "animation `{anim_name}` does not move node `{}`",
-            opts.node
-        )));
-    };
-    if jumps(&ch) {
-        return Err(FitError::Step {
-            animation: anim_name,
-            node: opts.node.clone(),
-        });
-    }
+    let Chosen {
+        channels: ch,
+        tolerance,
+        tolerance_basis,
+        scale_error,
+    } = chosen(graph, node, per[node].take(), &animated, (opts, &anim_name))?;
     let times = ch.times();
     let (start, end) = ch.domain();
     let reference = ch.reference(graph, node);
@@ -263,6 +244,57 @@ pub fn fit(
         }
         controls = (controls * 3 / 2 + 1).min(MAX_CONTROLS);
     }
+}
+
+/// The node's channels to fit, the tolerance and where it comes from, and what a scale held
+/// at its rest value adds.
+struct Chosen {
+    channels: crate::reduce::NodeChannels,
+    tolerance: f64,
+    tolerance_basis: &'static str,
+    scale_error: f64,
+}
+
+/// What [`fit`] fits: the node's translation and rotation channels (a scale that moves, STEP
+/// keys that jump and a node that does not move are refused), with `bake`'s default tolerance
+/// for a motion on the node unless one is given.
+fn chosen(
+    graph: &SceneGraph,
+    node: usize,
+    ch: Option<crate::reduce::NodeChannels>,
+    animated: &[geometry::Animated],
+    (opts, anim_name): (&FitOptions, &str),
+) -> Result<Chosen, FitError> {
+    let moves = |c: &&crate::reduce::NodeChannels| c.translation.is_some() || c.rotation.is_some();
+    let (tolerance, tolerance_basis) = match (opts.tolerance, ch.as_ref().filter(moves)) {
+        (Some(t), _) => (t, "given"),
+        (None, Some(c)) => bake_tolerance(graph, node, &c.reference(graph, node), c.domain().0),
+        (None, None) => (1e-4, "absolute"),
+    };
+    let Some(scale_error) = held_scale(graph, node, ch.as_ref(), animated, tolerance) else {
+        return Err(FitError::Scale {
+            animation: anim_name.to_string(),
+            node: opts.node.clone(),
+        });
+    };
+    let Some(channels) = ch.filter(|c| moves(&c)) else {
+        return Err(FitError::NotAnimated(format!(
+            "animation `{anim_name}` does not move node `{}`",
+            opts.node
+        )));
+    };
+    if jumps(&channels) {
+        return Err(FitError::Step {
+            animation: anim_name.to_string(),
+            node: opts.node.clone(),
+        });
+    }
+    Ok(Chosen {
+        channels,
+        tolerance,
+        tolerance_basis,
+        scale_error,
+    })
 }
 
 /// Whether a STEP translation or rotation of the node changes its value at a key.
