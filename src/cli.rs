@@ -171,7 +171,8 @@ pub struct VerifyArgs {
     /// animations played, instead of a motion spec.
     #[arg(long)]
     pub against: Option<PathBuf>,
-    /// With --against: compare only this animation (by name); may be given several times.
+    /// With --against: compare only this animation (by name, `animations[i]` for an unnamed
+    /// one); may be given several times.
     #[arg(long = "animation", requires = "against")]
     pub animations: Vec<String>,
     /// Tolerance in scene units [default: as `bake`'s; with `--against`, 1e-4 of the

@@ -127,3 +127,30 @@ fn image_files_are_typed_by_their_bytes_when_they_move_into_the_buffer() {
         assert_eq!(json["images"][1]["mimeType"], "image/png", "{file}");
     }
 }
+
+#[test]
+fn an_extension_that_names_no_image_is_refused_with_its_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut json, bin) = common::glb_parts(&fixture("basisu.glb"));
+    json["textures"][0]["extensions"]["KHR_texture_basisu"]["source"] = serde_json::json!(4);
+    let bad = dir.path().join("bad.glb");
+    std::fs::write(&bad, common::glb(&json, &bin)).unwrap();
+    let out = dir.path().join("out.glb");
+    let o = common::bin()
+        .arg("bake")
+        .arg(&bad)
+        .arg("--motion")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/paper/fig1a.json"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("bad.glb")
+            && e.contains("textures[0].extensions.KHR_texture_basisu.source: 4 is not an image index (the file has 1 images)"),
+        "{e}"
+    );
+    assert!(!out.exists());
+}

@@ -177,6 +177,8 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
     check_position_indices(&root, file)?;
     // Nor does it check a channel's target: its node and path are read unchecked.
     super::animation_check::check_targets(&root, file)?;
+    // Nor the images that texture extensions (KTX2, WebP, AVIF, DDS) supply.
+    check_texture_sources(&root, file)?;
     // KHR_animation_pointer channels follow each animation's node channels (io::pointer).
     super::pointer::pointer_channels_last(&mut root);
     // The gltf crate checks structure and indices of the document as written, before its
@@ -247,6 +249,45 @@ fn check_position_indices(root: &Map<String, Value>, file: &Path) -> Result<(), 
                          KHR_mesh_quantization (type {}, componentType {})",
                         kind.unwrap_or("?"),
                         comp.map_or("?".to_string(), |c| c.to_string())
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The texture extensions that supply an image by index, in place of (or beside) `source`.
+const IMAGE_EXTENSIONS: [&str; 4] = [
+    "KHR_texture_basisu",
+    "EXT_texture_webp",
+    "EXT_texture_avif",
+    "MSFT_texture_dds",
+];
+
+/// Every image a texture extension names is an image of the file (the gltf crate reads only
+/// `source`; the images pass through as they are).
+fn check_texture_sources(root: &Map<String, Value>, file: &Path) -> Result<(), InputError> {
+    let images = root
+        .get("images")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let textures = root.get("textures").and_then(Value::as_array);
+    for (t, texture) in textures.into_iter().flatten().enumerate() {
+        for ext in IMAGE_EXTENSIONS {
+            let Some(source) = texture.pointer(&format!("/extensions/{ext}/source")) else {
+                continue;
+            };
+            let ok = source
+                .as_u64()
+                .and_then(|v| usize::try_from(v).ok())
+                .is_some_and(|v| v < images);
+            if !ok {
+                return Err(InputError::Gltf {
+                    file: file.to_path_buf(),
+                    message: format!(
+                        "invalid glTF: textures[{t}].extensions.{ext}.source: {source} is not an \
+                         image index (the file has {images} images)"
                     ),
                 });
             }
