@@ -457,3 +457,37 @@ fn pointer_channels_pass_reduce_and_bake_byte_for_byte_and_info_lists_them() {
     assert_eq!(fade["pointers"][0]["keys"], 2);
     assert_eq!(fade["duration"], 1.0);
 }
+
+#[test]
+fn a_channel_is_named_by_its_place_in_the_file_when_pointer_channels_come_first() {
+    // The loader moves pointer channels after the node channels; messages still count the
+    // channels as the file writes them.
+    let (mut json, _) = common::gltf_parts(&root().join("tests/bad/anim_translation_inf.gltf"));
+    let a = &mut json["animations"][0];
+    a["samplers"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"input": 3, "output": 3}));
+    let pointer = serde_json::json!({"sampler": 1, "target": {"path": "pointer",
+        "extensions": {"KHR_animation_pointer": {"pointer": "/materials/0/alphaCutoff"}}}});
+    a["channels"].as_array_mut().unwrap().insert(0, pointer);
+    json["materials"] = serde_json::json!([{"alphaCutoff": 0.5}]);
+    json["extensionsUsed"] = serde_json::json!(["KHR_animation_pointer"]);
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("pointer_first.gltf");
+    std::fs::write(&file, json.to_string()).unwrap();
+    let out = dir.path().join("o.glb");
+    let r = bin()
+        .arg("reduce")
+        .arg(&file)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("animations[0].channels[1]: key 2: a value is inf"),
+        "{e}"
+    );
+}

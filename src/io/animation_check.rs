@@ -352,15 +352,23 @@ pub(crate) fn check_targets(root: &Map<String, Value>, file: &Path) -> Result<()
     Ok(())
 }
 
-/// Every problem of the loaded file's animations (at most one per channel: the first found).
-pub fn problems(view: &GltfView, json: &Map<String, Value>, bin: &[u8]) -> Vec<AnimationProblem> {
+/// Every problem of the loaded file's animations (at most one per channel: the first found),
+/// each channel named by its index as the file writes it (`written`, per animation: the
+/// loader's order, see [`super::pointer`]).
+pub fn problems(
+    view: &GltfView,
+    json: &Map<String, Value>,
+    bin: &[u8],
+    written: &[Vec<usize>],
+) -> Vec<AnimationProblem> {
     let mut out = Vec::new();
     let names = node_names(json);
     for (a, anim) in view.animations.iter().enumerate() {
+        let was = |c: usize| written.get(a).and_then(|w| w.get(c)).copied().unwrap_or(c);
         let place = |channel: Option<usize>, target: Option<String>| AnimationPlace {
             animation: a,
             name: anim.name.clone(),
-            channel,
+            channel: channel.map(was),
             field: None,
             target,
         };
@@ -376,7 +384,7 @@ pub fn problems(view: &GltfView, json: &Map<String, Value>, bin: &[u8]) -> Vec<A
             let target = format!("{} {}", names.label(info.node), info.path.name());
             let key = format!("{}/{}", info.node, info.path.name());
             let problem = match first.get(&key) {
-                Some(&f) => Some(Problem::DuplicateTarget { first: f }),
+                Some(&f) => Some(Problem::DuplicateTarget { first: was(f) }),
                 None => {
                     first.insert(key, c);
                     node_channel(view, json, bin, (a, c), info).err()
@@ -391,7 +399,7 @@ pub fn problems(view: &GltfView, json: &Map<String, Value>, bin: &[u8]) -> Vec<A
         }
         for p in &anim.pointers {
             let problem = match first.get(&p.pointer) {
-                Some(&f) => Some(Problem::DuplicateTarget { first: f }),
+                Some(&f) => Some(Problem::DuplicateTarget { first: was(f) }),
                 None => {
                     first.insert(p.pointer.clone(), p.channel);
                     pointer_channel(view, bin, p).err()

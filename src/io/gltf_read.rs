@@ -180,7 +180,7 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
     // Nor the images that texture extensions (KTX2, WebP, AVIF, DDS) supply.
     check_texture_sources(&root, file)?;
     // KHR_animation_pointer channels follow each animation's node channels (io::pointer).
-    super::pointer::pointer_channels_last(&mut root);
+    let written_order = super::pointer::pointer_channels_last(&mut root);
     // The gltf crate checks structure and indices of the document as written, before its
     // buffers are consolidated and its image files moved into buffer views.
     GltfView::check(&root).map_err(|e| gltf_err(e.to_string()))?;
@@ -196,6 +196,7 @@ fn from_vec(bytes: Vec<u8>, file: &Path) -> Result<Loaded, InputError> {
         warnings: Vec::new(),
         source: Source::Gltf,
         resources,
+        written_order,
     })
 }
 

@@ -140,6 +140,9 @@ pub struct Loaded {
     pub source: Source,
     /// Other files the input refers to (buffers, images, material libraries).
     pub resources: Vec<PathBuf>,
+    /// Per animation, the index each channel has in the file as written (the loader moves
+    /// `KHR_animation_pointer` channels after the node channels); empty: as loaded.
+    pub(crate) written_order: Vec<Vec<usize>>,
 }
 
 impl Loaded {
@@ -156,7 +159,12 @@ impl Loaded {
     /// Every problem of the file's animations against the glTF rules (at most one per
     /// channel), for a listing (`info`).
     pub fn animation_problems(&self) -> Vec<AnimationProblem> {
-        animation_check::problems(&self.view, &self.document.json, &self.document.bin)
+        animation_check::problems(
+            &self.view,
+            &self.document.json,
+            &self.document.bin,
+            &self.written_order,
+        )
     }
 
     /// The file's animations against the glTF rules: the first problem, as an error naming

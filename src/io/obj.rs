@@ -108,6 +108,7 @@ pub fn from_bytes(text: Vec<u8>, path: &Path) -> Result<Loaded, InputError> {
         warnings,
         source: Source::Obj { root },
         resources: Vec::new(),
+        written_order: Vec::new(),
     })
 }
 

@@ -66,21 +66,32 @@ pub fn moves_geometry(pointer: &str) -> bool {
 
 /// Moves each animation's pointer channels after its node channels, keeping the order within
 /// each kind (the document's meaning is unchanged: channel order means nothing in glTF).
-pub(crate) fn pointer_channels_last(root: &mut Map<String, Value>) {
+/// Returns, per animation, the index each channel had as written, in the new order (empty
+/// where nothing moved).
+pub(crate) fn pointer_channels_last(root: &mut Map<String, Value>) -> Vec<Vec<usize>> {
     let Some(Value::Array(animations)) = root.get_mut("animations") else {
-        return;
+        return Vec::new();
     };
+    let mut order = Vec::with_capacity(animations.len());
     for animation in animations {
-        let Some(Value::Array(channels)) = animation.get_mut("channels") else {
-            continue;
+        let moved = match animation.get_mut("channels") {
+            Some(Value::Array(channels)) if channels.iter().any(is_pointer) => {
+                let taken: Vec<(usize, Value)> =
+                    std::mem::take(channels).into_iter().enumerate().collect();
+                let (pointers, nodes): (Vec<_>, Vec<_>) =
+                    taken.into_iter().partition(|(_, c)| is_pointer(c));
+                let mut was = Vec::with_capacity(pointers.len() + nodes.len());
+                for (i, c) in nodes.into_iter().chain(pointers) {
+                    was.push(i);
+                    channels.push(c);
+                }
+                was
+            }
+            _ => Vec::new(),
         };
-        if channels.iter().any(is_pointer) {
-            let (pointers, nodes): (Vec<Value>, Vec<Value>) =
-                std::mem::take(channels).into_iter().partition(is_pointer);
-            channels.extend(nodes);
-            channels.extend(pointers);
-        }
+        order.push(moved);
     }
+    order
 }
 
 /// The document as the gltf crate is shown it: without pointer channels (a copy only where
@@ -190,7 +201,8 @@ mod tests {
         let mut root = json!({"animations": [{"channels": [ptr("/a"), node(0), ptr("/b"), node(1)], "samplers": [{"input": 0, "output": 1}]}]});
         let map = root.as_object_mut().unwrap();
         assert!(!pointer_channels(&map["animations"][0]).1);
-        pointer_channels_last(map);
+        let was = pointer_channels_last(map);
+        assert_eq!(was, [vec![1, 3, 0, 2]]);
         let channels = map["animations"][0]["channels"].as_array().unwrap();
         let order: Vec<String> = channels
             .iter()
