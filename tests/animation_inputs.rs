@@ -491,3 +491,22 @@ fn a_channel_is_named_by_its_place_in_the_file_when_pointer_channels_come_first(
         "{e}"
     );
 }
+
+#[test]
+fn info_refuses_keys_it_cannot_count_even_after_a_problem_it_lists() {
+    let (mut json, _) = common::gltf_parts(&root().join("tests/bad/anim_cubic_count.gltf"));
+    json["animations"].as_array_mut().unwrap().insert(
+        0,
+        serde_json::json!({"name": "Empty", "channels": [], "samplers": []}),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("listed_then_not.gltf");
+    std::fs::write(&file, json.to_string()).unwrap();
+    let r = bin().arg("info").arg(&file).output().unwrap();
+    let e = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("animations[1].channels[0]: the sampler output has 5 values for 5 key times"),
+        "{e}"
+    );
+}

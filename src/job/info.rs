@@ -32,8 +32,12 @@ pub fn info(path: &Path) -> Result<Value, JobError> {
     // Keys compressed with EXT_meshopt_compression are counted as decoded.
     loaded.decode_animations(path)?;
     let problems = loaded.animation_problems();
-    if problems.iter().any(|p| p.problem.unreadable()) {
-        loaded.check_animations(path)?;
+    if let Some(p) = problems.iter().find(|p| p.problem.unreadable()) {
+        return Err(io::InputError::Animation(Box::new(io::AnimationError {
+            file: path.to_path_buf(),
+            problem: p.clone(),
+        }))
+        .into());
     }
     let view = &loaded.view;
     let listed = view.node_names_children();
