@@ -5,6 +5,7 @@
 //! each joint's translation and rotation keyed LINEAR or CUBICSPLINE at random times, the
 //! rotations stored as floats (some off unit length by up to 1.5e-4, as exporters writing few
 //! decimals leave them) or as normalized int8 or int16.
+#![allow(clippy::cast_possible_truncation)]
 
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;

@@ -735,25 +735,31 @@ fn rotations_as_shorts_in_bake_and_reduce() {
     assert!(
         r["animations"][0]["bytes_after"].as_u64() < r["animations"][0]["bytes_before"].as_u64()
     );
-    // CUBICSPLINE tangents do not fit shorts.
-    for cmd in [vec!["bake"], vec!["reduce"]] {
-        let mut c = bin();
-        c.args(&cmd);
-        if cmd[0] == "bake" {
-            c.arg(&teapot).arg("--motion").arg(&spec);
-        } else {
-            c.arg(&dense);
-        }
-        let o = c
-            .arg("-o")
-            .arg(d.join("cubic.glb"))
-            .args(["--rotations", "short", "--interpolation", "cubic"])
-            .output()
-            .unwrap();
-        let e = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{e}");
-        assert!(e.contains("--rotations short"), "{e}");
-    }
+    // A bake's CUBICSPLINE tangents do not fit shorts in general: refused.
+    let o = bin()
+        .arg("bake")
+        .arg(&teapot)
+        .arg("--motion")
+        .arg(&spec)
+        .arg("-o")
+        .arg(d.join("cubic.glb"))
+        .args(["--rotations", "short", "--interpolation", "cubic"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--rotations short"), "{e}");
+    // reduce stores each channel's keys LINEAR or CUBICSPLINE, whichever is smaller, and
+    // CUBICSPLINE rotations as shorts where their tangents fit: within the tolerance either way.
+    let out = d.join("cubic_short.glb");
+    let r = reduce(
+        &dense,
+        &out,
+        &["--rotations", "short", "--interpolation", "cubic"],
+    );
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let v = against(&out, &dense);
+    assert_eq!(v["outcome"], "within", "{v}");
 }
 
 #[test]
@@ -1917,7 +1923,7 @@ fn key_times_with_nan_are_refused_or_flagged_never_a_panic() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(
-        e.contains("channels[0]: the key times do not increase"),
+        e.contains("channels[0]: key 7: the time is NaN, not a finite number"),
         "{e}"
     );
     assert!(!out.exists());

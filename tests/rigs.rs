@@ -9,6 +9,7 @@
 //! accessors, images and extensions); `verify --against` certifies it within the tolerance,
 //! with the very bound `reduce` reported; a copy of the input certifies 0; and CUBICSPLINE
 //! writes no more bytes than LINEAR.
+#![allow(clippy::cast_possible_truncation)]
 
 mod common;
 

@@ -162,6 +162,10 @@ pub fn channel_path(
     }
     times.sort_by(f64::total_cmp);
     times.dedup();
+    if times.len() < 2 {
+        // Every channel one key (or an interval of no length): one piece holds it.
+        times.push(b);
+    }
     let pieces = times
         .windows(2)
         .map(|w| {

@@ -247,9 +247,9 @@ pub fn run_to_json(args: &[OsString]) -> Result<JsonRun, RunError> {
         .map_err(|source| crate::io::OutputError::Stdout { source })
         .map_err(JobError::from)?;
     let verdict = match &outcome {
-        Outcome::Verify(report, _) if !report.passed() => {
+        Outcome::Verify(report, _, _) if !report.passed() => {
             let mut text = Vec::new();
-            super::verify::print_summary(&mut text, report)
+            super::verify::print_summary(&mut text, report, false)
                 .ok()
                 .and_then(|()| {
                     String::from_utf8_lossy(&text)

@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::{JobError, UsageError};
 use crate::bake::{Interpolation, OptionsError, Player};
 use crate::cli::ReduceArgs;
-use crate::io::{self, write, Container, Extension, Source};
+use crate::io::{self, write, Container, Extension};
 use crate::reduce::{reduce, ReduceOptions, ReduceReport};
 
 /// A checked reduce job.
@@ -77,15 +77,17 @@ pub struct ReduceOutcome {
 
 /// Loads, re-keys and writes.
 pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
-    let mut loaded = io::load(&job.input)?;
-    if loaded.source != Source::Gltf {
-        return Err(JobError::NotGltf {
-            file: job.input.clone(),
-        });
-    }
+    let mut loaded = io::load_gltf(&job.input)?;
     let undecoded = loaded.document.clone();
     let decoded = loaded.decode_animations(&job.input)?;
+    loaded.check_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
+    let pointers: usize = loaded
+        .view
+        .animations
+        .iter()
+        .map(|a| a.pointers.len())
+        .sum();
     let (mut doc, mut report) = reduce(loaded.document, &loaded.view, &graph, &job.options)
         .map_err(|source| JobError::Reduce {
             file: job.input.clone(),
@@ -104,6 +106,13 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
             );
         }
     }
+    if pointers > 0 {
+        report.notes.push(format!(
+            "{pointers} KHR_animation_pointer channels (materials, lights, cameras) are kept as \
+             they are, their times and values untouched; the node channels beside them are \
+             re-keyed"
+        ));
+    }
     let mut inputs: Vec<PathBuf> = vec![job.input.clone()];
     inputs.extend(loaded.resources);
     let input_bytes = inputs
@@ -121,9 +130,14 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
 }
 
 /// The summary: per animation, keys and bytes before and after, the samplers by what became
-/// of them, the largest error and the certified bound; per node and per kept channel with
-/// `--verbose`; then the notes and the files written, with the input's size.
-pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::Result<()> {
+/// of them, the largest error and the certified bound; with `verbose`, a line per node and
+/// per kept channel (else how many were kept); then the notes and the files written, with the
+/// input's size.
+pub(super) fn print_summary(
+    out: &mut dyn Write,
+    o: &ReduceOutcome,
+    verbose: bool,
+) -> std::io::Result<()> {
     let r = &o.report;
     writeln!(
         out,
@@ -131,10 +145,7 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
         r.interpolation, r.player, r.tolerance, r.tolerance_basis
     )?;
     for a in &r.animations {
-        let name = a
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("animations[{}]", a.index));
+        let name = super::info::animation_label(a.name.as_deref(), a.index);
         writeln!(
             out,
             "  animation `{name}`: {} -> {} keys, {} -> {} bytes of animation data, largest \
@@ -152,14 +163,27 @@ pub(super) fn print_summary(out: &mut dyn Write, o: &ReduceOutcome) -> std::io::
             "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as they were",
             s.cubicspline, s.linear, s.kept
         )?;
+        if !verbose {
+            if !a.kept.is_empty() {
+                writeln!(
+                    out,
+                    "    {} nodes re-keyed, {} channel groups kept as they are (--verbose says \
+                     why)",
+                    a.nodes.len(),
+                    a.kept.len()
+                )?;
+            }
+            continue;
+        }
         for n in &a.nodes {
+            let label = n
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("nodes[{}]", n.node));
             writeln!(
                 out,
-                "    node `{}`: {} -> {} keys over its channels, certified bound {:.3e}",
-                n.name.as_deref().unwrap_or("-"),
-                n.keys_before,
-                n.keys_after,
-                n.certified_error
+                "    node `{label}`: {} -> {} keys over its channels, certified bound {:.3e}",
+                n.keys_before, n.keys_after, n.certified_error
             )?;
         }
         for k in &a.kept {
@@ -224,13 +248,9 @@ impl TryFrom<crate::cli::FitArgs> for FitJob {
 
 /// Loads, fits and writes the spec; returns the report.
 pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
-    let mut loaded = io::load(&job.input)?;
-    if loaded.source != Source::Gltf {
-        return Err(JobError::NotGltf {
-            file: job.input.clone(),
-        });
-    }
+    let mut loaded = io::load_gltf(&job.input)?;
     loaded.decode_animations(&job.input)?;
+    loaded.check_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
     let (spec, report) = crate::fit::fit(&loaded.view, &loaded.document.bin, &graph, &job.options)
         .map_err(|source| JobError::Fit {
@@ -248,22 +268,23 @@ pub fn run_fit(job: &FitJob) -> Result<crate::fit::FitReport, JobError> {
     Ok(report)
 }
 
-/// The fit's summary.
+/// The fit's summary: a line, and a note on where the knots are.
 pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::io::Result<()> {
     writeln!(
         out,
-        "fit node `{}` of animation `{}`: a degree-{} B-spline of {} control poses over {:.6} s \
-         (the animation's t = {:.6} s is the spec's 0), largest error {:.3e}, certified bound \
-         {:.3e}, tolerance {:.3e}",
+        "fit node `{}` of animation `{}`: a degree-{} B-spline of {} control poses from \
+         t = {:.3} s over {:.3} s (the spec's `start` is the animation's first key), largest \
+         error {:.3e}, certified bound {:.3e}, tolerance {:.3e} ({})",
         r.node,
         r.animation,
         r.degree,
         r.controls,
-        r.duration,
         r.start,
+        r.duration,
         r.max_error,
         r.certified_error,
-        r.tolerance
+        r.tolerance,
+        r.tolerance_basis
     )?;
     if r.knots == "keys" {
         writeln!(

@@ -236,23 +236,15 @@ pub(super) fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize
 /// f32's relative precision.
 const REST_NORM: f64 = f32::EPSILON as f64;
 
-/// Each node's rest values for animation `a` ([`node::Rest`]): `None` for a node given by a
-/// matrix, and none at all where a channel of any animation targets a JSON pointer
-/// (`KHR_animation_pointer`), which may move anything.
+/// Each node's rest values for animation `a` ([`Rest`]): `None` for a node given by a matrix.
+/// (`KHR_animation_pointer` channels that would move a node or a mesh's weights are refused
+/// when the file is read: the others leave the rest values as they are.)
 pub(super) fn rests(
     view: &GltfView,
     doc: &Document,
     graph: &SceneGraph,
     a: usize,
 ) -> Vec<Option<Rest>> {
-    let pointer = doc.array("animations").iter().any(|an| {
-        an["channels"]
-            .as_array()
-            .is_some_and(|cs| cs.iter().any(|c| c["target"]["path"] == "pointer"))
-    });
-    if pointer {
-        return vec![None; graph.nodes.len()];
-    }
     let elsewhere: std::collections::BTreeSet<(usize, &str)> = view
         .animations
         .iter()

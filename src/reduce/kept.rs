@@ -5,30 +5,7 @@ use serde::{Serialize, Serializer};
 
 use crate::bake::keys::KeyError;
 
-/// One of a node's channels, by path.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Path {
-    /// `translation`.
-    Translation,
-    /// `rotation`.
-    Rotation,
-    /// `scale`.
-    Scale,
-    /// `weights`.
-    Weights,
-}
-
-impl Path {
-    /// The name glTF writes.
-    pub fn name(self) -> &'static str {
-        match self {
-            Path::Translation => "translation",
-            Path::Rotation => "rotation",
-            Path::Scale => "scale",
-            Path::Weights => "weights",
-        }
-    }
-}
+pub use crate::io::ChannelPath as Path;
 
 /// Why channels stay (or are stored as they are).
 #[derive(Clone, Debug, PartialEq)]

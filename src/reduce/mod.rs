@@ -114,9 +114,9 @@ pub struct NodeReport {
     pub node: usize,
     /// Its name.
     pub name: Option<String>,
-    /// Keys over the channels re-keyed, before.
+    /// Keys over all of the node's channels, before.
     pub keys_before: usize,
-    /// Keys over those channels, after.
+    /// Keys over all of its channels, after.
     pub keys_after: usize,
     /// The largest deviation of the placed keys sampled, plus the exact deviations of the
     /// channels held still or thinned, in scene units.
@@ -224,6 +224,8 @@ struct AnimationPlan {
     chosen: Vec<usize>,
     keys_before: usize,
     bytes_before: usize,
+    /// Keys over each node's channels, before.
+    node_keys: std::collections::BTreeMap<usize, usize>,
     input: Vec<Channel>,
     /// Whether the animation is left as it is (not smaller as a whole).
     left: bool,
@@ -262,6 +264,7 @@ fn plan_animation(
         chosen,
         keys_before,
         bytes_before,
+        node_keys: write::keys_by_node(doc, a),
         input,
         left: false,
     })
@@ -289,10 +292,8 @@ impl AnimationPlan {
     }
 }
 
-/// What writing one animation's choices did: the nodes whose dropped channel stayed as two
-/// keys, and its samplers by what became of them.
+/// What writing one animation's choices did: its samplers by what became of them.
 struct Written {
-    stood_in: Vec<usize>,
     samplers: SamplerCounts,
 }
 
@@ -317,10 +318,10 @@ fn write_plans(
                 }
             }
         }
-        let (dropped, stood_in) = write::point_channels(&mut doc, p.index, new_samplers);
+        let (dropped, _) = write::point_channels(&mut doc, p.index, new_samplers);
         let samplers = write::sampler_counts(&doc, p.index, old);
         dropped_all.push((p.index, dropped));
-        written.push(Written { stood_in, samplers });
+        written.push(Written { samplers });
     }
     writer.finish(&mut doc);
     write::drop_samplers(&mut doc, &dropped_all);
@@ -518,6 +519,7 @@ fn report(
     let graph = files.graph;
     let mut kept = p.kept.clone();
     let mut nodes = Vec::new();
+    let after = write::keys_by_node(files.out, p.index);
     for (m, &c) in p.menus.iter().zip(&p.chosen) {
         let choice = &m.choices[c];
         if p.left {
@@ -537,10 +539,9 @@ fn report(
             if let Some(&(_, b)) = bound.nodes.iter().find(|(x, _)| *x == n.node) {
                 n.certified_error = b;
             }
-            if w.stood_in.contains(&n.node) {
-                // Its two keys, counted as the node's.
-                n.keys_after += 2;
-            }
+            // Keys over all of the node's channels.
+            n.keys_before = p.node_keys.get(&n.node).copied().unwrap_or(0);
+            n.keys_after = after.get(&n.node).copied().unwrap_or(0);
             nodes.push(n);
         }
     }

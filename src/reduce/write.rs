@@ -425,3 +425,24 @@ pub(super) fn drop_samplers(doc: &mut Document, dropped: &[(usize, Vec<usize>)])
         }
     }
 }
+
+/// Keys over each node's channels (every path) of animation `a` in `doc`.
+pub(super) fn keys_by_node(doc: &Document, a: usize) -> std::collections::BTreeMap<usize, usize> {
+    let anim = &doc.array("animations")[a];
+    let accessors = doc.array("accessors");
+    let mut out = std::collections::BTreeMap::new();
+    for ch in anim["channels"].as_array().into_iter().flatten() {
+        let (Some(node), Some(s)) = (
+            idx(&ch["target"]["node"]),
+            idx(&ch["sampler"]).and_then(|s| anim["samplers"].get(s)),
+        ) else {
+            continue;
+        };
+        let keys = idx(&s["input"])
+            .and_then(|i| accessors.get(i))
+            .and_then(|x| idx(&x["count"]))
+            .unwrap_or(0);
+        *out.entry(node).or_insert(0) += keys;
+    }
+    out
+}
