@@ -26,9 +26,9 @@ bin="$root/target/release/ratmotion"
 
 echo "== bench: pose evaluation (criterion)"
 if [ $smoke = 1 ]; then
-  (cd "$root" && cargo bench --locked --bench poses -- --warm-up-time 0.1 --measurement-time 0.2 --sample-size 10 >"$work/poses.txt")
+  (cd "$root" && cargo bench --locked --features bench --bench poses -- --warm-up-time 0.1 --measurement-time 0.2 --sample-size 10 >"$work/poses.txt")
 else
-  (cd "$root" && cargo bench --locked --bench poses >"$work/poses.txt")
+  (cd "$root" && cargo bench --locked --features bench --bench poses >"$work/poses.txt")
 fi
 
 echo "== bench: keys per tolerance and growth"

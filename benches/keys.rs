@@ -11,11 +11,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ratmotion::bake::{bake, BakeOptions, BakeReport, Interpolation, Player};
-use ratmotion::frames::FrameRate;
-use ratmotion::io::{self, write, Container, Document, Loaded};
 use ratmotion::job::placements;
-use ratmotion::spec::{AnyMotion, MotionSpec, SpecFile};
+use ratmotion::FrameRate;
+use ratmotion::{bake, BakeOptions, BakeReport, Interpolation, Player};
+use ratmotion::{write, Container, Document, Loaded};
+use ratmotion::{AnyMotion, MotionSpec, SpecFile};
 use ratmotion::{BSplineMotion, BezierMotion, Dual, Pose};
 use serde_json::json;
 
@@ -25,7 +25,7 @@ fn root() -> PathBuf {
 
 fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
     BakeOptions {
-        rotations: ratmotion::bake::Rotations::Float,
+        rotations: ratmotion::Rotations::Float,
         interpolation,
         player: Player::Gltf,
         tolerance: None,
@@ -128,7 +128,7 @@ fn bspline_spec(spans: usize) -> SpecFile {
         })
         .collect();
     let weights = vec![Dual::ONE; n];
-    let knots = ratmotion::math::bspline::uniform_knots(3, n);
+    let knots = ratmotion::uniform_knots(3, n);
     let m = BSplineMotion::try_new(&poses, &weights, 3, &knots, spans as f64 * 0.1).expect("valid");
     SpecFile {
         motions: vec![MotionSpec {
@@ -157,7 +157,7 @@ fn main() {
     let smoke = std::env::args().any(|a| a == "--smoke" || a == "--test");
     let work = root().join("bench/work");
     std::fs::create_dir_all(&work).expect("bench/work");
-    let teapot = io::load(&root().join("fixtures/teapot.obj")).expect("teapot");
+    let teapot = ratmotion::load(&root().join("fixtures/teapot.obj")).expect("teapot");
     let mut cases: Vec<(String, PathBuf)> = [
         "fig1a", "fig1b", "fig2a", "fig2b", "fig3a", "fig3b", "fig4", "fig5", "fig6",
     ]

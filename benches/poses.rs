@@ -57,7 +57,7 @@ fn bench(c: &mut Criterion) {
     let spans = 1000;
     let bs_poses = control_poses(spans + 3);
     let bs_w = weights(spans + 3);
-    let knots = ratmotion::math::bspline::uniform_knots(3, spans + 3);
+    let knots = ratmotion::uniform_knots(3, spans + 3);
     let bspline = BSplineMotion::try_new(&bs_poses, &bs_w, 3, &knots, 1.0).unwrap();
     let keys: Vec<Key> = control_poses(100)
         .into_iter()

@@ -4,7 +4,7 @@
 # exactly what was run before landing).
 # Installs cargo-fuzz from crates.io when missing; runs the stable toolchain's libFuzzer build
 # with RUSTC_BOOTSTRAP=1 (cargo fuzz needs nightly-only flags). Crashes land in
-# fuzz/artifacts/TARGET/ and fail the run; each becomes a regression test in tests/.
+# fuzz/artifacts/TARGET/ and fail the run; each becomes a regression test in tests/suite/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 mode="${1:-smoke}"

@@ -63,7 +63,7 @@ the whole model) and at least two poses:
                                 (N . T(translate) . R(rotate)): a bone turned in pose mode
 Rotations are {\"quaternion\": [x, y, z, w]}, {\"axis\": ..., \"angle_deg\" | \"angle_rad\": ...}
 or {\"euler_deg\": [x, y, z]}; `start` delays a bezier or bspline motion (seconds). The
-README's motion-spec reference has every field.";
+motion-spec reference, docs/spec.md, has every field.";
 
 /// `frames`.
 #[derive(Debug, Args)]

@@ -4,23 +4,32 @@
 //! whose control dual quaternions carry dual weights `w + eps w0`, or a C2 spline through key
 //! poses (Purwar and Ge, J. Mech. Des. 127, 2005). This crate evaluates such motions exactly
 //! (poses, derivatives, the affine control structure and exact point trajectories), reads them
-//! from a JSON motion spec, bakes them into glTF animations within a tolerance, and writes
-//! them as dense per-frame transforms and pictures.
+//! from a JSON motion spec, bakes them into glTF animations within a tolerance, re-keys the
+//! animations of existing files within a tolerance, verifies files against their motions or
+//! against each other, and samples motions frame by frame.
 //!
-//! The modules, in the order data flows through them: [`math`] (dual numbers, dual
-//! quaternions, poses, Bernstein and B-spline bases; no I/O) and [`motion`] (the [`Motion`]
-//! trait and the Bézier, B-spline and interpolating motions, the control structure) are the
-//! core; [`spec`] reads and writes the JSON motion spec; [`io`] is the only owner of glTF,
-//! reading OBJ, glTF and GLB into a [`Document`] with its validated [`GltfView`] and writing
-//! every output atomically; [`scene`] is a document's node hierarchy at rest; [`bake`](mod@bake)
-//! places motions in a document ([`bake::placement`], shared with `verify`) and keys within
-//! a tolerance; [`bound`] certifies the error between two rigid motions over every time (the
-//! exact motion and what a player draws from keys, or two played animations); [`reduce`]
-//! re-keys a file's existing animations with the same placement and bound;
-//! [`verify`](mod@verify) plays a baked file back with a player of its own and compares it
-//! with the exact motions (or with the file it was re-keyed from); [`frames`] samples motions
-//! frame by frame; [`preview`] draws pictures and plots; [`cli`] holds the command line's raw
-//! arguments and [`job`] turns them into checked jobs, runs them and prints their outcomes.
+//! Everything is at the crate's root:
+//!
+//! - **Motions**: the [`Motion`] trait (poses and their derivatives at any time) and the
+//!   [`BezierMotion`], [`BSplineMotion`] and [`InterpolatingMotion`] that implement it, built
+//!   from [`Pose`]s and [`Dual`] weights; [`point_trajectory`] and [`control_matrices`] give
+//!   the exact path of a point and the affine control structure. This core does no I/O.
+//! - **The spec**: [`SpecFile`] reads the JSON motion spec (`docs/spec.md`) into
+//!   [`MotionSpec`]s.
+//! - **Files**: [`load`] reads OBJ, glTF or GLB into a [`Loaded`] [`Document`] with its
+//!   validated [`GltfView`] and [`SceneGraph`]; [`write()`] writes one atomically.
+//! - **[`bake()`]** places motions in a document ([`Placement`]) and keys them within a
+//!   [`Tolerance`] ([`BakeOptions`], [`BakeReport`]); **[`reduce()`]** re-keys a document's own
+//!   animations ([`ReduceOptions`], [`ReduceReport`]); **[`verify()`]** and [`verify_against`]
+//!   play a file back and certify its error ([`VerifyReport`]); **[`sample_frames`]** gives the
+//!   exact poses frame by frame ([`FrameRate`], [`Frame`]).
+//!
+//! The command line's own layer, its arguments and checked jobs, is the one public module,
+//! [`job`].
+//!
+//! # Examples
+//!
+//! A motion from a spec, evaluated:
 //!
 //! ```
 //! use ratmotion::{Motion, Side, SpecFile};
@@ -35,32 +44,94 @@
 //! assert!(rate.translation.length() > 0.0);
 //! # Ok::<(), ratmotion::SpecError>(())
 //! ```
+//!
+//! The same motion baked onto the teapot and verified:
+//!
+//! ```
+//! use ratmotion::{bake, load, verify, BakeOptions, Baked, Place, Placement, SpecFile};
+//!
+//! let dir = env!("CARGO_MANIFEST_DIR");
+//! let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+//! let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+//! let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+//! let motion = &spec.motions[0].motion;
+//! let placements = [Placement {
+//!     place: Place::NewRoot,
+//!     motion,
+//!     name: Some("fig5"),
+//! }];
+//! let opts = BakeOptions::default();
+//! let (doc, report) = bake(
+//!     teapot.document,
+//!     &graph,
+//!     &placements,
+//!     "fig5",
+//!     &opts,
+//!     &mut |_| {},
+//! )?;
+//! assert!(report.certified_error <= report.tolerance);
+//!
+//! let view = ratmotion::GltfView::new(&doc)?;
+//! let baked = Baked {
+//!     view: &view,
+//!     bin: &doc.bin,
+//! };
+//! let check = verify(baked, &graph, &placements, "fig5", None, opts.player)?;
+//! assert!(check.passed());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
 
-pub mod bake;
-pub mod bound;
-pub mod cli;
-pub mod fit;
-pub mod frames;
-pub mod io;
+mod bake;
+mod bound;
+mod cli;
+mod fit;
+mod frames;
+mod io;
 pub mod job;
-pub mod math;
-pub mod measure;
-pub mod motion;
-pub mod preview;
-pub mod reduce;
-pub mod scene;
-pub mod spec;
-pub mod verify;
+mod math;
+mod measure;
+mod motion;
+mod preview;
+mod reduce;
+mod scene;
+mod spec;
+mod verify;
 
-pub use bake::{bake, BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance};
-pub use frames::FrameRate;
-pub use io::{Document, GltfView, Loaded};
+pub use math::bspline::uniform_knots;
 pub use math::dual::Dual;
 pub use math::dual_quat::DualQuat;
 pub use math::pose::{Pose, PoseDeriv};
 pub use motion::{
-    BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier,
-    Side,
+    control_matrices, point_trajectory, BSplineMotion, BezierMotion, BezierPiece,
+    InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier, RationalBezierPiece, Side,
 };
+
 pub use spec::{AnyMotion, MotionSpec, SpecError, SpecFile};
-pub use verify::{verify, VerifyReport};
+
+pub use io::{
+    from_bytes, load, write, ChannelData, ChannelValues, Container, Document, GltfView, InputError,
+    Loaded, OutputError, Source, Written,
+};
+pub use scene::SceneGraph;
+
+pub use bake::{
+    bake, BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
+    Placement, Player, Rotations, Tolerance, ToleranceError,
+};
+pub use reduce::{
+    reduce, AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts,
+};
+pub use verify::{verify, verify_against, Baked, Outcome, VerifyError, VerifyReport};
+
+pub use frames::{
+    sample as sample_frames, sample_at as sample_frames_at, Frame, FrameRate, FrameRateError,
+};
+
+/// Random motions for the unit tests' property tests: the suite's own file
+/// (`tests/suite/strategies.rs`), which names the crate `ratmotion` as the suite does.
+#[cfg(test)]
+#[path = "../tests/suite/strategies.rs"]
+mod strategies;
+#[cfg(test)]
+extern crate self as ratmotion;

@@ -8,8 +8,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Parser;
 
-use ratmotion::cli::Cli;
-use ratmotion::job::Job;
+use ratmotion::job::{Cli, Job};
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

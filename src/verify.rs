@@ -26,8 +26,6 @@ use crate::io::{ChannelError, GltfView};
 use crate::measure::playback::{mesh_nodes, played_worlds, sample_times, Worst};
 use crate::scene::{SceneError, SceneGraph};
 
-pub use crate::measure::playback::DENSE_SAMPLES;
-
 /// Why a file cannot be verified (as opposed to a verification that fails).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VerifyError {

@@ -2,14 +2,14 @@
 //! must pass. The mesh is the teapot fixture.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use ratmotion::bake::{bake, BakeOptions, Interpolation, Player, Tolerance};
-use ratmotion::verify::{verify, Baked};
+use ratmotion::{bake, BakeOptions, Interpolation, Player, Tolerance};
+use ratmotion::{verify, Baked};
 
 fuzz_target!(|data: &[u8]| {
     if data.len() < 2 {
         return;
     }
-    let Ok(spec) = ratmotion::spec::SpecFile::parse(&data[1..], std::path::Path::new("fuzz.json"))
+    let Ok(spec) = ratmotion::SpecFile::parse(&data[1..], std::path::Path::new("fuzz.json"))
     else {
         return;
     };
@@ -21,13 +21,13 @@ fuzz_target!(|data: &[u8]| {
     }) {
         return;
     }
-    let teapot = ratmotion::io::load(std::path::Path::new(concat!(
+    let teapot = ratmotion::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../fixtures/teapot.obj"
     )))
     .expect("teapot");
     let opts = BakeOptions {
-        rotations: ratmotion::bake::Rotations::Float,
+        rotations: ratmotion::Rotations::Float,
         interpolation: if data[0] & 1 == 0 {
             Interpolation::Linear
         } else {

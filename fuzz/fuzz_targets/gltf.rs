@@ -7,8 +7,8 @@
 //! whole-model bake and its verification, which must pass.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use ratmotion::bake::{bake, BakeOptions, Interpolation, Player, Tolerance};
-use ratmotion::verify::{verify, Baked};
+use ratmotion::{bake, BakeOptions, Interpolation, Player, Tolerance};
+use ratmotion::{verify, Baked};
 
 const SPEC: &str = r#"{"name": "fuzz", "kind": "bezier", "duration": 1.0, "poses": [
     {"translation": [0, 0, 0]},
@@ -17,7 +17,7 @@ const SPEC: &str = r#"{"name": "fuzz", "kind": "bezier", "duration": 1.0, "poses
 
 fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("fuzz.glb");
-    let Ok(loaded) = ratmotion::io::from_bytes(data, path) else {
+    let Ok(loaded) = ratmotion::from_bytes(data, path) else {
         return;
     };
     let bin = &loaded.document.bin;
@@ -48,12 +48,12 @@ fuzz_target!(|data: &[u8]| {
         let _ = loaded.view.triangles(bin, n);
     }
     let spec_path = std::path::Path::new("fuzz.json");
-    let spec = ratmotion::spec::SpecFile::parse(SPEC.as_bytes(), spec_path).expect("the spec");
+    let spec = ratmotion::SpecFile::parse(SPEC.as_bytes(), spec_path).expect("the spec");
     let Ok(placements) = ratmotion::job::placements(&spec, loaded.source, spec_path) else {
         return;
     };
     let opts = BakeOptions {
-        rotations: ratmotion::bake::Rotations::Float,
+        rotations: ratmotion::Rotations::Float,
         interpolation: Interpolation::Linear,
         player: Player::Gltf,
         tolerance: None,

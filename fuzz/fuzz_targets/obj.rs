@@ -6,5 +6,5 @@ fuzz_target!(|data: &[u8]| {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("fuzz.obj");
     std::fs::write(&path, data).expect("write");
-    let _ = ratmotion::io::load(&path);
+    let _ = ratmotion::load(&path);
 });

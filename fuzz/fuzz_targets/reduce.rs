@@ -7,13 +7,13 @@
 //! unproven by verify's own, never beyond).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use ratmotion::bake::{Interpolation, Player, Rotations};
-use ratmotion::reduce::{reduce, ReduceOptions};
-use ratmotion::verify::{verify_against, Baked, Outcome};
+use ratmotion::{Interpolation, Player, Rotations};
+use ratmotion::{reduce, ReduceOptions};
+use ratmotion::{verify_against, Baked, Outcome};
 
 fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("fuzz.glb");
-    let Ok(mut loaded) = ratmotion::io::from_bytes(data, path) else {
+    let Ok(mut loaded) = ratmotion::from_bytes(data, path) else {
         return;
     };
     // As the command: keys decoded, then the animations checked against the glTF rules.

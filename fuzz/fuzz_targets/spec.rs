@@ -4,7 +4,7 @@ use libfuzzer_sys::fuzz_target;
 use ratmotion::Motion;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(spec) = ratmotion::spec::SpecFile::parse(data, std::path::Path::new("fuzz.json")) {
+    if let Ok(spec) = ratmotion::SpecFile::parse(data, std::path::Path::new("fuzz.json")) {
         for m in &spec.motions {
             let (a, b) = m.motion.domain();
             let p = m.motion.pose(0.5 * (a + b));

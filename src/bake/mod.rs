@@ -46,8 +46,9 @@ impl Tolerance {
     }
 }
 
-/// How to bake.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How to bake. The default is the command line's: LINEAR keys for glTF's playback, float
+/// rotations, the default tolerance, keys placed (not one per frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BakeOptions {
     /// LINEAR or CUBICSPLINE samplers.
     pub interpolation: Interpolation,

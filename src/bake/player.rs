@@ -7,10 +7,11 @@ use glam::{DQuat, DVec3, DVec4};
 use crate::bound::{PlayedPath, RotationSegment, TranslationSegment};
 
 /// Whose playback the tolerance holds for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Player {
     /// The glTF specification (three.js, the validator's reference): LINEAR rotations by
-    /// slerp on the short arc.
+    /// slerp on the short arc. The default.
+    #[default]
     Gltf,
     /// Blender's importer: LINEAR rotations lerped component-wise, then normalized.
     Blender,
@@ -19,7 +20,7 @@ pub enum Player {
 /// How rotation key values are stored.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Rotations {
-    /// 32-bit floats.
+    /// 32-bit floats. The default.
     #[default]
     Float,
     /// Normalized signed 16-bit integers (core glTF), each key rounded (of the 16 ways) to
@@ -29,9 +30,10 @@ pub enum Rotations {
 }
 
 /// The sampler interpolation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Interpolation {
-    /// LINEAR samplers.
+    /// LINEAR samplers. The default.
+    #[default]
     Linear,
     /// CUBICSPLINE samplers with in- and out-tangents per key.
     Cubic,

@@ -48,11 +48,13 @@ pub struct RigidState {
 
 impl RigidState {
     /// Where the point `y` of the moving frame is.
+    #[cfg(test)]
     pub fn point(&self, y: DVec3) -> DVec3 {
         self.rotation * y + self.translation
     }
 
     /// The velocity of the point `y` of the moving frame.
+    #[cfg(test)]
     pub fn point_velocity(&self, y: DVec3) -> DVec3 {
         self.angular_velocity.cross(self.rotation * y) + self.velocity
     }
@@ -369,3 +371,6 @@ fn sampled_bound(
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod certified_props;

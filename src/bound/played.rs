@@ -371,16 +371,6 @@ pub struct PlayedPath {
 }
 
 impl PlayedPath {
-    /// The pieces.
-    pub fn pieces(&self) -> &[Piece] {
-        &self.pieces
-    }
-
-    /// The end of the last piece.
-    pub fn end(&self) -> f64 {
-        self.end
-    }
-
     /// The path of `pieces` (at least one, in time order) up to `end`.
     pub fn new(pieces: Vec<Piece>, end: f64) -> Self {
         let arcs = pieces.iter().map(|p| p.2.arc()).collect();

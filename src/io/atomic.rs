@@ -126,3 +126,35 @@ pub fn write_atomic(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{write_atomic, Destination};
+
+    #[test]
+    fn a_failed_write_leaves_the_previous_output_or_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.glb");
+        let fail = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
+            w.write_all(&[7u8; 100_000])?;
+            Err(std::io::Error::other("injected failure after 100000 bytes"))
+        };
+        // No previous file: none afterwards.
+        assert!(write_atomic(&Destination::File(target.clone()), &[], fail).is_err());
+        assert!(!target.exists());
+        // A previous file: intact afterwards.
+        std::fs::write(&target, b"previous").unwrap();
+        let e = write_atomic(&Destination::File(target.clone()), &[], fail).unwrap_err();
+        assert!(e.to_string().contains("injected failure"), "{e}");
+        assert_eq!(std::fs::read(&target).unwrap(), b"previous");
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 1, "no temporary file left: {names:?}");
+        // An unwritable folder is an error naming the path, not a panic.
+        let missing = dir.path().join("no/such/folder/out.glb");
+        let e = write_atomic(&Destination::File(missing), &[], |w| w.write_all(b"x")).unwrap_err();
+        assert!(e.to_string().contains("no/such/folder"), "{e}");
+    }
+}

@@ -14,10 +14,7 @@ mod obj;
 pub mod pointer;
 mod view;
 
-pub use animation_check::{
-    AnimationError, AnimationPlace, AnimationProblem, Problem as AnimationProblemKind,
-    UNIT_TOLERANCE,
-};
+pub use animation_check::{AnimationError, AnimationProblem};
 pub(crate) use atomic::same_file;
 pub use atomic::{write_atomic, Destination, OutputError};
 pub use compact::compact;
@@ -27,8 +24,8 @@ pub use gltf_read::from_bytes;
 pub use gltf_write::{bin_path, write, Container, Written};
 pub use obj::from_bytes as obj_from_bytes;
 pub use view::{
-    AccessorInfo, AnimationInfo, ChannelData, ChannelError, ChannelInfo, ChannelValues,
-    ComponentType, ElementType, GltfView, Path as ChannelPath, SamplerInterpolation, ViewError,
+    AccessorInfo, ChannelData, ChannelError, ChannelInfo, ChannelValues, ComponentType,
+    ElementType, GltfView, Path as ChannelPath, SamplerInterpolation,
 };
 
 use std::path::{Path, PathBuf};
@@ -146,8 +143,8 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// Decodes the `EXT_meshopt_compression` views that animation data reads (see
-    /// [`meshopt`]) and rebuilds the view; returns how many were decoded.
+    /// Decodes the `EXT_meshopt_compression` views that animation data reads (meshoptimizer's
+    /// decoder) and rebuilds the view; returns how many were decoded.
     pub fn decode_animations(&mut self, file: &Path) -> Result<usize, InputError> {
         let n = self.decode_keys(file)?;
         if n > 0 {

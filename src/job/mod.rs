@@ -1,6 +1,6 @@
 //! Checked jobs and their outcomes: the high-level half of the command line.
 //!
-//! Each command's parsed arguments ([`crate::cli`]) become a checked job once
+//! Each command's parsed arguments ([`Cli`], [`Command`]) become a checked job once
 //! (`TryFrom<cli::…Args>`), where every check, extension and format is decided and a flag's
 //! name is put in front of the library's message about a quantity; [`Job::run`] runs it and
 //! returns an [`Outcome`], which prints itself and gives the exit code.
@@ -34,8 +34,9 @@ pub use reparam::ReparamJob;
 pub use resume::{record_path, Record};
 pub use verify::{run_verify, run_verify_against, VerifyAgainstJob, VerifyJob};
 
+pub use crate::cli::{Cli, Command};
+
 use crate::bake::{BakeError, OptionsError, ToleranceError};
-use crate::cli::Command;
 use crate::frames::{FrameRateError, FramesError, TimesError};
 use crate::io::{InputError, OutputError};
 use crate::motion::MotionError;

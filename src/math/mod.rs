@@ -7,3 +7,6 @@ pub mod bspline;
 pub mod dual;
 pub mod dual_quat;
 pub mod pose;
+
+#[cfg(test)]
+mod bspline_props;

@@ -10,6 +10,5 @@ pub mod geometry;
 pub mod playback;
 pub mod scale_gap;
 
-pub use channels::Channel;
 pub use compare::{certify_pair, sample_pair, PairBound};
-pub use geometry::{scene_tolerance, Animated};
+pub use geometry::scene_tolerance;

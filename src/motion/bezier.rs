@@ -23,8 +23,9 @@ pub struct BezierMotion {
 }
 
 impl BezierMotion {
-    /// Builds the motion from control poses (used as given: sign choice is the caller's, see
-    /// [`super::continuous_signs`]) and their dual weights.
+    /// Builds the motion from control poses (used as given: the sign of each rotation is the
+    /// caller's choice, which the spec makes continuous unless `keep_signs`) and their dual
+    /// weights.
     ///
     /// Fails on fewer than two poses, a count mismatch, a zero real weight, a bad duration, or
     /// a `Q(t)` that vanishes anywhere on the domain.

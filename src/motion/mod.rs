@@ -16,7 +16,7 @@ mod reparam;
 pub use bezier::BezierMotion;
 pub use bspline::BSplineMotion;
 pub use control::{control_matrices, point_trajectory, RationalBezierPiece};
-pub use degeneracy::{check_nondegenerate, DEGENERACY_THRESHOLD};
+pub use degeneracy::DEGENERACY_THRESHOLD;
 pub use interpolate::{InterpolatingMotion, Key};
 pub use piecewise::{BezierPiece, PiecewiseBezier, Side};
 pub use reparam::check_lambda;
@@ -30,8 +30,8 @@ use crate::math::pose::{Pose, PoseDeriv};
 /// Why a motion cannot be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MotionError {
-    /// `Q(t)` vanishes, or comes within [`DEGENERACY_THRESHOLD`] of vanishing relative to the
-    /// weighted control quaternions there (opposite weights or opposite rotations): the
+    /// `Q(t)` vanishes, or comes within `DEGENERACY_THRESHOLD` (1e-6) of vanishing relative to
+    /// the weighted control quaternions there (opposite weights or opposite rotations): the
     /// rotation is undefined at that time.
     #[error(
         "the motion is undefined near t = {time:.6} s: |Q(t)| falls to {ratio:.1e} of the \

@@ -525,9 +525,13 @@ pub(crate) const BACKGROUND: Rgb = Rgb(250, 248, 243);
 
 impl Preview {
     /// Where a scene point lands in the picture.
+    #[cfg(test)]
     pub fn to_pixels(&self, p: DVec3) -> [f64; 2] {
         let (s, dx, dy) = self.framing;
         let q = self.camera.project(p).0;
         [s * q[0] + dx, dy - s * q[1]]
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -40,8 +40,9 @@ use allocate::{allocate, menus, Menu};
 pub(crate) use channels::{node_channels, NodeChannels};
 pub use kept::{Kept, KeptReason};
 
-/// What to re-key and how.
-#[derive(Clone, Debug)]
+/// What to re-key and how. The default is the command line's: every animation, LINEAR keys
+/// for glTF's playback, float rotations, the default tolerance.
+#[derive(Clone, Debug, Default)]
 pub struct ReduceOptions {
     /// Tolerance in scene units; `None`: 1e-4 of the scene's diagonal.
     pub tolerance: Option<f64>,

@@ -3,7 +3,7 @@
 //! A file holds one motion object, or `{"motions": [motion, ...]}`. Every error names the
 //! file, the line and column (as serde_json reports them), the field (for example
 //! `motions[1].poses[3].weight`) and what was expected. Unknown fields are errors. The field
-//! reference is in the README.
+//! reference is docs/spec.md.
 
 mod field;
 mod nodes;
@@ -17,8 +17,8 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 
 use field::FieldError;
-pub use field::{FieldPath, Segment};
-pub use nodes::{NodePoseError, NodePoses, NEEDS_SCENE};
+pub use field::FieldPath;
+pub use nodes::{NodePoses, NEEDS_SCENE};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -32,8 +32,6 @@ use crate::motion::{
 
 /// The largest spec file read.
 pub const MAX_SPEC_BYTES: u64 = 256 << 20;
-
-pub use raw::MAX_POSES;
 
 /// The default degree of B-spline and interpolating motions.
 pub const DEFAULT_DEGREE: usize = 3;
@@ -477,8 +475,8 @@ fn motion_error_field(e: &MotionError, kind: Kind) -> FieldError {
 }
 
 impl SpecFile {
-    /// Reads and checks a spec file (at most [`MAX_SPEC_BYTES`]); poses written as nodes are
-    /// refused (they need a scene: [`SpecFile::load_in`]).
+    /// Reads and checks a spec file (at most `MAX_SPEC_BYTES`, 256 MiB); poses written as
+    /// nodes are refused (they need a scene, which the command line reads them from).
     pub fn load(path: &Path) -> Result<SpecFile, SpecError> {
         Self::load_in(path, None)
     }

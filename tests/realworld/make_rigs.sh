@@ -7,7 +7,7 @@
 #                                resampled, 16-bit rotations, shared key times);
 #   walk24_gltf_transform.glb    `gltf-transform copy` of walk24.glb (every animation accessor
 #                                packed into one buffer view).
-# tests/rigs.rs derives the rest (rotations with 3 decimals, int8 and int16 rotations) following
+# tests/suite/rigs.rs derives the rest (rotations with 3 decimals, int8 and int16 rotations) following
 # the glTF specification. Expects `npm ci` to have run in tests/realworld.
 #
 #   bash tests/realworld/make_rigs.sh [DIR]

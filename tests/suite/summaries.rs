@@ -4,7 +4,7 @@
 //! case, a negative `--tolerance` that reaches the library's message, and extension errors that
 //! name what each command takes.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

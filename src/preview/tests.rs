@@ -1,15 +1,16 @@
 //! Pictures: the SVG parses and has one group per instant, the PNG puts the mesh where its
-//! projection is, and an interpolating motion's trajectory passes through its key poses.
+//! projection is, an interpolating motion's trajectory passes through its key poses, and the
+//! plotted speeds equal finite differences.
 #![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use glam::DVec3;
-use ratmotion::preview::plot::speeds;
-use ratmotion::preview::{preview, to_png, to_svg, triangles, Item, PreviewOptions};
-use ratmotion::spec::{AnyMotion, SpecFile};
-use ratmotion::Motion;
+
+use super::plot::speeds;
+use super::{preview, to_png, to_svg, triangles, Item, PreviewOptions};
+use crate::motion::Motion;
+use crate::spec::{AnyMotion, SpecFile};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -18,7 +19,7 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn teapot() -> Vec<[DVec3; 3]> {
-    let mesh = ratmotion::io::load(&fixture("teapot.obj")).unwrap();
+    let mesh = crate::io::load(&fixture("teapot.obj")).unwrap();
     triangles(&mesh.view, &mesh.document.bin).unwrap()
 }
 
@@ -193,107 +194,12 @@ fn speeds_equal_finite_differences_and_the_plot_parses() {
     // Same path, other speed (Fig. 3): the reparameterized motion is faster at the start.
     let sb = speeds(&b.motions[0].motion, p, 50);
     assert!(sb[1].linear > samples[1].linear);
-    let svg = to_svg(&ratmotion::preview::plot::plot(&[
+    let svg = to_svg(&super::plot::plot(&[
         ("a".into(), samples),
         ("b".into(), sb),
     ]));
     let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
     for id in ["linear-0", "angular-0", "linear-1", "angular-1"] {
         assert!(tree.node_by_id(id).is_some(), "{id}");
-    }
-}
-
-#[test]
-fn preview_and_plot_work_on_every_fixture_spec() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut specs: Vec<PathBuf> = std::fs::read_dir(fixture("paper"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    specs.push(fixture("hierarchy_targets.json"));
-    specs.sort();
-    for spec in &specs {
-        for (ext, extra) in [
-            ("svg", vec!["--view", "top"]),
-            (
-                "png",
-                vec!["--instants", "3", "--view", "0,1,1", "--size", "320x240"],
-            ),
-        ] {
-            let out = dir.path().join(format!("p.{ext}"));
-            let mut args = vec![
-                "preview",
-                "--motion",
-                spec.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-            ];
-            args.extend(extra);
-            let o = Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-                .args(&args)
-                .output()
-                .unwrap();
-            assert!(
-                o.status.success(),
-                "{args:?}: {}",
-                String::from_utf8_lossy(&o.stderr)
-            );
-            assert!(std::fs::metadata(&out).unwrap().len() > 1000);
-        }
-        let out = dir.path().join("plot.svg");
-        let o = Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-            .args([
-                "plot",
-                "--motion",
-                spec.to_str().unwrap(),
-                "--point",
-                "0",
-                "1",
-                "0",
-                "-o",
-                out.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    }
-    // The hierarchy as the mesh, and bad flags.
-    let out = dir.path().join("h.png");
-    let ok = Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-        .args([
-            "preview",
-            "--motion",
-            fixture("paper/fig4.json").to_str().unwrap(),
-            "--mesh",
-            fixture("hierarchy.glb").to_str().unwrap(),
-            "--compare",
-            fixture("paper/fig1a.json").to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    for (args, needle) in [
-        (vec!["--view", "sideways"], "--view"),
-        (vec!["--size", "10x10"], "--size"),
-        (vec!["--instants", "0"], "--instants"),
-    ] {
-        let out = dir.path().join("bad.png");
-        let mut a = vec![
-            "preview",
-            "--motion",
-            specs[0].to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ];
-        a.extend(args);
-        let o = Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-            .args(&a)
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2));
-        assert!(String::from_utf8_lossy(&o.stderr).contains(needle));
-        assert!(!out.exists());
     }
 }

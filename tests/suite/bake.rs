@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use ratmotion::bake::{BakeOptions, Interpolation, Player};
-use ratmotion::frames::FrameRate;
-use ratmotion::io::Container;
 use ratmotion::job::{run_bake, run_verify, BakeJob, BakeOutcome, VerifyJob};
+use ratmotion::Container;
+use ratmotion::FrameRate;
+use ratmotion::{BakeOptions, Interpolation, Player};
 use serde_json::Value;
 
 fn fixture(name: &str) -> PathBuf {
@@ -31,7 +31,7 @@ enum Mode {
 impl Mode {
     fn options(self) -> BakeOptions {
         BakeOptions {
-            rotations: ratmotion::bake::Rotations::Float,
+            rotations: ratmotion::Rotations::Float,
             interpolation: match self {
                 Mode::Cubic => Interpolation::Cubic,
                 _ => Interpolation::Linear,

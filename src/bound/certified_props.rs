@@ -1,15 +1,15 @@
-//! The certified bound (`ratmotion::bound`) against the deviation sampled 10,000 times per
+//! The certified bound against the deviation sampled 10,000 times per
 //! segment with a playback written here from the glTF specification (glam's slerp, a
 //! component-wise nlerp, the Hermite basis): on random motions of every kind, with dual
 //! weights, signs kept as given, C0 knots, and every player and interpolation, the bound is
 //! never below the dense maximum and at most 1.5 times it.
 
-mod common;
-use common::{bezier, bspline, interpolating, pose, probe_points, weight};
 use glam::{DQuat, DVec3, DVec4};
 use proptest::prelude::*;
-use ratmotion::bound::{certify, ExactPath, PlayedPath, RotationSegment, TranslationSegment};
-use ratmotion::{BezierMotion, Motion, Side};
+
+use super::{certify, ExactPath, PlayedPath, RotationSegment, TranslationSegment};
+use crate::strategies::{bezier, bspline, interpolating, pose, probe_points, weight};
+use crate::{BezierMotion, Motion, Side};
 
 #[derive(Clone, Copy, Debug)]
 enum Play {

@@ -378,7 +378,7 @@ fn bad_specs_exit_2_with_file_and_place_and_leave_no_output() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope.json"));
     // Reparam of a B-spline: written back as a bspline (an interpolating motion is what is
-    // refused: tests/cli_seam.rs).
+    // refused: tests/suite/cli_seam.rs).
     std::fs::write(
         dir.path().join("bs.json"),
         r#"{"motions": [{"kind": "bspline", "poses": [{}, {"translation": [1, 0, 0]}, {}]}]}"#,

@@ -8,7 +8,7 @@
 //! findings on each file (`fixtures/animations/validator.json`, by `validate.mjs`) are the
 //! second opinion on which files are malformed.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

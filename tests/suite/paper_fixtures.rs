@@ -1,13 +1,13 @@
 //! The configurations of the paper's figures (fixtures/paper/), each loaded and evaluated.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
 use common::pose_distance;
 use glam::DVec3;
-use ratmotion::motion::point_trajectory;
-use ratmotion::spec::{AnyMotion, SpecFile};
+use ratmotion::point_trajectory;
+use ratmotion::{AnyMotion, SpecFile};
 use ratmotion::{Dual, InterpolatingMotion, Key, Motion};
 
 const FIGURES: [&str; 9] = [

@@ -11,10 +11,10 @@ use glam::{DQuat, DVec3};
 use proptest::prelude::*;
 use serde_json::{json, Map, Value};
 
-use ratmotion::bake::{Interpolation, Player, Rotations};
-use ratmotion::io::{Document, GltfView};
-use ratmotion::reduce::{reduce, ReduceOptions};
-use ratmotion::verify::{verify_against, Baked};
+use ratmotion::{reduce, ReduceOptions};
+use ratmotion::{verify_against, Baked};
+use ratmotion::{Document, GltfView};
+use ratmotion::{Interpolation, Player, Rotations};
 
 /// How a joint's rotation keys are stored.
 #[derive(Clone, Copy, Debug)]

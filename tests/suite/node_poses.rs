@@ -2,7 +2,7 @@
 //! scene's nodes (fixtures/empties.gltf), against the same spec written out by hand from the
 //! fixture's own numbers, and the refusals.
 
-mod common;
+use crate::common;
 use common::{bin, fixture};
 
 use std::path::{Path, PathBuf};

@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glam::{DQuat, DVec3};
-use ratmotion::bake::{BakeOptions, Interpolation, Player};
-use ratmotion::frames::FrameRate;
-use ratmotion::io::{write_atomic, Container, Destination};
 use ratmotion::job::{run_bake, run_verify, BakeJob, VerifyJob};
-use ratmotion::motion::point_trajectory;
+use ratmotion::point_trajectory;
+use ratmotion::Container;
+use ratmotion::FrameRate;
+use ratmotion::{BakeOptions, Interpolation, Player};
 use ratmotion::{BezierMotion, Dual, Motion, MotionError, Pose, Side};
 use serde_json::{json, Value};
 
@@ -20,7 +20,7 @@ fn fixture(name: &str) -> PathBuf {
 
 fn options(interpolation: Interpolation, dense: Option<f64>) -> BakeOptions {
     BakeOptions {
-        rotations: ratmotion::bake::Rotations::Float,
+        rotations: ratmotion::Rotations::Float,
         interpolation,
         player: Player::Gltf,
         tolerance: None,
@@ -33,7 +33,7 @@ fn bake_verify(
     spec: &Path,
     out: &Path,
     opts: BakeOptions,
-) -> ratmotion::verify::VerifyReport {
+) -> ratmotion::VerifyReport {
     let job = BakeJob {
         input: input.to_path_buf(),
         spec: spec.to_path_buf(),
@@ -200,11 +200,11 @@ fn bezier_of_degree_30() {
     // Baked and verified.
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("deg30.json");
-    let doc = ratmotion::spec::SpecFile {
-        motions: vec![ratmotion::spec::MotionSpec {
+    let doc = ratmotion::SpecFile {
+        motions: vec![ratmotion::MotionSpec {
             name: None,
             target: None,
-            motion: ratmotion::spec::AnyMotion::Bezier(m),
+            motion: ratmotion::AnyMotion::Bezier(m),
         }],
         single: true,
         warnings: Vec::new(),
@@ -311,31 +311,4 @@ fn same_inputs_give_byte_identical_outputs_across_runs_and_threads() {
         ));
     }
     assert!(outputs.windows(2).all(|w| w[0] == w[1]));
-}
-
-#[test]
-fn a_failed_write_leaves_the_previous_output_or_none() {
-    let dir = tempfile::tempdir().unwrap();
-    let target = dir.path().join("out.glb");
-    let fail = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
-        w.write_all(&[7u8; 100_000])?;
-        Err(std::io::Error::other("injected failure after 100000 bytes"))
-    };
-    // No previous file: none afterwards.
-    assert!(write_atomic(&Destination::File(target.clone()), &[], fail).is_err());
-    assert!(!target.exists());
-    // A previous file: intact afterwards.
-    std::fs::write(&target, b"previous").unwrap();
-    let e = write_atomic(&Destination::File(target.clone()), &[], fail).unwrap_err();
-    assert!(e.to_string().contains("injected failure"), "{e}");
-    assert_eq!(std::fs::read(&target).unwrap(), b"previous");
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(names.len(), 1, "no temporary file left: {names:?}");
-    // An unwritable folder is an error naming the path, not a panic.
-    let missing = dir.path().join("no/such/folder/out.glb");
-    let e = write_atomic(&Destination::File(missing), &[], |w| w.write_all(b"x")).unwrap_err();
-    assert!(e.to_string().contains("no/such/folder"), "{e}");
 }

@@ -5,8 +5,8 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use std::path::Path;
 
 use glam::{DMat3, DQuat, DVec3};
-use ratmotion::spec::{AnyMotion, SpecError, SpecFile};
 use ratmotion::Motion;
+use ratmotion::{AnyMotion, SpecError, SpecFile};
 
 fn parse(text: &str) -> Result<SpecFile, SpecError> {
     SpecFile::parse(text.as_bytes(), Path::new("spec.json"))

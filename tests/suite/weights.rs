@@ -1,13 +1,13 @@
 //! The claims of MATH.md, "What the weights do", each as a test on several motions.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
 use common::pose_distance;
 use glam::{DQuat, DVec3};
-use ratmotion::motion::{control_matrices, point_trajectory};
-use ratmotion::spec::{AnyMotion, SpecFile};
+use ratmotion::{control_matrices, point_trajectory};
+use ratmotion::{AnyMotion, SpecFile};
 use ratmotion::{BezierMotion, Dual, Motion, MotionError, Pose};
 
 fn fixture(name: &str) -> AnyMotion {

@@ -11,7 +11,7 @@
 //! writes no more bytes than LINEAR.
 #![allow(clippy::cast_possible_truncation)]
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

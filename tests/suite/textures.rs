@@ -5,7 +5,7 @@
 //! (to GLB and to `.gltf`), `verify` and `reduce` take each, and what they write holds the
 //! images byte for byte, the textures and the extension lists as they were.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

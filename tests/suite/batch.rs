@@ -2,7 +2,7 @@
 //! the command line on its own, the line's exact shape, malformed manifests named by line,
 //! resuming, `--force`, `--shard` and `--report`.
 
-mod common;
+use crate::common;
 use common::{bin, fixture};
 
 use std::path::{Path, PathBuf};

@@ -5,7 +5,7 @@
 //! the Hermite basis play them) at dense times, at the corners of the mesh boxes.
 #![allow(clippy::cast_possible_truncation)]
 
-mod common;
+use crate::common;
 use common::{bin, fixture};
 
 use std::path::{Path, PathBuf};
@@ -1046,11 +1046,8 @@ fn short_rotations_that_round_beyond_the_tolerance_stay_floats() {
 
 /// A node's translation and rotation keys in the first animation of a loaded file, found by
 /// the node's name.
-fn keys_of(
-    loaded: &ratmotion::io::Loaded,
-    node: &str,
-) -> (Vec<f64>, Vec<DVec3>, Vec<f64>, Vec<DQuat>) {
-    use ratmotion::io::ChannelValues;
+fn keys_of(loaded: &ratmotion::Loaded, node: &str) -> (Vec<f64>, Vec<DVec3>, Vec<f64>, Vec<DQuat>) {
+    use ratmotion::ChannelValues;
     let graph = loaded.view.scene_graph(&loaded.document.bin).unwrap();
     let (mut t, mut r) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
     for (c, info) in loaded.view.animations[0].channels.iter().enumerate() {
@@ -1086,7 +1083,7 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
         &["--dense", "--fps", "60"],
     );
     let packed = fixture("meshopt/fig5_dense60_gltfpack_cc.glb");
-    let mut loaded = ratmotion::io::load(&packed).unwrap();
+    let mut loaded = ratmotion::load(&packed).unwrap();
     // Before decoding, the keys are refused by name.
     let info = &loaded.view.animations[0].channels[0];
     assert!(info.input < loaded.view.accessors.len());
@@ -1097,7 +1094,7 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
         .to_string()
         .contains("EXT_meshopt_compression"));
     assert!(loaded.decode_animations(&packed).unwrap() >= 3);
-    let original = ratmotion::io::load(&dense).unwrap();
+    let original = ratmotion::load(&dense).unwrap();
     let (t0, v0, s0, q0) = keys_of(&original, "teapot");
     let (t1, v1, s1, q1) = keys_of(&loaded, "teapot");
     assert_eq!((t1.len(), s1.len()), (t0.len(), s0.len()));
@@ -1138,7 +1135,7 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
 
 #[test]
 fn a_fitted_spec_takes_reparam_like_any_other() {
-    use ratmotion::motion::Motion;
+    use ratmotion::Motion;
     let d = dir("fit-reparam");
     let dense = d.join("dense.glb");
     bake(
@@ -1166,8 +1163,8 @@ fn a_fitted_spec_takes_reparam_like_any_other() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a = ratmotion::spec::SpecFile::load(&fitted).unwrap();
-    let b = ratmotion::spec::SpecFile::load(&slow).unwrap();
+    let a = ratmotion::SpecFile::load(&fitted).unwrap();
+    let b = ratmotion::SpecFile::load(&slow).unwrap();
     let (ma, mb) = (&a.motions[0], &b.motions[0]);
     assert_eq!(mb.target.as_deref(), Some("teapot"));
     let (t0, t1) = ma.motion.domain();
