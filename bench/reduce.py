@@ -219,6 +219,12 @@ if not smoke and shutil.which("blender"):
                            capture_output=True, text=True, env=env)
         if r.returncode == 0 and p.exists():
             inputs.append((f"Blender armature, sampled at {fps} fps", p))
+# The deep rig (issue #24): Blender's 34-joint walk sampled at every frame, as committed in
+# fixtures/rigs (tests/realworld/make_rigs.sh makes it).
+rigs = here.parent / "fixtures" / "rigs"
+for f, label in [("walk24", "Blender deep rig (34 joints), 24 fps"), ("walk60", "Blender deep rig (34 joints), 60 fps")]:
+    if (rigs / f"{f}.glb").exists() and (not smoke or f == "walk24"):
+        inputs.append((label, rigs / f"{f}.glb"))
 long_path = work / "long.glb"
 if smoke:
     long_input(long_path, nodes=5, seconds=6.0)
@@ -227,6 +233,12 @@ else:
 inputs.append(("long (60 s, 50 nodes)" if not smoke else "long (smoke: 6 s, 5 nodes)", long_path))
 
 rates = [15, 30, 60] if smoke else [10, 15, 24, 30, 60, 120, 240]
+sizes = {name: p.stat().st_size for name, p in inputs}
+
+
+def inp_size(name):
+    return sizes[name]
+
 rows = []
 faults = []
 for name, inp in inputs:
@@ -238,11 +250,11 @@ for name, inp in inputs:
 
     def record(tool, out, dt, ok_run):
         if not ok_run:
-            results.append((tool, None, None, math.inf, math.inf, math.nan, "failed", dt))
+            results.append((tool, None, None, math.inf, math.inf, math.nan, "failed", dt, None))
             return
         k, b = animation_stats(out)
         e, c, tol, outcome = against(out, inp)
-        results.append((tool, k, b, e, c, tol, outcome, dt))
+        results.append((tool, k, b, e, c, tol, outcome, dt, out.stat().st_size))
         if "floors" not in state and math.isfinite(tol):
             state["floors"] = floor.floors(inp, tol)
         floors = state.get("floors")
@@ -297,6 +309,12 @@ for name, inp in inputs:
     out = work / f"{inp.stem}_gltfpack_default.glb"
     r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km"], runs)
     record("gltfpack (default 30 Hz)", out, dt, r.returncode == 0)
+    # -af 0: no resampling (the keys as they are, 16-bit rotations, one times accessor shared by
+    # the channels with the same times, constant channels dropped): issue #24's reference.
+    out = work / f"{inp.stem}_gltfpack_af0.glb"
+    r, dt = timed([str(npx / "gltfpack"), "-i", str(inp), "-o", str(out), "-noq", "-kn", "-km", "-af", "0"],
+                  runs)
+    record("gltfpack -af 0", out, dt, r.returncode == 0)
     out = work / f"{inp.stem}_resample.glb"
     r, dt = timed([str(npx / "gltf-transform"), "resample", str(inp), str(out)], runs)
     record("gltf-transform resample", out, dt, r.returncode == 0)
@@ -313,7 +331,7 @@ for name, inp in inputs:
     for x in results:
         print("   ", x, flush=True)
 
-lines = ["# Re-keying existing animations (issue #13)", "",
+lines = ["# Re-keying existing animations (issues #13 and #24)", "",
          "Side by side in one run. Errors by `ratmotion verify OUT --against IN`: the sampled maximum "
          "and the certified bound, in scene units, against the tolerance (1e-4 of the scene's diagonal). "
          "gltfpack runs with `-noq -kn -km` (no quantization, nodes and materials kept) so that only the "
@@ -324,10 +342,10 @@ lines = ["# Re-keying existing animations (issue #13)", "",
          "input are the median of three runs of each tool.", ""]
 for name, k0, b0, results, passing, lowest, floors in rows:
     lines += [f"## {name}: {k0} keys, {b0} bytes of animation data", "",
-              "| tool | keys | bytes | sampled error | certified | tolerance | verify | time (s) |",
-              "|---|---|---|---|---|---|---|---|"]
-    for tool, k, b, e, c, tol, outcome, dt in results:
-        lines.append(f"| {tool} | {k} | {b} | {e:.3e} | {c:.3e} | {tol:.3e} | {outcome} | {dt:.2f} |")
+              "| tool | keys | bytes | file bytes | sampled error | certified | tolerance | verify | time (s) |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for tool, k, b, e, c, tol, outcome, dt, size in results:
+        lines.append(f"| {tool} | {k} | {b} | {size} | {e:.3e} | {c:.3e} | {tol:.3e} | {outcome} | {dt:.2f} |")
     lines.append("")
     lines.append(f"Lowest passing gltfpack rate: {passing if passing else 'none tried'}.")
     lines.append("")
@@ -377,6 +395,46 @@ if sums[3]:
     lines.append(f"| in total | | {sums[0] / sums[3]:.2f} | {sums[5] / sums[3]:.2f} | {sums[1] / sums[3]:.3f} | "
                  f"{sums[6] / sums[3]:.3f} | {sums[2] / sums[4]:.2f} | {sums[7] / sums[4]:.2f} | |")
 lines.append("")
+
+# Issue #24: per input, keys, animation bytes and file bytes against gltfpack -af 0 (which
+# re-keys nothing) and gltf-transform resample, with the floors; with --rotations short the
+# animation bytes at most gltfpack -af 0's on the Blender rigs and the long input.
+lines += ["## Against gltfpack -af 0 and gltf-transform resample", "",
+          "Per input: keys, bytes of animation data and the file's bytes as written, for ratmotion's "
+          "three outputs and for `gltfpack -af 0 -noq -kn -km` (the keys as they are, 16-bit "
+          "rotations, one times accessor per set of times) and `gltf-transform resample`; each ratio "
+          "is to gltfpack -af 0's figure. `verify` says whether `verify --against` certifies the "
+          "output within the tolerance. The floors are `bench/floor.py`'s (keys, and bytes with "
+          "16-bit rotations); a rig of skinned joints below moving joints has none.", "",
+          "| input | tool | keys | animation bytes | file bytes | verify |",
+          "|---|---|---|---|---|---|"]
+short_met = []
+for name, k0, b0, results, passing, lowest, floors in rows:
+    by = {x[0]: x for x in results}
+    ref = by.get("gltfpack -af 0")
+    if ref is None or ref[1] is None:
+        lines.append(f"| {name} | gltfpack -af 0 failed | | | | |")
+        continue
+    lines.append(f"| {name} | input | {k0} | {b0} | {inp_size(name)} | |")
+    for tool in ["ratmotion reduce linear", "ratmotion reduce linear --rotations short",
+                 "ratmotion reduce cubic", "gltfpack -af 0", "gltf-transform resample"]:
+        x = by.get(tool)
+        if x is None or x[1] is None:
+            lines.append(f"| | {tool} | failed | | | |")
+            continue
+        lines.append(f"| | {tool} | {x[1]} ({x[1] / ref[1]:.2f}) | {x[2]} ({x[2] / ref[2]:.2f}) | "
+                     f"{x[8]} ({x[8] / ref[8]:.2f}) | {x[6]} |")
+    if floors:
+        lines.append(f"| | floors | {floor_total(floors, 'linear')} | {bytes_floor(floors)} | | |")
+    short = by.get("ratmotion reduce linear --rotations short")
+    if short is not None and short[2] is not None and (name.startswith("Blender") or name.startswith("long")):
+        short_met.append((name, short[2], ref[2]))
+lines.append("")
+if short_met:
+    lines += ["With `--rotations short`, animation bytes against gltfpack -af 0's (target: at most 1.00 "
+              "on the Blender rigs and the long input):", ""]
+    lines += [f"- {n}: {a} against {g} bytes, {a / g:.3f}: {'met' if a <= g else 'NOT met'}" for n, a, g in short_met]
+    lines.append("")
 lines += ["## Floors checked", "",
           "Every output that `verify --against` certifies within has, on each channel given a floor, at "
           "least the floor's keys, and each of ratmotion's LINEAR outputs at least the bytes floor (a "

@@ -15,7 +15,9 @@ use std::collections::BTreeSet;
 use rayon::prelude::*;
 
 use super::channels::{linear_rotation, ranges, rest, rest_scale, scale_track, tracks, Channel};
-use super::geometry::{chain_others, chain_total, measured_corners, stretch, unscaled_reach};
+use super::geometry::{
+    chain_others, chain_total, measured_corners, rotation_points, stretch, unscaled_reach,
+};
 use super::playback::{played_worlds, sample_times, Worst};
 use super::scale_gap::gap;
 use crate::bake::Player;
@@ -146,7 +148,12 @@ fn certified(
                 linear_rotation(player),
                 (start, end),
             );
-            let corners = measured_corners(graph, n, &animated);
+            // A rotation alone (the translations alike) is measured where it is tighter.
+            let corners = if same_t {
+                rotation_points(graph, n, &animated)
+            } else {
+                measured_corners(graph, n, &animated)
+            };
             // What `room` leaves the node's own bound.
             let decide = room(n) / stretch - scale;
             let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);

@@ -168,6 +168,41 @@ pub fn measured_corners(graph: &SceneGraph, node: usize, animated: &[Animated]) 
     })
 }
 
+/// Of points symmetric about the origin, one of each pair `p`, `-p`: a rotation alone (the
+/// translation the same on both paths) moves them by `(R_a - R_b) p` and its opposite, as far.
+pub fn symmetric_half(points: &[DVec3]) -> Vec<DVec3> {
+    let mut out: Vec<DVec3> = Vec::with_capacity(points.len());
+    for &p in points {
+        if !out.iter().any(|&q| q == -p) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// The points at which `node`'s rotation alone is measured (its translation the same on both
+/// paths): one of each symmetric pair of [`measured_corners`], or, where nearer, the three
+/// axis points at `sqrt(3/2) r` for the radius `r` that everything it moves lies within. A
+/// difference of rotations moves `p` by `2 sin(a/2) |p_perp|`, `p_perp` its part across the
+/// relative rotation's axis; of the three axes one is at least `sqrt(2/3)` across any axis, so
+/// the largest deviation at those points bounds it over the whole ball of radius `r`.
+pub fn rotation_points(graph: &SceneGraph, node: usize, animated: &[Animated]) -> Vec<DVec3> {
+    let half = symmetric_half(&measured_corners(graph, node, animated));
+    let Some(c) = content_of(graph, node, animated) else {
+        return half;
+    };
+    let (_, _, s) = rest_trs(graph.nodes[node].local);
+    let s_range = animated[node].scale.unwrap_or(Aabb { min: s, max: s });
+    let s_max = s_range.min.abs().max(s_range.max.abs()).max_element();
+    let axis = 1.5f64.sqrt() * s_max * c.radius;
+    let far = half.iter().map(|p| p.length()).fold(0.0, f64::max);
+    if axis < far {
+        vec![DVec3::X * axis, DVec3::Y * axis, DVec3::Z * axis]
+    } else {
+        half
+    }
+}
+
 /// The largest sum of per-node errors `(node, error)` along a chain: a vertex below several
 /// animated nodes carries all their errors.
 pub fn chain_total(graph: &SceneGraph, errors: &[(usize, f64)]) -> f64 {

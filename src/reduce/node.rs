@@ -53,6 +53,8 @@ pub(super) struct Node<'a> {
     pub(super) label: String,
     /// The corners its translation and rotation are measured at.
     pub(super) corners: Vec<DVec3>,
+    /// The points its rotation alone is measured at.
+    pub(super) rotation_points: Vec<DVec3>,
     /// How far what it moves reaches before its scale.
     pub(super) reach_unscaled: f64,
     /// How much the nodes above stretch its errors.
@@ -324,18 +326,6 @@ fn rotations_for(n: &Node, corners: &[DVec3], tolerance: f64, kept: &mut Vec<Kep
     Rotations::Short
 }
 
-/// Of points symmetric about the origin, one of each pair `p`, `-p`: a rotation alone (the
-/// translation the same on both paths) moves them by `(R_a - R_b) p` and its opposite, as far.
-pub(super) fn symmetric_half(points: &[DVec3]) -> Vec<DVec3> {
-    let mut out: Vec<DVec3> = Vec::with_capacity(points.len());
-    for &p in points {
-        if !out.iter().any(|&q| q == -p) {
-            out.push(p);
-        }
-    }
-    out
-}
-
 /// Bytes per key of placed keys for `paths`.
 fn per_key(paths: &[Path], interpolation: Interpolation, rotations: Rotations) -> usize {
     let per = if interpolation == Interpolation::Cubic {
@@ -412,12 +402,10 @@ pub(super) fn placed(
         paths.contains(&Path::Translation),
         paths.contains(&Path::Rotation),
     );
-    let halved;
     let corners = if has_t {
         &n.corners[..]
     } else {
-        halved = symmetric_half(&n.corners);
-        &halved[..]
+        &n.rotation_points[..]
     };
     // What `kept` said before: a fall back to float rotations is not said where the input's
     // own keys stay after all.
@@ -481,7 +469,7 @@ pub(super) fn requantized(n: &Node, tolerance: f64) -> Option<Group> {
         return None;
     }
     let m = moving(n, &[Path::Rotation], Interpolation::Linear);
-    let corners = &symmetric_half(&n.corners)[..];
+    let corners = &n.rotation_points[..];
     let r = Reference {
         candidates: &m.candidates,
         path: &m.path,
@@ -722,6 +710,7 @@ pub(super) fn rekey_node(
         ch,
         label: graph.label(node),
         corners: geometry::measured_corners(graph, node, job.animated),
+        rotation_points: geometry::rotation_points(graph, node, job.animated),
         reach_unscaled: geometry::unscaled_reach(graph, node, job.animated),
         stretch,
         tolerance: share / stretch.max(1e-300),
@@ -783,7 +772,7 @@ fn off_unit_excess(n: &Node) -> f64 {
         .windows(2)
         .map(|w| crate::bound::slerp_excess(glam::DVec4::from(w[0]), glam::DVec4::from(w[1])))
         .fold(0.0, f64::max);
-    worst * reach(&symmetric_half(&n.corners))
+    worst * reach(&n.rotation_points)
 }
 
 /// How far Blender's nlerp of the node's own LINEAR rotation keys departs from their slerp at
@@ -800,15 +789,7 @@ fn nlerp_departure(n: &Node, room: f64) -> f64 {
     let rest = crate::measure::channels::rest(n.job.graph, n.node);
     let path = |l| channel_path(None, Some(&rot), rest, l, (start, end));
     let (slerp, nlerp) = (path(LinearRotation::Slerp), path(LinearRotation::Nlerp));
-    crate::bound::certify(
-        &slerp,
-        &nlerp,
-        start,
-        end,
-        &symmetric_half(&n.corners),
-        0.01 * room,
-    )
-    .bound
+    crate::bound::certify(&slerp, &nlerp, start, end, &n.rotation_points, 0.01 * room).bound
 }
 
 /// New keys for a rotation whose own keys Blender plays too far off, taken whatever the

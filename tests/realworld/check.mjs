@@ -369,6 +369,12 @@ const REDUCE_CASES = [
   // Blender's own sampled export re-keyed as it is (no bake first): held channels at the
   // bones' rest values go, as gltfpack drops them.
   { input: 'rig_sampled.glb', spec: 'own', kind: 'reduce: Blender sampled rig (its own keys)', own: true },
+  // Blender's 34-joint walk (make_rigs.sh), sampled at every frame, and gltfpack's and
+  // glTF-Transform's outputs of it (issue #24): a deep skeleton's moving channels re-keyed.
+  { input: 'walk24.glb', spec: 'own', kind: 'reduce: Blender deep rig, 24 fps', own: true },
+  { input: 'walk60.glb', spec: 'own', kind: 'reduce: Blender deep rig, 60 fps', own: true },
+  { input: 'walk24_gltfpack.glb', spec: 'own', kind: 'reduce: gltfpack of the deep rig', own: true },
+  { input: 'walk24_gltf_transform.glb', spec: 'own', kind: 'reduce: gltf-transform copy of the deep rig', own: true },
   // The dense bake compressed by the tools themselves (EXT_meshopt_compression on the keys:
   // EXPONENTIAL translations, QUATERNION rotations), which reduce decodes; three.js decodes it
   // with its own meshopt decoder. 16-bit rotations take some of the default tolerance, so the

@@ -39,6 +39,9 @@ if ! blender --background --factory-startup --python-exit-code 1 \
   exit 1
 fi
 grep '^blender_anim:' "$log"
+# The deep rig of issue #24 (34 joints, 24 and 60 fps) and gltfpack's and glTF-Transform's
+# outputs of it.
+bash "$here/make_rigs.sh" "$work" >/dev/null
 
 echo "make_inputs: gltfpack $("$bin/gltfpack" -h 2>&1 | head -n 1 | awk '{print $2}')"
 "$bin/gltfpack" -i "$work/teapot.glb" -o "$work/teapot_gltfpack.glb"
@@ -53,7 +56,7 @@ echo "make_inputs: hand-written documents"
 node "$here/handmade.mjs" "$work"
 cp "$root/fixtures/hierarchy.glb" "$work/hierarchy.glb"
 
-for f in teapot skinned morph teapot_gltfpack teapot_gltfpack_cc teapot_gt_quantize teapot_gt_meshopt \
+for f in walk24 walk60 walk24_gltfpack walk24_gltf_transform teapot skinned morph teapot_gltfpack teapot_gltfpack_cc teapot_gt_quantize teapot_gt_meshopt \
     teapot_gt_draco instancing texture_transform hierarchy; do
   [ -s "$work/$f.glb" ] || { echo "make_inputs: $f.glb was not made" >&2; exit 1; }
 done

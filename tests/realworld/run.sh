@@ -55,3 +55,6 @@ bash "$here/make_inputs.sh" "$work"
 
 echo "== realworld: baking and checking"
 node "$here/check.mjs" --root "$root" --work "$work" "$@"
+
+echo "== realworld: the deep rigs as the tools wrote them today, through tests/rigs.rs"
+(cd "$root" && RATMOTION_RIGS="$work" cargo test --locked -q --test rigs)
