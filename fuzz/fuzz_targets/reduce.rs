@@ -3,8 +3,7 @@
 //! Blender's player (by the input's length), then `verify --against` of what it wrote against
 //! the input, with the same player: re-keying never panics, what it writes is a document the
 //! view reads, and where the input passes `verify --against` itself and reduce says it is
-//! within, the output plays within the tolerance on samples (its certified bound may at most be
-//! unproven by verify's own, never beyond).
+//! within, `verify --against` certifies it within with the very bound reduce reported.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use ratmotion::bake::{Interpolation, Player, Rotations};
@@ -65,16 +64,24 @@ fuzz_target!(|data: &[u8]| {
     let Ok(v) = verify_against(out, input, &[], tolerance, player) else {
         return; // what verify --against cannot compare (another node tree): said, fine
     };
+    // One certificate (issue #24): reduce's bound is the one verify --against finds.
+    let said = report
+        .animations
+        .iter()
+        .map(|a| a.certified_error)
+        .fold(0.0, f64::max);
+    assert_eq!(
+        v.certified_error, said,
+        "reduce said certified {said}, verify --against {}",
+        v.certified_error
+    );
     assert!(
-        v.outcome != Outcome::Beyond,
-        "re-keyed beyond the tolerance: sampled {} > {} ({:?}); reduce said certified {}",
+        v.outcome == Outcome::Within,
+        "reduce said within, verify --against {:?}: sampled {} certified {} of {} ({:?})",
+        v.outcome,
         v.max_error,
+        v.certified_error,
         v.tolerance,
         v.problems,
-        report
-            .animations
-            .iter()
-            .map(|a| a.certified_error)
-            .fold(0.0, f64::max)
     );
 });
