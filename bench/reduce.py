@@ -240,12 +240,14 @@ def inp_size(name):
     return sizes[name]
 
 rows = []
+timings = []  # per input: (tool, reduce time, verify --against time) of ratmotion's outputs
 faults = []
 for name, inp in inputs:
     k0, b0 = animation_stats(inp)
     # Times on the long input (the one with a target) are medians of three runs.
     runs = 3 if inp == long_path else 1
     results = []
+    verify_times = {}  # each output's `verify --against` wall time
     state = {}  # the input's floors, once a verify has given the tolerance
 
     def record(tool, out, dt, ok_run):
@@ -253,7 +255,9 @@ for name, inp in inputs:
             results.append((tool, None, None, math.inf, math.inf, math.nan, "failed", dt, None))
             return
         k, b = animation_stats(out)
+        t = time.perf_counter()
         e, c, tol, outcome = against(out, inp)
+        verify_times[tool] = time.perf_counter() - t
         results.append((tool, k, b, e, c, tol, outcome, dt, out.stat().st_size))
         if "floors" not in state and math.isfinite(tol):
             state["floors"] = floor.floors(inp, tol)
@@ -327,6 +331,7 @@ for name, inp in inputs:
                    "--texture-compress", "false", "--prune", "false", "--weld", "false"], runs)
     record("gltf-transform optimize", out, dt, r.returncode == 0)
     rows.append((name, k0, b0, results, passing, lowest, state.get("floors", {})))
+    timings.append((name, [(x[0], x[7], verify_times.get(x[0])) for x in results if x[0].startswith("ratmotion")]))
     print(name, k0, b0, passing, flush=True)
     for x in results:
         print("   ", x, flush=True)
@@ -435,6 +440,16 @@ if short_met:
               "on the Blender rigs and the long input):", ""]
     lines += [f"- {n}: {a} against {g} bytes, {a / g:.3f}: {'met' if a <= g else 'NOT met'}" for n, a, g in short_met]
     lines.append("")
+lines += ["## `verify --against` against `reduce`", "",
+          "Wall times in seconds of each ratmotion output's `reduce` (the median of three runs on the "
+          "long input) and of one `verify --against` of it, which runs the same certification "
+          "(target: verify at most reduce's time).", "",
+          "| input | output | reduce (s) | verify --against (s) | ratio |", "|---|---|---|---|---|"]
+for name, ts in timings:
+    for tool, dt, vt in ts:
+        if vt is not None:
+            lines.append(f"| {name} | {tool.removeprefix('ratmotion reduce ')} | {dt:.2f} | {vt:.2f} | {vt / max(dt, 1e-9):.2f} |")
+lines.append("")
 lines += ["## Floors checked", "",
           "Every output that `verify --against` certifies within has, on each channel given a floor, at "
           "least the floor's keys, and each of ratmotion's LINEAR outputs at least the bytes floor (a "

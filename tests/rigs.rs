@@ -78,10 +78,12 @@ fn dead_bytes(path: &Path) -> usize {
     for a in j["accessors"].as_array().into_iter().flatten() {
         let count = at(a, "count");
         if let Some(v) = a["bufferView"].as_u64().map(|v| v as usize) {
+            // A strided (vertex) view is read `count * byteStride` long, as three.js reads it.
             let stride = views[v]["byteStride"].as_u64().map(|x| x as usize);
             let e = element(a);
-            let len = (count - 1) * stride.unwrap_or(e) + e;
-            mark(view_start(v) + at(a, "byteOffset"), len);
+            let len = stride.map_or(count * e, |s| count * s);
+            let room = at(&views[v], "byteLength").saturating_sub(at(a, "byteOffset"));
+            mark(view_start(v) + at(a, "byteOffset"), len.min(room));
         }
         if let Some(sp) = a.get("sparse") {
             let n = at(sp, "count");

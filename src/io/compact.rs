@@ -226,9 +226,13 @@ fn keeps(doc: &Document) -> Vec<Keep> {
     // Views named anywhere else (compression extensions) stay: any "bufferView" key outside
     // accessors and images counts.
     scan(&Value::Object(doc.json.clone()), &mut whole, true);
-    // Views of other buffers, or with extensions, are kept whatever reads them.
+    // Views of other buffers, or with extensions, are kept whatever reads them, and so are
+    // vertex and index views (with a `byteStride` or a `target`): players read a strided view
+    // whole (three.js makes its interleaved array of `count * byteStride` bytes, more than the
+    // last element's end).
     for (i, v) in views.iter().enumerate() {
-        if index(&v["buffer"]) != Some(0) || v.get("extensions").is_some() {
+        let gpu = v.get("byteStride").is_some() || v.get("target").is_some();
+        if index(&v["buffer"]) != Some(0) || v.get("extensions").is_some() || gpu {
             whole[i] = true;
         }
     }
