@@ -259,6 +259,137 @@ fn subtree_best(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reduce::NodeReport;
+    use crate::scene::{Local, Node};
+
+    /// A forest of `parents` (each node's parent, `None` for a root).
+    fn forest(parents: &[Option<usize>]) -> SceneGraph {
+        let nodes: Vec<Node> = (0..parents.len())
+            .map(|i| Node {
+                name: None,
+                parent: None,
+                children: (0..parents.len())
+                    .filter(|&j| parents[j] == Some(i))
+                    .collect(),
+                local: Local::Trs {
+                    t: glam::DVec3::ZERO,
+                    r: glam::DQuat::IDENTITY,
+                    s: glam::DVec3::ONE,
+                },
+                mesh_box: None,
+                skinned_mesh: false,
+                skeleton_root: None,
+                bound: Default::default(),
+            })
+            .collect();
+        let roots = (0..parents.len())
+            .filter(|&i| parents[i].is_none())
+            .collect();
+        SceneGraph::new(nodes, Some(0), vec![roots]).unwrap()
+    }
+
+    fn choice(node: usize, error: f64, saved: usize) -> Choice {
+        let rekeyed = (saved > 0).then(|| Rekeyed {
+            report: NodeReport {
+                node,
+                name: None,
+                keys_before: 0,
+                keys_after: 0,
+                max_error: error,
+                certified_error: error,
+            },
+            samplers: Vec::new(),
+            saved,
+            forced: false,
+        });
+        Choice {
+            rekeyed,
+            kept: Vec::new(),
+            error,
+        }
+    }
+
+    /// The most bytes any choice per menu saves with every root-to-leaf chain's errors, each
+    /// rounded up to the grid, within the tolerance: by trying every combination.
+    fn brute_force(graph: &SceneGraph, menus: &[Menu], tolerance: f64) -> usize {
+        let n = menus.len();
+        let mut best = 0;
+        let mut pick = vec![0usize; n];
+        loop {
+            let fits = (0..n).all(|leaf| {
+                let sum: usize = (0..n)
+                    .filter(|&i| graph.is_ancestor_or_self(menus[i].node, menus[leaf].node))
+                    .map(|i| steps(menus[i].choices[pick[i]].error, tolerance))
+                    .sum();
+                sum <= GRID
+            });
+            if fits {
+                let saved = (0..n).map(|i| menus[i].choices[pick[i]].saved()).sum();
+                best = best.max(saved);
+            }
+            // The next combination.
+            let mut k = 0;
+            while k < n {
+                pick[k] += 1;
+                if pick[k] < menus[k].choices.len() {
+                    break;
+                }
+                pick[k] = 0;
+                k += 1;
+            }
+            if k == n {
+                return best;
+            }
+        }
+    }
+
+    #[test]
+    #[allow(clippy::cast_possible_truncation)]
+    fn the_allocation_saves_what_the_best_of_every_combination_saves() {
+        // Random forests of up to 7 nodes and menus of up to 4 choices, from a fixed seed.
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        for _ in 0..300 {
+            let n = 1 + next(7) as usize;
+            let parents: Vec<Option<usize>> = (0..n)
+                .map(|i| (i > 0 && next(4) > 0).then(|| next(i as u64) as usize))
+                .collect();
+            let graph = forest(&parents);
+            let menus: Vec<Menu> = (0..n)
+                .map(|node| {
+                    let mut choices = vec![choice(node, 0.0, 0)];
+                    for _ in 0..next(4) {
+                        let error = (1 + next(600)) as f64 / 600.0;
+                        choices.push(choice(node, error, 1 + next(1000) as usize));
+                    }
+                    Menu { node, choices }
+                })
+                .collect();
+            let chosen = allocate(&graph, &menus, 1.0);
+            let saved: usize = chosen
+                .iter()
+                .zip(&menus)
+                .map(|(&c, m)| m.choices[c].saved())
+                .sum();
+            // Every chain within, and as much saved as the best combination.
+            for leaf in 0..n {
+                let sum: f64 = (0..n)
+                    .filter(|&i| graph.is_ancestor_or_self(i, leaf))
+                    .map(|i| menus[i].choices[chosen[i]].error)
+                    .sum();
+                assert!(
+                    sum <= 1.0 + 1e-12,
+                    "{parents:?}: chain to {leaf} sums {sum}"
+                );
+            }
+            assert_eq!(saved, brute_force(&graph, &menus, 1.0), "{parents:?}");
+        }
+    }
 
     #[test]
     fn ladders_reach_below_an_even_share_of_the_chain() {
