@@ -318,7 +318,7 @@ fn write_plans(
                 }
             }
         }
-        let (dropped, _) = write::point_channels(&mut doc, p.index, new_samplers);
+        let dropped = write::point_channels(&mut doc, p.index, new_samplers);
         let samplers = write::sampler_counts(&doc, p.index, old);
         dropped_all.push((p.index, dropped));
         written.push(Written { samplers });

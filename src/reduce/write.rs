@@ -263,12 +263,12 @@ pub(super) fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)])
 
 /// Points the re-keyed channels of animation `a` at their new samplers and removes those that
 /// go, but for those [`must_stay`] names, which play their two keys; returns the old samplers'
-/// indices and the nodes of the channels that stayed so.
+/// indices.
 pub(super) fn point_channels(
     doc: &mut Document,
     a: usize,
     new_samplers: Vec<(usize, Sampler)>,
-) -> (Vec<usize>, Vec<usize>) {
+) -> Vec<usize> {
     let anim = &doc.array("animations")[a];
     let samplers = anim["samplers"].as_array().cloned().unwrap_or_default();
     let channels = anim["channels"].as_array().cloned().unwrap_or_default();
@@ -288,14 +288,12 @@ pub(super) fn point_channels(
                 .or_else(|| idx(&channels[c]["sampler"]).and_then(|s| samplers.get(s).cloned()))
         })
         .collect();
-    let mut stood_in = Vec::new();
     for c in must_stay(doc, &stay, &goes) {
         let k = goes
             .iter()
             .position(|g| g.0 == c)
             .expect("a channel that may go");
         to[c] = Some(goes.remove(k).1);
-        stood_in.extend(idx(&channels[c]["target"]["node"]));
     }
     let mut dropped = Vec::new();
     let anims = doc.array_mut("animations");
@@ -321,7 +319,7 @@ pub(super) fn point_channels(
             cs.remove(c);
         }
     }
-    (dropped, stood_in)
+    dropped
 }
 
 /// Animation `a`'s samplers that its channels read, by what became of them: those from
