@@ -2142,3 +2142,30 @@ fn with_blender_s_player_rotation_keys_it_plays_too_far_off_are_re_keyed() {
     assert_eq!(r["within_tolerance"], true, "{r}");
     assert_eq!(r["animations"][0]["certified_error"], 0.0, "{r}");
 }
+
+#[test]
+fn a_vertex_view_whose_stride_is_shorter_than_its_elements_is_no_panic() {
+    // Found by fuzzing reduce: gltfpack's quantized teapot with a POSITION view's byteStride
+    // cut to 4 (its elements are 6 bytes), on which the gltf crate's reader panicked. Such
+    // positions are unreadable (the bound takes the declared bounds), never a panic.
+    let d = dir("short-stride");
+    let input =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad/short_stride_positions.glb");
+    let out = d.join("out.glb");
+    for args in [
+        vec!["info".to_string(), input.display().to_string()],
+        vec![
+            "reduce".into(),
+            input.display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+        ],
+    ] {
+        let o = bin().args(&args).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(matches!(o.status.code(), Some(0 | 2)), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{args:?}: {e}");
+    }
+    let v = against(&out, &input);
+    assert_eq!(v["outcome"], "within", "{v}");
+}

@@ -71,6 +71,12 @@ impl GltfView {
         if acc.sparse().is_some_and(|s| s.count() == 0) {
             return None;
         }
+        // A stride shorter than one element overlaps elements: invalid glTF, which the gltf
+        // crate's reader panics on (found by fuzzing reduce).
+        let element = info.element.width() * info.component.size();
+        if info.byte_stride.is_some_and(|s| s < element) {
+            return None;
+        }
         let get = |b: gltf::Buffer| (b.index() == 0).then_some(bin);
         let (c, n) = (info.component, info.normalized);
         macro_rules! read {

@@ -244,6 +244,18 @@ pub enum ChannelError {
         /// Channel index.
         channel: usize,
     },
+    /// A sampler accessor whose view's `byteStride` is shorter than one element (elements
+    /// would overlap).
+    #[error(
+        "animations[{animation}].channels[{channel}]: a sampler accessor's buffer view has a \
+         byteStride shorter than its elements"
+    )]
+    Stride {
+        /// Animation index.
+        animation: usize,
+        /// Channel index.
+        channel: usize,
+    },
     /// The output accessor has no data to read.
     #[error("animations[{animation}].channels[{channel}]: the sampler output has no data")]
     Output {
@@ -489,6 +501,15 @@ impl GltfView {
         }
         if !self.readable(info) {
             return Err(ChannelError::Kind { animation, channel });
+        }
+        // The gltf crate's readers panic on a stride shorter than an element.
+        let overlaps = |i: usize| {
+            let a = &self.accessors[i];
+            a.byte_stride
+                .is_some_and(|s| s < a.element.width() * a.component.size())
+        };
+        if overlaps(info.input) || overlaps(info.output) {
+            return Err(ChannelError::Stride { animation, channel });
         }
         let (times, outputs) = (
             self.accessors[info.input].count,

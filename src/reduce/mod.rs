@@ -362,14 +362,10 @@ fn settled(
             changed |= smaller(p, &out);
         }
         if !changed || round == ROUNDS {
-            let out_graph = out_view
-                .scene_graph(&out.bin)
-                .map_err(|e| ReduceError::Written(e.to_string()))?;
             let files = Files {
                 view,
                 graph,
                 out: &out,
-                out_graph: &out_graph,
             };
             let reports = plans
                 .iter()
@@ -498,12 +494,12 @@ fn smaller(p: &mut AnimationPlan, out: &Document) -> bool {
     true
 }
 
-/// The input and the output, as the reports read them.
+/// The input and the output, as the reports read them (the output's nodes and meshes are the
+/// input's: its hierarchy is the input's).
 struct Files<'a> {
     view: &'a GltfView,
     graph: &'a SceneGraph,
     out: &'a Document,
-    out_graph: &'a SceneGraph,
 }
 
 /// An animation's report from its plan, what writing it did and its certificate (`bound`,
@@ -546,7 +542,7 @@ fn report(
         }
     }
     let (keys_after, bytes_after) = write::sampler_totals(files.out, p.index);
-    let (worst, _) = sample_pair((graph, files.out_graph), (&p.input, played), player);
+    let (worst, _) = sample_pair((graph, graph), (&p.input, played), player);
     AnimationReport {
         index: p.index,
         name: files.view.animations[p.index].name.clone(),
