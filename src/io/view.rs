@@ -489,7 +489,7 @@ impl GltfView {
     }
 
     /// Whether channel `channel` of animation `animation` has the accessor types and counts
-    /// glTF requires ([`ChannelError::Kind`], [`ChannelError::Count`]), from the accessors'
+    /// glTF requires (`ChannelError::Kind`, `ChannelError::Count`), from the accessors'
     /// declarations alone; an empty accessor is read as no keys, and passes.
     ///
     /// # Panics

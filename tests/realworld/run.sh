@@ -56,5 +56,5 @@ bash "$here/make_inputs.sh" "$work"
 echo "== realworld: baking and checking"
 node "$here/check.mjs" --root "$root" --work "$work" "$@"
 
-echo "== realworld: the deep rigs as the tools wrote them today, through tests/rigs.rs"
-(cd "$root" && RATMOTION_RIGS="$work" cargo test --locked -q --test rigs)
+echo "== realworld: the deep rigs as the tools wrote them today, through tests/suite/rigs.rs"
+(cd "$root" && RATMOTION_RIGS="$work" cargo test --locked -q --test suite rigs::)
