@@ -99,7 +99,22 @@ pub fn validate_knots(knots: &[f64], degree: usize, controls: usize) -> Result<(
     Ok(())
 }
 
-/// The uniform clamped knot vector on `[0, 1]` for `controls` control points of degree `degree`.
+/// The uniform clamped knot vector on `[0, 1]` for `controls` control points of degree `degree`
+/// (the knots a `bspline` spec gets when it gives none).
+///
+/// `controls` must be at least `degree + 1` (a clamped B-spline needs that many).
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::uniform_knots;
+///
+/// assert_eq!(
+///     uniform_knots(2, 5),
+///     [0.0, 0.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0, 1.0, 1.0]
+/// );
+/// assert_eq!(uniform_knots(3, 4), [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
+/// ```
 pub fn uniform_knots(degree: usize, controls: usize) -> Vec<f64> {
     let spans = controls - degree;
     let mut knots = vec![0.0; degree + 1];

@@ -6,6 +6,20 @@ use std::ops::{Add, Mul, Neg, Sub};
 ///
 /// As a weight of a control dual quaternion (MATH.md), `re` is the real weight `w` that shapes
 /// path and speed and `du` is the dual weight `w0` that adds a translation vanishing at the ends.
+///
+/// # Examples
+///
+/// `eps^2 = 0`, and `recip` inverts:
+///
+/// ```
+/// use ratmotion::Dual;
+///
+/// let eps = Dual::new(0.0, 1.0);
+/// assert_eq!(eps * eps, Dual::new(0.0, 0.0));
+/// let w = Dual::new(2.0, 3.0);
+/// assert_eq!(w * w.recip(), Dual::ONE);
+/// assert_eq!(Dual::real(2.0) * 3.0, Dual::new(6.0, 0.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Dual {
     /// Real part.

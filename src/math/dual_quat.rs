@@ -35,6 +35,23 @@ pub(crate) fn pure(v: DVec3) -> DVec4 {
 }
 
 /// A homogeneous dual quaternion `real + eps dual`.
+///
+/// # Examples
+///
+/// A pose's unit dual quaternion names the same pose at any non-zero scale (the motions'
+/// controls are weighted this way):
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{Dual, DualQuat, Pose};
+///
+/// let pose = Pose::new(DQuat::from_rotation_z(0.5), DVec3::new(1.0, 2.0, 3.0));
+/// let q = DualQuat::from_pose(&pose).weighted(Dual::real(4.0));
+/// let back = q.to_pose().unwrap();
+/// assert!((back.translation - pose.translation).length() < 1e-12);
+/// assert!(back.rotation.abs_diff_eq(pose.rotation, 1e-12));
+/// assert!(DualQuat::ZERO.to_pose().is_none());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct DualQuat {
     /// The real part `Q` (carries the rotation).

@@ -3,6 +3,20 @@
 use glam::{DMat4, DQuat, DVec3};
 
 /// A rigid pose: the model point `x` goes to `rotation * x + translation`.
+///
+/// # Examples
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::Pose;
+///
+/// let quarter_turn = DQuat::from_rotation_z(std::f64::consts::FRAC_PI_2);
+/// let pose = Pose::new(quarter_turn, DVec3::new(10.0, 0.0, 0.0));
+/// let p = pose.transform_point(DVec3::X);
+/// assert!((p - DVec3::new(10.0, 1.0, 0.0)).length() < 1e-12);
+/// assert!((pose.matrix().transform_point3(DVec3::X) - p).length() < 1e-12);
+/// assert_eq!(Pose::IDENTITY.transform_point(DVec3::ONE), DVec3::ONE);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
     /// Unit rotation quaternion (either sign).
@@ -39,6 +53,22 @@ impl Pose {
 
 /// The time derivative of a pose: of the rotation quaternion's components (not an angular
 /// velocity) and of the translation, both per second.
+///
+/// # Examples
+///
+/// The derivative of the paper's Fig. 5 motion against a finite difference:
+///
+/// ```
+/// use ratmotion::{Motion, Side, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let motion = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let (t, h) = (1.2, 1e-6);
+/// let (_, d) = motion.pose_deriv(t, Side::After);
+/// let fd = (motion.pose(t + h).translation - motion.pose(t - h).translation) / (2.0 * h);
+/// assert!((d.translation - fd).length() < 1e-5 * fd.length());
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseDeriv {
     /// `d/dt` of the rotation quaternion `Q/|Q|`, component-wise, `(x, y, z, w)`.

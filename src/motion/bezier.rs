@@ -13,6 +13,32 @@ use crate::math::pose::Pose;
 /// A rational Bézier motion of degree `n = poses - 1` in dual-quaternion space (degree `2n`
 /// in its point trajectories), with the parameter `[0, 1]` mapped onto
 /// `[start, start + duration]` s (`start` 0 unless [`BezierMotion::delayed`]).
+///
+/// # Examples
+///
+/// The paper's Fig. 5 motion built from its control poses is the one its spec file gives; its
+/// dual weights add a translation that vanishes at both ends.
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{BezierMotion, Dual, Motion, Pose, SpecFile};
+///
+/// let poses = vec![
+///     Pose::IDENTITY,
+///     Pose::new(DQuat::from_rotation_z(70f64.to_radians()), DVec3::new(6.0, 9.0, 3.0)),
+///     Pose::new(DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 2.0), DVec3::new(15.0, 7.0, -3.0)),
+///     Pose::new(DQuat::from_xyzw(0.5, 0.5, 0.5, 0.5), DVec3::new(21.0, 0.0, 2.0)),
+/// ];
+/// let weights = vec![Dual::ONE, Dual::new(1.0, 3.0), Dual::new(1.0, -2.0), Dual::ONE];
+/// let m = BezierMotion::try_new(poses, weights, 3.0)?;
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let fig5 = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let d = m.pose(1.2).translation - fig5.pose(1.2).translation;
+/// assert!(d.length() < 1e-12);
+/// assert!(m.dual_weight_offset(0.0).length() < 1e-12 && m.dual_weight_offset(1.5).length() > 0.1);
+/// assert_eq!(m.delayed(1.0).domain(), (1.0, 4.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct BezierMotion {
     poses: Vec<Pose>,
@@ -27,8 +53,25 @@ impl BezierMotion {
     /// caller's choice, which the spec makes continuous unless `keep_signs`) and their dual
     /// weights.
     ///
-    /// Fails on fewer than two poses, a count mismatch, a zero real weight, a bad duration, or
-    /// a `Q(t)` that vanishes anywhere on the domain.
+    /// # Errors
+    ///
+    /// [`MotionError::TooFewPoses`] for fewer than two poses; [`MotionError::Weight`] for a
+    /// weight count that is not the pose count, or a weight whose real part is zero or which is
+    /// not finite; [`MotionError::Duration`] for a duration that is not positive and finite;
+    /// [`MotionError::Degenerate`] where `Q(t)` vanishes or nearly vanishes on the domain.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{BezierMotion, Dual, MotionError, Pose};
+    ///
+    /// let poses = vec![Pose::IDENTITY; 2];
+    /// let zero = vec![Dual::ONE, Dual::new(0.0, 1.0)];
+    /// let e = BezierMotion::try_new(poses.clone(), zero, 1.0).unwrap_err();
+    /// assert_eq!(e, MotionError::Weight { index: 1 });
+    /// let e = BezierMotion::try_new(poses, vec![Dual::ONE; 2], -1.0).unwrap_err();
+    /// assert_eq!(e, MotionError::Duration(-1.0));
+    /// ```
     pub fn try_new(
         poses: Vec<Pose>,
         weights: Vec<Dual>,

@@ -12,6 +12,27 @@ use crate::math::pose::Pose;
 /// A rational B-spline motion of degree `p` in dual-quaternion space (a NURBS motion of degree
 /// `2p`). Its knots are kept in seconds: the spec's knot domain is mapped linearly onto
 /// `[0, duration]`.
+///
+/// # Examples
+///
+/// A cubic through six control poses on uniform knots: one Bézier piece per knot span, and
+/// C2 at the interior knots:
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{uniform_knots, BSplineMotion, Dual, Motion, Pose};
+///
+/// let poses: Vec<Pose> = (0..6)
+///     .map(|i| Pose::new(DQuat::from_rotation_z(0.4 * i as f64), DVec3::new(i as f64, 0.0, 0.0)))
+///     .collect();
+/// let knots = uniform_knots(3, 6); // interior knots 1/3 and 2/3
+/// let m = BSplineMotion::try_new(&poses, &[Dual::ONE; 6], 3, &knots, 3.0)?;
+/// assert_eq!(m.curve().pieces().len(), 3);
+/// assert_eq!(m.knots()[4], 1.0); // knots in seconds
+/// assert_eq!(m.continuity_at(1.0), Some(2));
+/// assert!((m.pose(3.0).translation.x - 5.0).abs() < 1e-12);
+/// # Ok::<(), ratmotion::MotionError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct BSplineMotion {
     degree: usize,
@@ -23,6 +44,27 @@ pub struct BSplineMotion {
 impl BSplineMotion {
     /// A B-spline motion from control poses with dual weights, a knot vector (any clamped
     /// domain), and a duration onto which the knot domain is mapped.
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::Degree`] for degree 0; [`MotionError::TooFewPoses`] for fewer than
+    /// `degree + 1` poses; [`MotionError::Weight`] and [`MotionError::Duration`] as for
+    /// [`BezierMotion::try_new`]; [`MotionError::Knots`] for a knot vector that is not clamped
+    /// and non-decreasing with `poses + degree + 1` knots; [`MotionError::Degenerate`] where
+    /// `Q(t)` vanishes.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{BSplineMotion, Dual, MotionError, Pose};
+    ///
+    /// let poses = [Pose::IDENTITY; 4];
+    /// let short = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]; // 6 knots; degree 2 needs 7
+    /// let e = BSplineMotion::try_new(&poses, &[Dual::ONE; 4], 2, &short, 1.0).unwrap_err();
+    /// assert!(matches!(e, MotionError::Knots(_)));
+    /// let e = BSplineMotion::try_new(&poses, &[Dual::ONE; 4], 0, &short, 1.0).unwrap_err();
+    /// assert_eq!(e, MotionError::Degree);
+    /// ```
     pub fn try_new(
         poses: &[Pose],
         weights: &[Dual],
@@ -49,6 +91,31 @@ impl BSplineMotion {
     }
 
     /// A B-spline motion from homogeneous control dual quaternions and knots in seconds.
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::Degree`] for degree 0; [`MotionError::TooFewPoses`] for fewer than
+    /// `degree + 1` controls; [`MotionError::Knots`] for knots that do not fit;
+    /// [`MotionError::NotFinite`] for a control that is not finite;
+    /// [`MotionError::Degenerate`] where `Q(t)` vanishes.
+    ///
+    /// # Examples
+    ///
+    /// Rebuilt from another spline's controls and knots, the same motion:
+    ///
+    /// ```
+    /// use ratmotion::{BSplineMotion, Motion, SpecFile};
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig6.json");
+    /// let ratmotion::AnyMotion::Interpolate(m) = &SpecFile::load(path.as_ref())?.motions[0].motion
+    /// else {
+    ///     unreachable!("fig6 is an interpolating motion")
+    /// };
+    /// let s = m.spline();
+    /// let copy = BSplineMotion::from_controls(s.degree(), s.knots().to_vec(), s.controls().to_vec())?;
+    /// assert_eq!(copy.pose(2.0), s.pose(2.0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn from_controls(
         degree: usize,
         knots: Vec<f64>,

@@ -11,6 +11,20 @@ use crate::math::dual_quat::DualQuat;
 use crate::math::pose::Pose;
 
 /// A key pose: where the motion must be at `time`, with the dual weight of its dual quaternion.
+///
+/// # Examples
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{Dual, Key, Pose};
+///
+/// let key = Key {
+///     time: 1.5,
+///     pose: Pose::new(DQuat::from_rotation_z(0.5), DVec3::new(2.0, 0.0, 0.0)),
+///     weight: Dual::ONE,
+/// };
+/// assert_eq!(key.pose.transform_point(DVec3::ZERO), DVec3::new(2.0, 0.0, 0.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Key {
     /// Time in seconds.
@@ -25,6 +39,32 @@ pub struct Key {
 /// quaternions `P^_i` solve `sum_i N_{i,p}(t_k) P^_i = w^_k q^_k` for every key, with the key
 /// times as parameters and interior knots by averaging (The NURBS Book, Eq. 9.8). It passes
 /// through every key pose exactly, and is `C^(p-1)` (C2 for the default cubic).
+///
+/// # Examples
+///
+/// Through four keys, each met at its time:
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{Dual, InterpolatingMotion, Key, Motion, Pose};
+///
+/// let keys: Vec<Key> = [0.0, 1.0, 2.5, 4.0]
+///     .iter()
+///     .enumerate()
+///     .map(|(i, &time)| Key {
+///         time,
+///         pose: Pose::new(DQuat::from_rotation_y(0.5 * i as f64), DVec3::new(time, i as f64, 0.0)),
+///         weight: Dual::ONE,
+///     })
+///     .collect();
+/// let m = InterpolatingMotion::try_new(keys.clone(), 3)?;
+/// assert_eq!(m.domain(), (0.0, 4.0));
+/// for k in &keys {
+///     assert!((m.pose(k.time).translation - k.pose.translation).length() < 1e-12);
+/// }
+/// assert_eq!(m.spline().degree(), 3);
+/// # Ok::<(), ratmotion::MotionError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct InterpolatingMotion {
     keys: Vec<Key>,
@@ -34,6 +74,29 @@ pub struct InterpolatingMotion {
 impl InterpolatingMotion {
     /// Solves for the spline through `keys` (at least two, times strictly increasing). The
     /// degree is lowered to `keys - 1` when there are fewer keys than `degree + 1`.
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::TooFewPoses`] for fewer than two keys; [`MotionError::Degree`] for
+    /// degree 0; [`MotionError::NotFinite`] for a time that is not finite (or a solution that
+    /// is not); [`MotionError::Weight`] for a weight whose real part is zero or not finite;
+    /// [`MotionError::Times`] for times that do not increase strictly;
+    /// [`MotionError::Singular`] when the interpolation system cannot be solved;
+    /// [`MotionError::Degenerate`] where the solved spline's `Q(t)` vanishes.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{Dual, InterpolatingMotion, Key, MotionError, Pose};
+    ///
+    /// let key = |time| Key { time, pose: Pose::IDENTITY, weight: Dual::ONE };
+    /// let e = InterpolatingMotion::try_new(vec![key(0.0), key(2.0), key(1.0)], 3).unwrap_err();
+    /// assert_eq!(e, MotionError::Times { index: 2, value: 1.0, previous: 2.0 });
+    /// // Two keys: the degree falls to 1.
+    /// let line = InterpolatingMotion::try_new(vec![key(0.0), key(1.0)], 3)?;
+    /// assert_eq!(line.spline().degree(), 1);
+    /// # Ok::<(), MotionError>(())
+    /// ```
     pub fn try_new(keys: Vec<Key>, degree: usize) -> Result<Self, MotionError> {
         if keys.len() < 2 {
             return Err(MotionError::TooFewPoses {

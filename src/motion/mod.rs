@@ -28,6 +28,25 @@ use crate::math::dual_quat::{qconj, qmul, DualQuat};
 use crate::math::pose::{Pose, PoseDeriv};
 
 /// Why a motion cannot be built.
+///
+/// # Examples
+///
+/// One pose is too few; a rotation and its negative with equal weights make `Q(t)` vanish
+/// half-way:
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{BezierMotion, Dual, MotionError, Pose};
+///
+/// let one = BezierMotion::try_new(vec![Pose::IDENTITY], vec![Dual::ONE], 1.0);
+/// assert_eq!(one.unwrap_err(), MotionError::TooFewPoses { needed: 2, found: 1 });
+///
+/// let flipped = Pose::new(-DQuat::IDENTITY, DVec3::ZERO);
+/// let e = BezierMotion::try_new(vec![Pose::IDENTITY, flipped], vec![Dual::ONE; 2], 1.0);
+/// let e = e.unwrap_err();
+/// assert!(matches!(e, MotionError::Degenerate { time, .. } if (time - 0.5).abs() < 1e-3));
+/// assert!(e.to_string().contains("undefined near t = 0.5"));
+/// ```
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MotionError {
     /// `Q(t)` vanishes, or comes within `DEGENERACY_THRESHOLD` (1e-6) of vanishing relative to
@@ -132,6 +151,31 @@ fn check_controls(
 }
 
 /// A rigid-body motion over a time domain, given as a curve of homogeneous dual quaternions.
+///
+/// Implementors give [`Motion::curve`] (and [`Motion::breaks`] where they are not smooth);
+/// everything else follows from it. Baking, sampling and verification take any `Motion`.
+///
+/// # Examples
+///
+/// A two-pose Bézier motion (the identity, then 4 units along x), one pose at a time and a
+/// batch at once:
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{BezierMotion, Dual, Motion, Pose};
+///
+/// let end = Pose::new(DQuat::IDENTITY, DVec3::new(4.0, 0.0, 0.0));
+/// let m = BezierMotion::try_new(vec![Pose::IDENTITY, end], vec![Dual::ONE; 2], 2.0)?;
+/// assert_eq!(m.domain(), (0.0, 2.0));
+/// assert!((m.pose(1.0).translation.x - 2.0).abs() < 1e-12);
+/// assert_eq!(m.pose(5.0), m.pose(2.0)); // clamped to the domain
+///
+/// let times = [0.0, 0.5, 1.0, 1.5, 2.0];
+/// let mut out = [Pose::IDENTITY; 5];
+/// m.poses_into(&times, &mut out);
+/// assert!((out[4].translation - end.translation).length() < 1e-12);
+/// # Ok::<(), ratmotion::MotionError>(())
+/// ```
 pub trait Motion {
     /// The motion as Bézier pieces in time (seconds).
     fn curve(&self) -> &PiecewiseBezier;

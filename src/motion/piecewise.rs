@@ -4,6 +4,27 @@ use crate::math::bernstein;
 use crate::math::dual_quat::DualQuat;
 
 /// Which piece to use at a breakpoint between two pieces.
+///
+/// # Examples
+///
+/// At a knot of multiplicity `degree`, a B-spline motion is only C0: the velocity has a
+/// limit from each side.
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use ratmotion::{BSplineMotion, Dual, Motion, Pose, Side};
+///
+/// let corner = Pose::new(DQuat::IDENTITY, DVec3::new(1.0, 0.0, 0.0));
+/// let end = Pose::new(DQuat::IDENTITY, DVec3::new(1.0, 1.0, 0.0));
+/// let knots = [0.0, 0.0, 0.5, 1.0, 1.0];
+/// let m = BSplineMotion::try_new(&[Pose::IDENTITY, corner, end], &[Dual::ONE; 3], 1, &knots, 2.0)?;
+/// let (_, before) = m.pose_deriv(1.0, Side::Before);
+/// let (_, after) = m.pose_deriv(1.0, Side::After);
+/// assert!((before.translation - DVec3::X).length() < 1e-12);
+/// assert!((after.translation - DVec3::Y).length() < 1e-12);
+/// assert_eq!(m.breaks(0), [1.0]);
+/// # Ok::<(), ratmotion::MotionError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
     /// The piece that ends at the breakpoint (left limit).
@@ -13,6 +34,23 @@ pub enum Side {
 }
 
 /// One Bézier piece on the time interval `[start, end]` (seconds).
+///
+/// # Examples
+///
+/// A motion's pieces, evaluated on their own:
+///
+/// ```
+/// use ratmotion::{Motion, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let motion = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let piece = &motion.curve().pieces()[0];
+/// assert_eq!((piece.start, piece.end, piece.degree()), (0.0, 3.0, 3));
+/// assert_eq!(piece.local(1.5), 0.5);
+/// let (q, _dq) = piece.eval(1.5);
+/// assert_eq!(q.to_pose(), Some(motion.pose(1.5)));
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct BezierPiece {
     /// Start time.
@@ -103,6 +141,25 @@ impl BezierPiece {
 }
 
 /// Bézier pieces joined end to end in time.
+///
+/// # Examples
+///
+/// The interpolating motion of the paper's Fig. 6, a cubic B-spline through five keys, is
+/// two pieces that meet at its one interior knot:
+///
+/// ```
+/// use ratmotion::{Motion, Side, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig6.json");
+/// let curve = SpecFile::load(path.as_ref())?.motions[0].motion.curve().clone();
+/// assert_eq!(curve.domain(), (0.0, 5.0));
+/// let breaks: Vec<f64> = curve.breakpoints().collect();
+/// assert_eq!((breaks.len(), curve.pieces().len()), (1, 2));
+/// let t = breaks[0];
+/// assert_eq!(curve.piece_index(t, Side::Before), 0);
+/// assert_eq!(curve.piece_index(t, Side::After), 1);
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct PiecewiseBezier {
     pieces: Vec<BezierPiece>,

@@ -13,6 +13,31 @@ impl BezierMotion {
     /// `lambda` must be positive and finite: for a negative `lambda`, `s` runs from 0 through
     /// infinity to 1, covering the rest of the projective curve, which is another path (and
     /// the paper's identity holds only for `s` in `[0, 1]`).
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::Lambda`] for a `lambda` that is zero, negative or not finite; otherwise
+    /// the errors of [`BezierMotion::try_new`] on the new weights (a weight that overflows).
+    ///
+    /// # Examples
+    ///
+    /// The same path, reached at other times:
+    ///
+    /// ```
+    /// use ratmotion::{Motion, MotionError, SpecFile, AnyMotion};
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+    /// let AnyMotion::Bezier(m) = &SpecFile::load(path.as_ref())?.motions[0].motion else {
+    ///     unreachable!("fig5 is a bezier motion")
+    /// };
+    /// let fast = m.reparameterize(2.0)?;
+    /// let (t, lambda) = (0.4, 2.0); // normalized time
+    /// let s = t / (lambda * (1.0 - t) + t);
+    /// let d = fast.pose(3.0 * t).translation - m.pose(3.0 * s).translation;
+    /// assert!(d.length() < 1e-9);
+    /// assert_eq!(m.reparameterize(0.0).unwrap_err(), MotionError::Lambda(0.0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn reparameterize(&self, lambda: f64) -> Result<BezierMotion, MotionError> {
         check_lambda(lambda)?;
         let n = self.degree();
@@ -35,6 +60,28 @@ impl BSplineMotion {
     /// by `prod_{j=i+1}^{i+p} (lambda (1 - k_j) + k_j)` over the new knots `k_j` (real and dual
     /// parts alike). With the knots of a Bézier (`p + 1` zeros, `p + 1` ones) that is
     /// `lambda^(p-i)`, Eq. 27.
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::Lambda`] for a `lambda` that is zero, negative or not finite; otherwise
+    /// the errors of [`BSplineMotion::from_controls`] on the new controls.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{uniform_knots, BSplineMotion, Dual, Motion, MotionError, Pose};
+    /// use glam::{DQuat, DVec3};
+    ///
+    /// let poses: Vec<Pose> = (0..5)
+    ///     .map(|i| Pose::new(DQuat::from_rotation_y(0.3 * i as f64), DVec3::splat(i as f64)))
+    ///     .collect();
+    /// let m = BSplineMotion::try_new(&poses, &[Dual::ONE; 5], 3, &uniform_knots(3, 5), 2.0)?;
+    /// let slow = m.reparameterize(0.5)?;
+    /// assert_eq!(slow.domain(), m.domain());
+    /// assert!((slow.pose(2.0).translation - m.pose(2.0).translation).length() < 1e-12);
+    /// assert_eq!(m.reparameterize(-1.0).unwrap_err(), MotionError::Lambda(-1.0));
+    /// # Ok::<(), MotionError>(())
+    /// ```
     pub fn reparameterize(&self, lambda: f64) -> Result<BSplineMotion, MotionError> {
         check_lambda(lambda)?;
         let p = self.degree();
