@@ -37,6 +37,24 @@ pub const MAX_SPEC_BYTES: u64 = 256 << 20;
 pub const DEFAULT_DEGREE: usize = 3;
 
 /// A motion spec that could not be read.
+///
+/// # Examples
+///
+/// A weight of zero, named by its field, line and column:
+///
+/// ```
+/// use ratmotion::{SpecError, SpecFile};
+///
+/// let text = br#"{"kind": "bezier", "duration": 1,
+///   "poses": [{"translation": [0, 0, 0]}, {"translation": [1, 0, 0], "weight": 0}]}"#;
+/// let e = SpecFile::parse(text, "bad.json".as_ref()).unwrap_err();
+/// let SpecError::Invalid { line, field, .. } = &e else { panic!("{e}") };
+/// assert_eq!((*line, field.to_string().as_str()), (2, "poses[1].weight"));
+/// assert!(e.to_string().starts_with("bad.json:2:"), "{e}");
+///
+/// let e = SpecFile::load("no/such/spec.json".as_ref()).unwrap_err();
+/// assert!(matches!(e, SpecError::Io { .. }));
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
     /// The file could not be read.
@@ -64,7 +82,8 @@ pub enum SpecError {
 }
 
 impl SpecError {
-    /// Whether the spec has poses written as nodes and no scene was given to read them from.
+    /// Whether the spec has poses written as nodes and no scene was given to read them from
+    /// (see [`SpecFile::load_in`] for an example).
     pub fn needs_scene(&self) -> bool {
         matches!(self, SpecError::Invalid { message, .. } if message.contains(NEEDS_SCENE))
     }
@@ -104,6 +123,25 @@ thread_local! {
 }
 
 /// Any of the three kinds of motion.
+///
+/// # Examples
+///
+/// What a spec file holds, by kind; every kind is a [`Motion`]:
+///
+/// ```
+/// use ratmotion::{AnyMotion, Motion, SpecFile};
+///
+/// let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper");
+/// let fig6 = SpecFile::load(format!("{dir}/fig6.json").as_ref())?;
+/// let m = &fig6.motions[0].motion;
+/// assert!(matches!(m, AnyMotion::Interpolate(_)));
+/// assert_eq!(m.domain(), (0.0, 5.0));
+/// let fig5 = SpecFile::load(format!("{dir}/fig5.json").as_ref())?.motions.remove(0);
+/// let late = fig5.motion.delayed(2.0);
+/// assert!(matches!(late, AnyMotion::Bezier(_)));
+/// assert_eq!(late.domain(), (2.0, 5.0));
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub enum AnyMotion {
     /// A rational Bézier motion.
@@ -154,6 +192,21 @@ impl AnyMotion {
 }
 
 /// One checked motion of a spec, with its name and target.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::SpecFile;
+///
+/// let text = br#"{"motions": [
+///   {"name": "lift", "target": "Lid", "kind": "bezier", "duration": 2,
+///    "poses": [{"translation": [0, 0, 0]}, {"translation": [0, 1, 0]}]}]}"#;
+/// let spec = SpecFile::parse(text, "lift.json".as_ref())?;
+/// let lift = &spec.motions[0];
+/// assert_eq!((lift.name.as_deref(), lift.target.as_deref()), (Some("lift"), Some("Lid")));
+/// assert!(!spec.single);
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(try_from = "RawMotion")]
 pub struct MotionSpec {
@@ -166,6 +219,26 @@ pub struct MotionSpec {
 }
 
 /// A whole spec file.
+///
+/// The format is docs/spec.md's.
+///
+/// # Examples
+///
+/// A spec read, written back as JSON and read again gives the same poses:
+///
+/// ```
+/// use ratmotion::{Motion, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let spec = SpecFile::load(path.as_ref())?;
+/// assert!(spec.single && spec.warnings.is_empty());
+/// assert_eq!(spec.motions[0].name.as_deref(), Some("fig5"));
+/// let json = spec.to_json()?;
+/// let again = SpecFile::parse(json.to_string().as_bytes(), "again.json".as_ref())?;
+/// let d = again.motions[0].motion.pose(1.0).translation - spec.motions[0].motion.pose(1.0).translation;
+/// assert!(d.length() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpecFile {
     /// The motions, in file order.
@@ -477,11 +550,50 @@ fn motion_error_field(e: &MotionError, kind: Kind) -> FieldError {
 impl SpecFile {
     /// Reads and checks a spec file (at most `MAX_SPEC_BYTES`, 256 MiB); poses written as
     /// nodes are refused (they need a scene, which the command line reads them from).
+    ///
+    /// # Errors
+    ///
+    /// [`SpecError::Io`] when the file cannot be read; [`SpecError::Invalid`] when it is larger
+    /// than `MAX_SPEC_BYTES`, is not JSON, or is not a valid spec (as [`SpecFile::parse`]),
+    /// and for poses written as nodes ([`SpecError::needs_scene`] says so).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{Motion, SpecFile};
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig6.json");
+    /// let spec = SpecFile::load(path.as_ref())?;
+    /// let last = spec.motions[0].motion.pose(5.0).translation;
+    /// assert!((last - glam::DVec3::new(27.0, 3.0, -2.0)).length() < 1e-9);
+    /// # Ok::<(), ratmotion::SpecError>(())
+    /// ```
     pub fn load(path: &Path) -> Result<SpecFile, SpecError> {
         Self::load_in(path, None)
     }
 
     /// Reads and checks a spec file, reading poses written as nodes off `scene`.
+    ///
+    /// # Errors
+    ///
+    /// As [`SpecFile::load`]; with a scene, also [`SpecError::Invalid`] for a pose that names
+    /// a node the scene does not have, has twice, or holds at a scale other than 1.
+    ///
+    /// # Examples
+    ///
+    /// Without a scene, poses written as nodes are refused:
+    ///
+    /// ```
+    /// use ratmotion::SpecFile;
+    ///
+    /// let dir = tempfile::tempdir()?;
+    /// let path = dir.path().join("nodes.json");
+    /// let text = r#"{"kind": "bezier", "duration": 1, "poses": [{"node": "Lid"}, {"translation": [0, 1, 0]}]}"#;
+    /// std::fs::write(&path, text)?;
+    /// let e = SpecFile::load_in(&path, None).unwrap_err();
+    /// assert!(e.needs_scene(), "{e}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn load_in(path: &Path, scene: Option<&NodePoses>) -> Result<SpecFile, SpecError> {
         let io = |source| SpecError::Io {
             file: path.to_path_buf(),
@@ -504,6 +616,25 @@ impl SpecFile {
     }
 
     /// Parses and checks spec text; `file` names it in errors.
+    ///
+    /// # Errors
+    ///
+    /// [`SpecError::Invalid`], with the line, column and field, for text that is not JSON, an
+    /// unknown or missing field, a value of the wrong type or range, a file that mixes one
+    /// motion's fields with `motions`, an empty `motions` list, or a motion that cannot be
+    /// built (a [`MotionError`] such as a vanishing `Q(t)`, named at its field).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::SpecFile;
+    ///
+    /// let text = br#"{"kind": "bezier", "duration": 1, "speed": 2,
+    ///   "poses": [{"translation": [0, 0, 0]}, {"translation": [1, 0, 0]}]}"#;
+    /// let e = SpecFile::parse(text, "typo.json".as_ref()).unwrap_err();
+    /// assert!(e.to_string().contains("speed"), "{e}");
+    /// # Ok::<(), ratmotion::SpecError>(())
+    /// ```
     pub fn parse(bytes: &[u8], file: &Path) -> Result<SpecFile, SpecError> {
         let invalid = |line, column, field, message| SpecError::Invalid {
             file: file.to_path_buf(),
@@ -597,6 +728,25 @@ impl SpecFile {
     /// unit quaternions, weights as `[w, w0]`, B-spline knots in seconds, a `start` other
     /// than 0, `keep_signs: true` so that the signs are kept as written). Interpolating
     /// motions are refused, naming the motion.
+    ///
+    /// # Errors
+    ///
+    /// A `WriteBackError` naming the first interpolating motion.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::SpecFile;
+    ///
+    /// let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper");
+    /// let fig4 = SpecFile::load(format!("{dir}/fig4.json").as_ref())?;
+    /// let json = fig4.to_json()?;
+    /// assert_eq!(json["kind"], "bezier");
+    /// assert_eq!(json["keep_signs"], true);
+    /// let fig6 = SpecFile::load(format!("{dir}/fig6.json").as_ref())?;
+    /// assert!(fig6.to_json().unwrap_err().to_string().starts_with("motions[0]:"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn to_json(&self) -> Result<Value, WriteBackError> {
         let motions = self
             .motions
