@@ -199,6 +199,23 @@ impl Bound {
 }
 
 /// All nodes of a document and the roots of its default scene.
+///
+/// # Examples
+///
+/// The world transforms at rest of a chain of nodes:
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.glb");
+/// let file = ratmotion::load(path.as_ref())?;
+/// let graph = file.view.scene_graph(&file.document.bin)?;
+/// let hand = graph.nodes.iter().position(|n| n.name.as_deref() == Some("Hand")).unwrap();
+/// let arm = graph.nodes[hand].parent.unwrap();
+/// assert_eq!(graph.label(arm), "Arm");
+/// let local = graph.nodes[hand].local.matrix();
+/// assert!(graph.world(hand).abs_diff_eq(graph.world(arm) * local, 1e-12));
+/// assert!(graph.subtree(arm).contains(&hand));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneGraph {
     /// Nodes, by index.
@@ -223,6 +240,35 @@ impl SceneGraph {
     /// The graph of `nodes` (their `parent` fields are filled in from the children lists),
     /// with the default scene's index and every scene's roots; refuses a node with two parents
     /// or a cycle.
+    ///
+    /// # Errors
+    ///
+    /// A `SceneError` for a node that is the child of two nodes, a node that is its own
+    /// ancestor, or a scene that lists a node with a parent, or a node twice.
+    ///
+    /// # Panics
+    /// When a child index is out of range.
+    ///
+    /// # Examples
+    ///
+    /// A graph's nodes (parents cleared) rebuild it; a scene that lists a root twice is
+    /// refused:
+    ///
+    /// ```
+    /// use ratmotion::SceneGraph;
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.glb");
+    /// let file = ratmotion::load(path.as_ref())?;
+    /// let graph = file.view.scene_graph(&file.document.bin)?;
+    /// let mut nodes = graph.nodes.clone();
+    /// nodes.iter_mut().for_each(|n| n.parent = None);
+    /// let again = SceneGraph::new(nodes.clone(), graph.scene, graph.scenes.clone())?;
+    /// assert_eq!(again, graph);
+    /// let root = graph.roots[0];
+    /// let e = SceneGraph::new(nodes, Some(0), vec![vec![root, root]]).unwrap_err();
+    /// assert_eq!(e.to_string(), format!("scenes[0] lists nodes[{root}] twice"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         mut nodes: Vec<Node>,
         scene: Option<usize>,

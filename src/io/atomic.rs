@@ -7,6 +7,20 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// Why an output could not be written.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{load, write, Container, OutputError};
+///
+/// let input = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// let doc = load(input.as_ref())?.document;
+/// let e = write(doc.clone(), input.as_ref(), Container::Glb, &[input.as_ref()]).unwrap_err();
+/// assert!(matches!(e, OutputError::SameAsInput { .. }));
+/// let e = write(doc, "no/such/folder/rig.glb".as_ref(), Container::Glb, &[]).unwrap_err();
+/// assert_eq!(e.to_string(), "no/such/folder: the output folder does not exist");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The output path names one of the inputs.

@@ -9,6 +9,24 @@ use serde_json::{json, Map, Value};
 /// views are re-pointed, their data kept byte for byte) and moves images stored in files into
 /// it, so that the document can be written as GLB or as `.gltf` with one `.bin` or a data
 /// URI. The only other buffers are `EXT_meshopt_compression` fallbacks, which hold no data.
+///
+/// # Examples
+///
+/// A document made by hand (one node, no mesh), validated and read as a scene:
+///
+/// ```
+/// use ratmotion::{Document, GltfView};
+/// use serde_json::json;
+///
+/// let mut doc = Document::new("an example");
+/// let node = doc.push("nodes", json!({"name": "Empty", "translation": [1.0, 2.0, 3.0]}));
+/// doc.push("scenes", json!({"nodes": [node]}));
+/// doc.json.insert("scene".into(), json!(0));
+/// let graph = GltfView::new(&doc)?.scene_graph(&doc.bin)?;
+/// assert_eq!(graph.roots, [0]);
+/// assert_eq!(graph.world(0).w_axis.truncate(), glam::DVec3::new(1.0, 2.0, 3.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Document {
     /// The JSON root object.

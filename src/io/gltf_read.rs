@@ -113,6 +113,29 @@ pub(crate) fn split_glb<'a>(
 }
 
 /// Parses glTF JSON or GLB bytes; `file` names the document and is the base of relative URIs.
+///
+/// # Errors
+///
+/// [`InputError::Glb`] for a malformed GLB container (with the byte offset);
+/// [`InputError::Gltf`] for JSON that is not a valid glTF document (with its JSON path where
+/// known); [`InputError::Resource`] for a buffer or image URI that cannot be read;
+/// [`InputError::UnknownExtension`] for a required extension ratmotion does not know;
+/// [`InputError::Meshopt`] for compressed data it cannot decode.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{from_bytes, InputError};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// let rig = from_bytes(&std::fs::read(path)?, path.as_ref())?;
+/// assert_eq!(rig.view.animations[0].name.as_deref(), Some("Nod"));
+///
+/// let text = br#"{"asset": {"version": "2.0"}, "extensionsRequired": ["EXT_warp"]}"#;
+/// let e = from_bytes(text, "warp.gltf".as_ref()).unwrap_err();
+/// assert!(matches!(e, InputError::UnknownExtension { ref name, .. } if name == "EXT_warp"), "{e}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Loaded, InputError> {
     from_vec(bytes.to_vec(), file)
 }

@@ -8,6 +8,24 @@ use super::atomic::{write_atomic, Destination, OutputError};
 use super::Document;
 
 /// The output container, from the output's extension.
+///
+/// # Examples
+///
+/// `.gltf` with a `.bin` beside it writes two files, a data URI one:
+///
+/// ```
+/// use ratmotion::{load, write, Container};
+///
+/// let dir = tempfile::tempdir()?;
+/// let input = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/teapot.obj");
+/// let doc = load(input.as_ref())?.document;
+/// let split = write(doc.clone(), &dir.path().join("t.gltf"), Container::Gltf, &[])?;
+/// assert!(split.files.iter().any(|(p, _)| p.ends_with("t.bin")));
+/// assert_eq!(split.files.len(), 2);
+/// let one = write(doc, &dir.path().join("u.gltf"), Container::GltfEmbedded, &[])?;
+/// assert_eq!(one.files.len(), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Container {
     /// Binary glTF.
@@ -19,6 +37,19 @@ pub enum Container {
 }
 
 /// What was written.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{load, write, Container};
+///
+/// let dir = tempfile::tempdir()?;
+/// let out = dir.path().join("rig.glb");
+/// let rig = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb").as_ref())?;
+/// let written = write(rig.document, &out, Container::Glb, &[])?;
+/// assert_eq!(written.files, [(out.clone(), std::fs::metadata(&out)?.len())]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Written {
     /// Files written, with their sizes in bytes.
@@ -32,6 +63,29 @@ pub fn bin_path(gltf: &Path) -> PathBuf {
 
 /// Serializes the document into the container and writes it (atomically, file by file: the
 /// `.bin` first, then the `.gltf` that names it). `inputs` are never overwritten.
+///
+/// # Errors
+///
+/// [`OutputError::SameAsInput`] when `path` (or the `.bin` beside it) is one of `inputs`;
+/// [`OutputError::NoFolder`] when the folder it goes in does not exist; [`OutputError::Io`]
+/// when a step of the write fails (the target is then left as it was), or a GLB would exceed
+/// 4 GiB.
+///
+/// # Examples
+///
+/// A document written as GLB loads back with its nodes:
+///
+/// ```
+/// use ratmotion::{load, write, Container};
+///
+/// let dir = tempfile::tempdir()?;
+/// let out = dir.path().join("hierarchy.glb");
+/// let input = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf").as_ref())?;
+/// let nodes = input.document.array("nodes").len();
+/// write(input.document, &out, Container::Glb, &[])?;
+/// assert_eq!(load(&out)?.document.array("nodes").len(), nodes);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn write(
     mut doc: Document,
     path: &Path,

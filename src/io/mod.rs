@@ -31,6 +31,23 @@ pub use view::{
 use std::path::{Path, PathBuf};
 
 /// Why an input file could not be used.
+///
+/// Every variant names the file; [`InputError::Animation`] names the animation, channel and
+/// key too.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{from_bytes, load, InputError};
+///
+/// let e = load("model.stl".as_ref()).unwrap_err();
+/// assert!(matches!(e, InputError::Extension { .. }));
+/// assert_eq!(e.to_string(), "model.stl: unknown input type; expected .obj, .gltf or .glb");
+///
+/// let e = from_bytes(b"glTF\x02\0\0\0", "cut.glb".as_ref()).unwrap_err();
+/// assert!(matches!(e, InputError::Glb { .. }), "{e}");
+/// assert!(e.to_string().starts_with("cut.glb: byte "), "{e}");
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
     /// The file could not be read.
@@ -113,6 +130,22 @@ pub enum InputError {
 }
 
 /// What kind of file a document came from.
+///
+/// # Examples
+///
+/// An OBJ's objects hang from one new root node:
+///
+/// ```
+/// use ratmotion::{load, Source};
+///
+/// let teapot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/teapot.obj").as_ref())?;
+/// let Source::Obj { root } = teapot.source else { panic!("an OBJ") };
+/// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// assert_eq!(graph.roots, [root]);
+/// let gltf = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.glb").as_ref())?;
+/// assert_eq!(gltf.source, Source::Gltf);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Source {
     /// An OBJ file: every object is a child of one root node, this one.
@@ -125,6 +158,23 @@ pub enum Source {
 }
 
 /// A loaded input: the document, its typed view and the warnings met while loading it.
+///
+/// # Examples
+///
+/// A `.gltf` with its buffer in a `.bin` beside it: the buffer's 2016 bytes are read into
+/// the document's one buffer (with the images of files, if any), and the `.bin` is listed
+/// among the resources:
+///
+/// ```
+/// use ratmotion::load;
+///
+/// let loaded = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf").as_ref())?;
+/// assert!(loaded.warnings.is_empty());
+/// assert!(loaded.resources.iter().any(|r| r.ends_with("hierarchy.bin")));
+/// assert!(loaded.document.bin.len() >= 2016);
+/// assert_eq!(loaded.view.animations[0].name.as_deref(), Some("Slide"));
+/// # Ok::<(), ratmotion::InputError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Loaded {
     /// The document.
@@ -145,6 +195,27 @@ pub struct Loaded {
 impl Loaded {
     /// Decodes the `EXT_meshopt_compression` views that animation data reads (meshoptimizer's
     /// decoder) and rebuilds the view; returns how many were decoded.
+    ///
+    /// # Errors
+    ///
+    /// [`InputError::Meshopt`] for a compressed view that cannot be decoded;
+    /// [`InputError::Gltf`] if the decoded document's view cannot be made.
+    ///
+    /// # Examples
+    ///
+    /// gltfpack's compressed keys can be read once decoded:
+    ///
+    /// ```
+    /// use ratmotion::load;
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
+    /// let mut packed = load(path.as_ref())?;
+    /// assert!(packed.view.channel_data(&packed.document.bin, 0, 0).is_err());
+    /// assert!(packed.decode_animations(path.as_ref())? >= 3);
+    /// let keys = packed.view.channel_data(&packed.document.bin, 0, 0)?;
+    /// assert_eq!(keys.times.len(), 181); // 3 s at 60 frames per second
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn decode_animations(&mut self, file: &Path) -> Result<usize, InputError> {
         let n = self.decode_keys(file)?;
         if n > 0 {
@@ -155,6 +226,15 @@ impl Loaded {
 
     /// Every problem of the file's animations against the glTF rules (at most one per
     /// channel), for a listing (`info`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+    /// let rig = ratmotion::load(path.as_ref())?;
+    /// assert!(rig.animation_problems().is_empty());
+    /// # Ok::<(), ratmotion::InputError>(())
+    /// ```
     pub fn animation_problems(&self) -> Vec<AnimationProblem> {
         animation_check::problems(
             &self.view,
@@ -167,6 +247,32 @@ impl Loaded {
     /// The file's animations against the glTF rules: the first problem, as an error naming
     /// `file`, for the commands that play them (keys compressed with
     /// `EXT_meshopt_compression` are read once decoded: see [`Loaded::decode_animations`]).
+    ///
+    /// # Errors
+    ///
+    /// [`InputError::Animation`] with the first problem: its animation, channel and key (key
+    /// times that do not increase, rotations off unit length, accessor types or counts that
+    /// do not fit the path, and so on).
+    ///
+    /// # Examples
+    ///
+    /// A translation sampler whose output is the key times (scalars, not vectors), named by
+    /// its place:
+    ///
+    /// ```
+    /// use ratmotion::from_bytes;
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf");
+    /// let mut json: serde_json::Value = serde_json::from_slice(&std::fs::read(path)?)?;
+    /// from_bytes(&serde_json::to_vec(&json)?, path.as_ref())?.check_animations(path.as_ref())?;
+    ///
+    /// let sampler = &mut json["animations"][0]["samplers"][0];
+    /// sampler["output"] = sampler["input"].clone();
+    /// let bad = from_bytes(&serde_json::to_vec(&json)?, path.as_ref())?;
+    /// let e = bad.check_animations(path.as_ref()).unwrap_err();
+    /// assert!(e.to_string().contains("animations[0].channels[0]"), "{e}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn check_animations(&self, file: &Path) -> Result<(), InputError> {
         match self.animation_problems().into_iter().next() {
             None => Ok(()),
@@ -197,6 +303,23 @@ impl Loaded {
     /// The node hierarchy at rest, with the mesh boxes; `file` names the document in errors.
     /// Geometry compressed with `EXT_meshopt_compression` is read from a decoded copy (the
     /// document itself is not changed).
+    ///
+    /// # Errors
+    ///
+    /// [`InputError::Gltf`] for nodes that do not form a forest (a node with two parents, a
+    /// cycle, a scene that lists a child or a node twice) or compressed geometry whose view
+    /// cannot be made.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+    /// let rig = ratmotion::load(path.as_ref())?;
+    /// let graph = rig.scene_graph(path.as_ref())?;
+    /// let head = graph.nodes.iter().position(|n| n.name.as_deref() == Some("Head")).unwrap();
+    /// assert_eq!(graph.label(graph.nodes[head].parent.unwrap()), "Neck");
+    /// # Ok::<(), ratmotion::InputError>(())
+    /// ```
     pub fn scene_graph(&self, file: &Path) -> Result<crate::scene::SceneGraph, InputError> {
         let err = |e: String| InputError::Gltf {
             file: file.to_path_buf(),
@@ -217,6 +340,20 @@ impl Loaded {
     /// Decodes the views animation data reads (as [`Loaded::decode_animations`], an error
     /// where one cannot be), then every other `EXT_meshopt_compression` view it can, geometry
     /// too, and rebuilds the view: for reading only (verify), never for writing.
+    ///
+    /// # Errors
+    ///
+    /// As [`Loaded::decode_animations`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
+    /// let mut packed = ratmotion::load(path.as_ref())?;
+    /// let mut keys_only = packed.clone();
+    /// assert!(packed.decode_all(path.as_ref())? > keys_only.decode_animations(path.as_ref())?);
+    /// # Ok::<(), ratmotion::InputError>(())
+    /// ```
     pub fn decode_all(&mut self, file: &Path) -> Result<usize, InputError> {
         let n = self.decode_keys(file)? + meshopt::decode_all_views(&mut self.document);
         if n > 0 {
@@ -226,7 +363,27 @@ impl Loaded {
     }
 }
 
-/// Loads `.obj`, `.gltf` or `.glb` by extension.
+/// Loads `.obj`, `.gltf` or `.glb` by extension (compared without regard to case).
+///
+/// # Errors
+///
+/// [`InputError::Extension`] for any other extension; [`InputError::Read`] when the file
+/// cannot be read; [`InputError::Obj`] for an OBJ that cannot be parsed; for glTF, the errors
+/// of [`from_bytes`] and [`InputError::Resource`] for a buffer or image file it names that
+/// cannot be read.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{load, InputError};
+///
+/// let teapot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/teapot.obj").as_ref())?;
+/// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// assert_eq!(graph.nodes.len(), 7); // the root and the six objects
+/// let e = load("no/such/teapot.obj".as_ref()).unwrap_err();
+/// assert!(matches!(e, InputError::Read { .. }));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
     match Extension::of(path) {
         Some(Extension::Obj) => obj::load(path),

@@ -175,6 +175,24 @@ pub struct AnimationInfo {
 }
 
 /// A channel's values, widened to f64 (integer rotations dequantized).
+///
+/// # Examples
+///
+/// 8-bit rotations, read back as unit quaternions:
+///
+/// ```
+/// use ratmotion::{load, ChannelValues};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/int8_rotation.gltf");
+/// let file = load(path.as_ref())?;
+/// let anim = &file.view.animations[0];
+/// let c = anim.channels.iter().position(|c| c.path.name() == "rotation").unwrap();
+/// let data = file.view.channel_data(&file.document.bin, 0, c)?;
+/// let ChannelValues::Rotation(q) = &data.values else { panic!("a rotation") };
+/// assert_eq!(data.values.path_name(), "rotation");
+/// assert!(q.iter().all(|q| (q.length() - 1.0).abs() < 0.02));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub enum ChannelValues {
     /// Translations.
@@ -214,6 +232,18 @@ impl ChannelValues {
 }
 
 /// A channel's key times and values.
+///
+/// # Examples
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf");
+/// let file = ratmotion::load(path.as_ref())?;
+/// let slide = file.view.channel_data(&file.document.bin, 0, 0)?;
+/// assert_eq!(slide.times.len(), 3);
+/// assert_eq!(slide.values.len(), 3); // LINEAR: one value per key
+/// assert!(slide.times.windows(2).all(|w| w[0] < w[1]));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelData {
     /// Key times in seconds, as stored (f32, widened).
@@ -299,6 +329,21 @@ pub enum ChannelError {
 }
 
 /// The typed view of a validated document.
+///
+/// # Examples
+///
+/// The accessors and animations as declared:
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// let rig = ratmotion::load(path.as_ref())?;
+/// let nod = &rig.view.animations[0];
+/// assert_eq!((nod.name.as_deref(), nod.channels.len()), (Some("Nod"), 9));
+/// let times = &rig.view.accessors[nod.channels[0].input];
+/// assert_eq!(times.count, 24);
+/// assert_eq!(rig.view.key_times(&rig.document.bin, times.index).len(), 24);
+/// # Ok::<(), ratmotion::InputError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct GltfView {
     pub(super) gltf: gltf::Document,
@@ -314,6 +359,25 @@ pub struct GltfView {
 
 impl GltfView {
     /// Validates the document's JSON with the gltf crate and makes the view.
+    ///
+    /// # Errors
+    ///
+    /// A `ViewError` (its message names the JSON path) for JSON that is not a valid glTF
+    /// document, or an animation whose `KHR_animation_pointer` channel comes before a node
+    /// channel (the loader puts them after).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{Document, GltfView};
+    ///
+    /// let mut doc = Document::new("an example");
+    /// assert!(GltfView::new(&doc)?.animations.is_empty());
+    /// doc.push("nodes", serde_json::json!({"mesh": 3}));
+    /// let e = GltfView::new(&doc).unwrap_err();
+    /// assert!(e.to_string().contains("nodes[0].mesh"), "{e}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(doc: &Document) -> Result<GltfView, ViewError> {
         Self::check(&doc.json)?;
         Self::from_checked(doc)
@@ -384,6 +448,26 @@ impl GltfView {
 
     /// The node hierarchy at rest with the boxes of the meshes (from the vertex positions in
     /// `bin`, else from the accessors' `min`/`max`).
+    ///
+    /// # Errors
+    ///
+    /// A `SceneError` for nodes that do not form a forest: a node with two parents, a node
+    /// that is its own ancestor, a scene that lists a child node or a node twice.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{Document, GltfView};
+    /// use serde_json::json;
+    ///
+    /// let mut doc = Document::new("an example");
+    /// doc.push("nodes", json!({"children": [1]}));
+    /// doc.push("nodes", json!({}));
+    /// doc.push("scenes", json!({"nodes": [0, 1]}));
+    /// let e = GltfView::new(&doc)?.scene_graph(&doc.bin).unwrap_err();
+    /// assert!(e.to_string().starts_with("scenes[0] lists nodes[1], which is a child"), "{e}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn scene_graph(&self, bin: &[u8]) -> Result<SceneGraph, SceneError> {
         let geometry = self.geometry(bin);
         let nodes: Vec<Node> = self
@@ -492,8 +576,25 @@ impl GltfView {
     /// glTF requires (`ChannelError::Kind`, `ChannelError::Count`), from the accessors'
     /// declarations alone; an empty accessor is read as no keys, and passes.
     ///
+    /// # Errors
+    ///
+    /// `ChannelError::Kind` for accessor types that do not fit the path,
+    /// `ChannelError::Stride` for a view whose `byteStride` is shorter than one element,
+    /// `ChannelError::Count` for an output count that does not fit the input's.
+    ///
     /// # Panics
     /// When the indices are out of range.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+    /// let rig = ratmotion::load(path.as_ref())?;
+    /// for c in 0..rig.view.animations[0].channels.len() {
+    ///     rig.view.check_channel(0, c)?;
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn check_channel(&self, animation: usize, channel: usize) -> Result<(), ChannelError> {
         let info = &self.animations[animation].channels[channel];
         if self.empty(info) {
@@ -533,8 +634,27 @@ impl GltfView {
 
     /// The key times and values of channel `channel` of animation `animation`.
     ///
+    /// # Errors
+    ///
+    /// The errors of [`GltfView::check_channel`]; `ChannelError::Compressed` for keys
+    /// compressed with `EXT_meshopt_compression` (see [`crate::Loaded::decode_animations`]);
+    /// `ChannelError::Input` or `ChannelError::Output` for an accessor with no data to read.
+    ///
     /// # Panics
     /// When the indices are out of range.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::ChannelValues;
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+    /// let rig = ratmotion::load(path.as_ref())?;
+    /// let data = rig.view.channel_data(&rig.document.bin, 0, 0)?;
+    /// assert_eq!(data.times.len(), data.values.len());
+    /// assert!(matches!(data.values, ChannelValues::Translation(_)));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn channel_data(
         &self,
         bin: &[u8],
