@@ -22,16 +22,48 @@ pub(crate) use player::StoredKey;
 pub use player::{Interpolation, Player, Rotations};
 
 /// A tolerance: a positive finite length in scene units.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::Tolerance;
+///
+/// assert_eq!(Tolerance::new(1e-3)?.get(), 1e-3);
+/// assert!(Tolerance::new(f64::NAN).is_err());
+/// # Ok::<(), ratmotion::ToleranceError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 pub struct Tolerance(f64);
 
 /// A tolerance that is not a positive finite number.
+///
+/// # Examples
+///
+/// ```
+/// let e = ratmotion::Tolerance::new(-0.5).unwrap_err();
+/// assert_eq!(e.0, -0.5);
+/// assert_eq!(e.to_string(), "the tolerance must be a positive number of scene units, found -0.5");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("the tolerance must be a positive number of scene units, found {0}")]
 pub struct ToleranceError(pub f64);
 
 impl Tolerance {
     /// A tolerance of `t` scene units.
+    ///
+    /// # Errors
+    ///
+    /// A [`ToleranceError`] for `t` zero, negative, infinite or NaN.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{Tolerance, ToleranceError};
+    ///
+    /// assert!(Tolerance::new(0.01)? > Tolerance::new(0.001)?);
+    /// assert_eq!(Tolerance::new(0.0), Err(ToleranceError(0.0)));
+    /// # Ok::<(), ToleranceError>(())
+    /// ```
     pub fn new(t: f64) -> Result<Tolerance, ToleranceError> {
         if t > 0.0 && t.is_finite() {
             Ok(Tolerance(t))
@@ -48,6 +80,27 @@ impl Tolerance {
 
 /// How to bake. The default is the command line's: LINEAR keys for glTF's playback, float
 /// rotations, the default tolerance, keys placed (not one per frame).
+///
+/// # Examples
+///
+/// A tighter tolerance takes more keys:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let coarse = BakeOptions { tolerance: Some(Tolerance::new(1e-2)?), ..Default::default() };
+/// let fine = BakeOptions { tolerance: Some(Tolerance::new(1e-4)?), ..coarse };
+/// let keys = |opts: &BakeOptions| -> Result<usize, BakeError> {
+///     let (_, report) = bake(teapot.document.clone(), &graph, &fig5, "fig5", opts, &mut |_| {})?;
+///     Ok(report.channels[0].keys)
+/// };
+/// assert!(keys(&fine)? > keys(&coarse)?);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BakeOptions {
     /// LINEAR or CUBICSPLINE samplers.
@@ -63,6 +116,21 @@ pub struct BakeOptions {
 }
 
 /// Options that do not go together.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{BakeOptions, FrameRate, Interpolation, OptionsError};
+///
+/// let dense_cubic = BakeOptions {
+///     interpolation: Interpolation::Cubic,
+///     dense_fps: Some(FrameRate::new(30.0)?),
+///     ..Default::default()
+/// };
+/// assert_eq!(dense_cubic.check(), Err(OptionsError::DenseCubic));
+/// assert!(OptionsError::DenseCubic.to_string().contains("one LINEAR key per frame"));
+/// # Ok::<(), ratmotion::FrameRateError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum OptionsError {
     /// Blender's playback with CUBICSPLINE keys.
@@ -84,6 +152,23 @@ pub enum OptionsError {
 
 impl BakeOptions {
     /// Refuses options that do not go together.
+    ///
+    /// # Errors
+    ///
+    /// With CUBICSPLINE keys: [`OptionsError::BlenderCubic`] for Blender's playback,
+    /// [`OptionsError::DenseCubic`] for dense keys, [`OptionsError::ShortCubic`] for 16-bit
+    /// rotations.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{BakeOptions, Interpolation, OptionsError, Player};
+    ///
+    /// let cubic = BakeOptions { interpolation: Interpolation::Cubic, ..Default::default() };
+    /// assert_eq!(cubic.check(), Ok(()));
+    /// let for_blender = BakeOptions { player: Player::Blender, ..cubic };
+    /// assert_eq!(for_blender.check(), Err(OptionsError::BlenderCubic));
+    /// ```
     pub fn check(&self) -> Result<(), OptionsError> {
         if self.interpolation == Interpolation::Cubic {
             if self.player == Player::Blender {
@@ -101,6 +186,26 @@ impl BakeOptions {
 }
 
 /// Why a bake failed.
+///
+/// # Examples
+///
+/// A target that no node has is named, with the nodes there are:
+///
+/// ```
+/// use ratmotion::*;
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// let file = load(format!("{dir}/fixtures/hierarchy.glb").as_ref())?;
+/// let graph = file.view.scene_graph(&file.document.bin)?;
+/// let place = Place::Named("Elbow".into());
+/// let placements = [Placement { place, motion: &spec.motions[0].motion, name: None }];
+/// let opts = BakeOptions::default();
+/// let e = bake(file.document, &graph, &placements, "a", &opts, &mut |_| {}).unwrap_err();
+/// assert!(matches!(e, BakeError::Target(_)));
+/// assert!(e.to_string().starts_with("motions[0].target: no node is named `Elbow`"), "{e}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum BakeError {
     /// Options that do not go together.
@@ -136,6 +241,23 @@ pub enum BakeError {
 }
 
 /// What one motion's channels hold.
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// let c = &report.channels[0];
+/// assert_eq!((c.motion, c.node_name.as_deref()), (0, Some("motion")));
+/// assert!(c.max_error <= c.certified_error && c.certified_error <= report.tolerance);
+/// assert!(c.keys >= 2 && (0.0..=3.0).contains(&c.certified_error_time));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ChannelReport {
     /// Index of the motion in the list baked (the spec's order).
@@ -160,6 +282,28 @@ pub struct ChannelReport {
 }
 
 /// What a bake did.
+///
+/// It serializes as the `--json` report of `ratmotion bake`.
+///
+/// # Examples
+///
+/// The default tolerance is 1e-4 of the diagonal of what the motion moves:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// assert_eq!((report.interpolation, report.player), ("LINEAR", "gltf"));
+/// assert_eq!(report.bound, ["mesh"]);
+/// assert!(report.within_tolerance() && report.within_tolerance);
+/// let json = serde_json::to_value(&report)?;
+/// assert_eq!(json["tolerance_basis"], "diagonal");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BakeReport {
     /// The animation's name.
@@ -198,6 +342,41 @@ impl BakeReport {
 
 /// Places keys for every motion in `doc` (whose hierarchy at rest is `graph`) and adds the
 /// animation. `progress` is called with the number of motions done.
+///
+/// The document's own animations are kept; the new one is added after them.
+///
+/// # Errors
+///
+/// [`BakeError::Options`] for options that do not go together ([`BakeOptions::check`]);
+/// [`BakeError::Target`] for a placement that does not fit the document (no such node, a
+/// name two nodes share, two motions on one node, a skinned mesh's node, a node matrix with
+/// shear, a start before time 0, a whole-model motion without a scene);
+/// [`BakeError::Keys`] when keys cannot meet the tolerance (f32 resolution, too many keys,
+/// 16-bit rotations too coarse); [`BakeError::TooManyFrames`] for dense keys beyond the
+/// limit; [`BakeError::NotAnObject`] for a node that is not a JSON object.
+///
+/// # Examples
+///
+/// The paper's Fig. 5 motion on the teapot, written as GLB and loaded back:
+///
+/// ```
+/// use ratmotion::*;
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// let placements = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: Some("fig5") }];
+/// let mut done = 0;
+/// let (doc, report) = bake(teapot.document, &graph, &placements, "fig5", &BakeOptions::default(), &mut |n| done = n)?;
+/// assert_eq!(done, 1);
+/// let tmp = tempfile::tempdir()?;
+/// let out = tmp.path().join("teapot.glb");
+/// write(doc, &out, Container::Glb, &[])?;
+/// let back = load(&out)?;
+/// assert_eq!(back.view.animations[0].name.as_deref(), Some(report.animation.as_str()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn bake(
     mut doc: Document,
     graph: &SceneGraph,

@@ -14,6 +14,27 @@ use crate::motion::{control_matrices, Motion};
 use crate::scene::{decompose, max_stretch, Aabb, Bound, Local, SceneGraph};
 
 /// Where a motion goes.
+///
+/// # Examples
+///
+/// An OBJ's objects hang from one root node: placed there by index, the motion drives that
+/// node instead of a new root.
+///
+/// ```
+/// use ratmotion::*;
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// let Source::Obj { root } = teapot.source else { unreachable!() };
+/// let placements = [Placement { place: Place::Node(root), motion: &spec.motions[0].motion, name: None }];
+/// let opts = BakeOptions::default();
+/// let (doc, report) = bake(teapot.document, &graph, &placements, "fig5", &opts, &mut |_| {})?;
+/// assert_eq!(report.channels[0].node, root);
+/// assert_eq!(doc.array("nodes").len(), graph.nodes.len()); // no new node
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Place {
     /// A new root node that wraps the default scene's roots: the whole model moves.
@@ -25,6 +46,29 @@ pub enum Place {
 }
 
 /// A motion and where it goes.
+///
+/// # Examples
+///
+/// Two motions in one animation, each on a node of its own, by name:
+///
+/// ```
+/// use ratmotion::*;
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let fig5 = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// let fig6 = SpecFile::load(format!("{dir}/fixtures/paper/fig6.json").as_ref())?;
+/// let file = load(format!("{dir}/fixtures/hierarchy.glb").as_ref())?;
+/// let graph = file.view.scene_graph(&file.document.bin)?;
+/// let placements = [
+///     Placement { place: Place::Named("Base".into()), motion: &fig5.motions[0].motion, name: None },
+///     Placement { place: Place::Named("Eye".into()), motion: &fig6.motions[0].motion, name: None },
+/// ];
+/// let opts = BakeOptions::default();
+/// let (_, report) = bake(file.document, &graph, &placements, "both", &opts, &mut |_| {})?;
+/// let driven: Vec<_> = report.channels.iter().map(|c| c.node_name.as_deref()).collect();
+/// assert_eq!(driven, [Some("Base"), Some("Eye")]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone)]
 pub struct Placement<'a> {
     /// Where it goes.

@@ -7,6 +7,26 @@ use glam::{DQuat, DVec3, DVec4};
 use crate::bound::{PlayedPath, RotationSegment, TranslationSegment};
 
 /// Whose playback the tolerance holds for.
+///
+/// # Examples
+///
+/// Keys placed for Blender's playback, verified as Blender plays them:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let opts = BakeOptions { player: Player::Blender, ..Default::default() };
+/// let (doc, report) = bake(teapot.document, &graph, &fig5, "fig5", &opts, &mut |_| {})?;
+/// assert_eq!(report.player, "blender");
+/// let view = GltfView::new(&doc)?;
+/// let baked = Baked { view: &view, bin: &doc.bin };
+/// assert!(verify(baked, &graph, &fig5, "fig5", None, Player::Blender)?.passed());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Player {
     /// The glTF specification (three.js, the validator's reference): LINEAR rotations by
@@ -18,6 +38,28 @@ pub enum Player {
 }
 
 /// How rotation key values are stored.
+///
+/// # Examples
+///
+/// 16-bit rotations are written as normalized shorts (component type 5122):
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let opts = BakeOptions { rotations: Rotations::Short, ..Default::default() };
+/// let (doc, report) = bake(teapot.document, &graph, &fig5, "fig5", &opts, &mut |_| {})?;
+/// assert!(report.within_tolerance);
+/// let anim = doc.array("animations").last().unwrap();
+/// let c = anim["channels"].as_array().unwrap().iter().find(|c| c["target"]["path"] == "rotation").unwrap();
+/// let output = &anim["samplers"][c["sampler"].as_u64().unwrap() as usize]["output"];
+/// let accessor = &doc.array("accessors")[output.as_u64().unwrap() as usize];
+/// assert_eq!((accessor["componentType"].as_u64(), accessor["normalized"].as_bool()), (Some(5122), Some(true)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Rotations {
     /// 32-bit floats. The default.
@@ -30,6 +72,26 @@ pub enum Rotations {
 }
 
 /// The sampler interpolation.
+///
+/// # Examples
+///
+/// CUBICSPLINE keys carry tangents and follow a smooth motion with fewer keys:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// let keys = |interpolation| -> Result<usize, BakeError> {
+///     let opts = BakeOptions { interpolation, ..Default::default() };
+///     let (_, report) = bake(teapot.document.clone(), &graph, &fig5, "fig5", &opts, &mut |_| {})?;
+///     Ok(report.channels[0].keys)
+/// };
+/// assert!(keys(Interpolation::Cubic)? < keys(Interpolation::Linear)?);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Interpolation {
     /// LINEAR samplers. The default.
