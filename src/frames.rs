@@ -12,16 +12,45 @@ use crate::motion::Motion;
 pub const MAX_FRAMES: usize = 10_000_000;
 
 /// A frame rate: a positive finite number of frames per second.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::FrameRate;
+///
+/// assert_eq!(FrameRate::new(24.0)?.get(), 24.0);
+/// # Ok::<(), ratmotion::FrameRateError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 pub struct FrameRate(f64);
 
 /// A frame rate that is not a positive finite number.
+///
+/// # Examples
+///
+/// ```
+/// let e = ratmotion::FrameRate::new(0.0).unwrap_err();
+/// assert_eq!(e.to_string(), "the frame rate must be a positive number of frames per second, found 0");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("the frame rate must be a positive number of frames per second, found {0}")]
 pub struct FrameRateError(pub f64);
 
 impl FrameRate {
     /// A frame rate of `fps` frames per second.
+    ///
+    /// # Errors
+    ///
+    /// A [`FrameRateError`] for `fps` zero, negative, infinite or NaN.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ratmotion::{FrameRate, FrameRateError};
+    ///
+    /// assert!(FrameRate::new(60.0).is_ok());
+    /// assert_eq!(FrameRate::new(f64::INFINITY), Err(FrameRateError(f64::INFINITY)));
+    /// ```
     pub fn new(fps: f64) -> Result<FrameRate, FrameRateError> {
         if fps > 0.0 && fps.is_finite() {
             Ok(FrameRate(fps))
@@ -121,6 +150,21 @@ pub fn check_frame_count(
 }
 
 /// One sampled frame.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{sample_frames, FrameRate, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let motion = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let frames = sample_frames(motion, FrameRate::new(10.0)?);
+/// assert!(frames.windows(2).all(|w| w[0].pose.rotation.dot(w[1].pose.rotation) > 0.0));
+/// let last = frames.last().unwrap();
+/// assert_eq!(last.time, 3.0);
+/// assert!((last.pose.translation - glam::DVec3::new(21.0, 0.0, 2.0)).length() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     /// Time in seconds.
@@ -130,6 +174,23 @@ pub struct Frame {
 }
 
 /// Samples a motion at the frame times, keeping quaternion signs continuous.
+///
+/// The frame times are `start + k / fps` up to the end, and the end itself when it is not on
+/// that grid.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{sample_frames, FrameRate, Motion, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig6.json");
+/// let motion = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let frames = sample_frames(motion, FrameRate::new(24.0)?);
+/// assert_eq!(frames.len(), 121); // 5 s at 24 frames per second, both ends
+/// assert_eq!(frames[12].time, 0.5);
+/// assert_eq!(frames[12].pose.translation, motion.pose(0.5).translation);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn sample(motion: &(impl Motion + ?Sized), fps: FrameRate) -> Vec<Frame> {
     let (a, b) = motion.domain();
     sample_at(motion, &frame_times(a, b, fps.0))
@@ -137,6 +198,20 @@ pub fn sample(motion: &(impl Motion + ?Sized), fps: FrameRate) -> Vec<Frame> {
 
 /// Samples a motion at given times (held at its end poses outside its domain), keeping
 /// quaternion signs continuous.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{sample_frames_at, Motion, SpecFile};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/paper/fig5.json");
+/// let motion = &SpecFile::load(path.as_ref())?.motions[0].motion;
+/// let frames = sample_frames_at(motion, &[-1.0, 0.75, 9.0]);
+/// assert_eq!(frames[0].pose.translation, motion.pose(0.0).translation);
+/// assert_eq!(frames[1].time, 0.75);
+/// assert_eq!(frames[2].pose.translation, motion.pose(3.0).translation);
+/// # Ok::<(), ratmotion::SpecError>(())
+/// ```
 pub fn sample_at(motion: &(impl Motion + ?Sized), times: &[f64]) -> Vec<Frame> {
     let mut prev: Option<glam::DQuat> = None;
     times

@@ -27,6 +27,26 @@ use crate::measure::playback::{mesh_nodes, played_worlds, sample_times, Worst};
 use crate::scene::{SceneError, SceneGraph};
 
 /// Why a file cannot be verified (as opposed to a verification that fails).
+///
+/// # Examples
+///
+/// An animation the baked file does not have:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// # let (doc, _) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// # let view = GltfView::new(&doc)?;
+/// # let baked = Baked { view: &view, bin: &doc.bin };
+/// let e = verify(baked, &graph, &fig5, "spin", None, Player::Gltf).unwrap_err();
+/// assert_eq!(e, VerifyError::NoAnimation("spin".into()));
+/// assert_eq!(e.to_string(), "the file has no animation named `spin`");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VerifyError {
     /// The baked file's hierarchy.
@@ -86,6 +106,28 @@ pub enum VerifyError {
 }
 
 /// What the verification found.
+///
+/// It serializes as the `--json` report of `ratmotion verify`.
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// # let (doc, _) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// # let view = GltfView::new(&doc)?;
+/// # let baked = Baked { view: &view, bin: &doc.bin };
+/// let r = verify(baked, &graph, &fig5, "fig5", None, Player::Gltf)?;
+/// assert!(r.max_error <= r.certified_error && r.certified_error <= r.tolerance);
+/// assert!(r.samples > 100 && r.problems.is_empty());
+/// let paths: Vec<&str> = r.channels.iter().map(|c| c.1.as_str()).collect();
+/// assert_eq!(paths, ["translation", "rotation"]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VerifyReport {
     /// The animation checked.
@@ -118,6 +160,29 @@ pub struct VerifyReport {
 }
 
 /// What a verification concluded.
+///
+/// # Examples
+///
+/// The same keys are within the default tolerance and beyond a tolerance of 1e-9:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// # let (doc, _) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// # let view = GltfView::new(&doc)?;
+/// # let baked = Baked { view: &view, bin: &doc.bin };
+/// let within = verify(baked, &graph, &fig5, "fig5", None, Player::Gltf)?;
+/// assert_eq!(within.outcome, Outcome::Within);
+/// let tiny = Some(Tolerance::new(1e-9)?);
+/// let beyond = verify(baked, &graph, &fig5, "fig5", tiny, Player::Gltf)?;
+/// assert_eq!(beyond.outcome, Outcome::Beyond);
+/// assert!(!beyond.passed());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
@@ -151,6 +216,21 @@ impl VerifyReport {
 }
 
 /// A baked file as `verify` reads it: its typed view and its buffer.
+///
+/// # Examples
+///
+/// A file on disk, as loaded:
+///
+/// ```
+/// use ratmotion::{load, verify_against, Baked, Player};
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// let rig = load(path.as_ref())?;
+/// let baked = Baked { view: &rig.view, bin: &rig.document.bin };
+/// let same = verify_against(baked, baked, &[], None, Player::Gltf)?;
+/// assert_eq!(same.certified_error, 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Baked<'a> {
     /// The view of the document.
@@ -161,6 +241,41 @@ pub struct Baked<'a> {
 
 /// Compares the baked file with the exact motions placed in the input (whose hierarchy at
 /// rest is `input`).
+///
+/// `tolerance` `None` is the bake's default (1e-4 of the diagonal of what the motions move);
+/// `player` is whose playback to check.
+///
+/// # Errors
+///
+/// [`VerifyError::Scene`] for a baked file whose nodes do not form a forest;
+/// [`VerifyError::Target`] for placements that do not fit `input`;
+/// [`VerifyError::OtherInput`] when the baked file does not hold the input's nodes;
+/// [`VerifyError::NoAnimation`] when it has no animation `animation_name`;
+/// [`VerifyError::NoChannels`] when that animation has no channels;
+/// [`VerifyError::Channel`] for a channel whose data cannot be read. A file that is read but
+/// is off the motion is not an error: its report's [`Outcome`] says so.
+///
+/// # Examples
+///
+/// A bake checked against the other input it could have been made from is refused:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let dir = env!("CARGO_MANIFEST_DIR");
+/// # let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
+/// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
+/// # let (doc, _) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// # let view = GltfView::new(&doc)?;
+/// # let baked = Baked { view: &view, bin: &doc.bin };
+/// assert!(verify(baked, &graph, &fig5, "fig5", None, Player::Gltf)?.passed());
+/// let other = load(format!("{dir}/fixtures/hierarchy.glb").as_ref())?;
+/// let other = other.view.scene_graph(&other.document.bin)?;
+/// let e = verify(baked, &other, &fig5, "fig5", None, Player::Gltf).unwrap_err();
+/// assert!(matches!(e, VerifyError::OtherInput { .. }), "{e}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn verify(
     output: Baked,
     input: &SceneGraph,

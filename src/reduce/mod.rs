@@ -42,6 +42,26 @@ pub use kept::{Kept, KeptReason};
 
 /// What to re-key and how. The default is the command line's: every animation, LINEAR keys
 /// for glTF's playback, float rotations, the default tolerance.
+///
+/// # Examples
+///
+/// A looser tolerance than the default, for one animation by name:
+///
+/// ```
+/// # use ratmotion::*;
+/// # let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// # let rig = load(path.as_ref())?;
+/// # let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let opts = ReduceOptions {
+///     tolerance: Some(1e-3),
+///     animations: vec!["Nod".into()],
+///     ..Default::default()
+/// };
+/// let (_, report) = reduce(rig.document, &rig.view, &graph, &opts)?;
+/// assert_eq!((report.tolerance, report.tolerance_basis), (1e-3, "given"));
+/// assert!(report.animations[0].certified_error <= 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, Default)]
 pub struct ReduceOptions {
     /// Tolerance in scene units; `None`: 1e-4 of the scene's diagonal.
@@ -57,6 +77,25 @@ pub struct ReduceOptions {
 }
 
 /// Why a re-keying failed.
+///
+/// # Examples
+///
+/// ```
+/// use ratmotion::{load, reduce, ReduceError, ReduceOptions};
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
+/// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
+/// let e = reduce(teapot.document, &teapot.view, &graph, &ReduceOptions::default()).unwrap_err();
+/// assert_eq!(e, ReduceError::NoAnimations);
+///
+/// let rig = load(format!("{dir}/fixtures/animations/rig.glb").as_ref())?;
+/// let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let opts = ReduceOptions { animations: vec!["Walk".into()], ..Default::default() };
+/// let e = reduce(rig.document, &rig.view, &graph, &opts).unwrap_err();
+/// assert_eq!(e.to_string(), "no animation is named `Walk`; the animations are: `Nod`");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReduceError {
     /// Options that do not go together.
@@ -109,6 +148,22 @@ pub enum ReduceError {
 }
 
 /// One re-keyed node.
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// # let rig = load(path.as_ref())?;
+/// # let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let (_, report) = reduce(rig.document, &rig.view, &graph, &ReduceOptions::default())?;
+/// let nodes = &report.animations[0].nodes;
+/// let names: Vec<_> = nodes.iter().map(|n| n.name.as_deref().unwrap()).collect();
+/// assert_eq!(names, ["Head", "Neck", "Spine"]);
+/// assert!(nodes.iter().all(|n| n.keys_after < n.keys_before));
+/// assert!(nodes.iter().all(|n| n.certified_error <= report.tolerance));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NodeReport {
     /// Node index.
@@ -127,6 +182,21 @@ pub struct NodeReport {
 }
 
 /// One animation.
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// # let rig = load(path.as_ref())?;
+/// # let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let (_, report) = reduce(rig.document, &rig.view, &graph, &ReduceOptions::default())?;
+/// let nod = &report.animations[0];
+/// assert_eq!((nod.index, nod.name.as_deref()), (0, Some("Nod")));
+/// assert!(nod.keys_after < nod.keys_before && nod.bytes_after < nod.bytes_before);
+/// assert_eq!(nod.kept.len(), 1); // the head's rotation: new keys would not be smaller
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AnimationReport {
     /// Index.
@@ -154,6 +224,19 @@ pub struct AnimationReport {
 }
 
 /// An animation's samplers in the output, by what became of them.
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// # let rig = load(path.as_ref())?;
+/// # let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let (_, report) = reduce(rig.document, &rig.view, &graph, &ReduceOptions::default())?;
+/// let s = report.animations[0].samplers;
+/// assert_eq!(s, SamplerCounts { cubicspline: 0, linear: s.linear, kept: 1 });
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct SamplerCounts {
     /// Written anew as CUBICSPLINE.
@@ -165,6 +248,23 @@ pub struct SamplerCounts {
 }
 
 /// What a re-keying did.
+///
+/// It serializes as the `--json` report of `ratmotion reduce` (less the files written).
+///
+/// # Examples
+///
+/// ```
+/// # use ratmotion::*;
+/// # let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// # let rig = load(path.as_ref())?;
+/// # let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let (_, report) = reduce(rig.document, &rig.view, &graph, &ReduceOptions::default())?;
+/// assert_eq!((report.tolerance_basis, report.interpolation, report.player), ("diagonal", "LINEAR", "gltf"));
+/// assert!(report.within_tolerance && report.notes.is_empty());
+/// let json = serde_json::to_value(&report)?;
+/// assert_eq!(json["animations"][0]["name"], "Nod");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ReduceReport {
     /// The tolerance, in scene units.
@@ -380,6 +480,42 @@ fn settled(
 }
 
 /// Re-keys the animations of `doc` (its view `view`, hierarchy `graph`).
+///
+/// # Errors
+///
+/// [`ReduceError::Options`] for Blender's playback with CUBICSPLINE keys;
+/// [`ReduceError::NoAnimations`] for a document without animations;
+/// [`ReduceError::NoSuchAnimation`] for a name in `opts.animations` that no animation has;
+/// [`ReduceError::Channel`] for a channel whose data cannot be read (compressed keys not yet
+/// decoded: see [`crate::Loaded::decode_animations`]); [`ReduceError::Times`] and
+/// [`ReduceError::Rotation`] for key times that do not increase or rotations off unit length,
+/// which have no one playback to keep; [`ReduceError::Written`] if the output cannot be read
+/// back to certify it.
+///
+/// # Examples
+///
+/// Fewer keys, written to a file and certified against the input by `verify --against`'s
+/// code:
+///
+/// ```
+/// use ratmotion::*;
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
+/// let rig = load(path.as_ref())?;
+/// let graph = rig.view.scene_graph(&rig.document.bin)?;
+/// let (doc, report) = reduce(rig.document.clone(), &rig.view, &graph, &ReduceOptions::default())?;
+/// let nod = &report.animations[0];
+/// assert!(nod.keys_after < nod.keys_before, "{} -> {}", nod.keys_before, nod.keys_after);
+/// let dir = tempfile::tempdir()?;
+/// let out = dir.path().join("rig.glb");
+/// write(doc, &out, Container::Glb, &[path.as_ref()])?;
+/// let back = load(&out)?;
+/// let input = Baked { view: &rig.view, bin: &rig.document.bin };
+/// let output = Baked { view: &back.view, bin: &back.document.bin };
+/// let check = verify_against(output, input, &[], Some(report.tolerance), Player::Gltf)?;
+/// assert!(check.passed());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn reduce(
     doc: Document,
     view: &GltfView,

@@ -84,6 +84,36 @@ struct Found {
 }
 
 /// Compares every animation of `output` (or those named) with the same animation of `input`.
+///
+/// Both files must hold the same node tree; `tolerance` `None` is 1e-4 of the diagonal of the
+/// input's scene.
+///
+/// # Errors
+///
+/// [`VerifyError::Against`] wrapping the problem when it is `input`'s: nodes that do not
+/// form a forest, no animations ([`VerifyError::AgainstNothing`]), a name in `animations`
+/// it does not have ([`VerifyError::AgainstNoAnimation`]), or a channel that cannot be
+/// played ([`VerifyError::AgainstUnplayable`]); for `output`: [`VerifyError::Scene`],
+/// [`VerifyError::OtherTree`] when the node trees differ, [`VerifyError::NoAnimation`] for
+/// an animation of `input` it lacks, [`VerifyError::Channel`] for a channel that cannot be
+/// read.
+///
+/// # Examples
+///
+/// Two files of different scenes cannot be compared:
+///
+/// ```
+/// use ratmotion::{load, verify_against, Baked, Player, VerifyError};
+///
+/// let dir = env!("CARGO_MANIFEST_DIR");
+/// let rig = load(format!("{dir}/fixtures/animations/rig.glb").as_ref())?;
+/// let arm = load(format!("{dir}/fixtures/hierarchy.glb").as_ref())?;
+/// let rig = Baked { view: &rig.view, bin: &rig.document.bin };
+/// let arm = Baked { view: &arm.view, bin: &arm.document.bin };
+/// let e = verify_against(arm, rig, &[], None, Player::Gltf).unwrap_err();
+/// assert!(matches!(e, VerifyError::OtherTree { .. }), "{e}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn verify_against(
     output: Baked,
     input: Baked,
