@@ -11,12 +11,12 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ratmotion::job::placements;
 use ratmotion::FrameRate;
-use ratmotion::{bake, BakeOptions, BakeReport, Interpolation, Player};
-use ratmotion::{write, Container, Document, Loaded};
+use ratmotion::job::placements;
 use ratmotion::{AnyMotion, MotionSpec, SpecFile};
 use ratmotion::{BSplineMotion, BezierMotion, Dual, Pose};
+use ratmotion::{BakeOptions, BakeReport, Interpolation, Player, bake};
+use ratmotion::{Container, Document, Loaded, write};
 use serde_json::json;
 
 fn root() -> PathBuf {
@@ -176,7 +176,9 @@ fn main() {
         cases.truncate(2);
     }
     let mut rows = Vec::new();
-    println!("| case | adaptive LINEAR | adaptive CUBIC | lowest uniform (fps) | 30 fps keys (error) | tolerance |");
+    println!(
+        "| case | adaptive LINEAR | adaptive CUBIC | lowest uniform (fps) | 30 fps keys (error) | tolerance |"
+    );
     println!("|---|---|---|---|---|---|");
     for (name, path) in &cases {
         let spec = SpecFile::load(path).expect("spec");
@@ -186,7 +188,13 @@ fn main() {
         let u30 = run(&teapot, &spec, &options(Interpolation::Linear, Some(30.0)));
         println!(
             "| {name} | {} ({:.2e}) | {} ({:.2e}) | {uk} ({ufps:.1} fps, {uerr:.2e}) | {} ({:.2e}) | {:.2e} |",
-            keys(&lin), err(&lin), keys(&cub), err(&cub), keys(&u30), err(&u30), lin.tolerance
+            keys(&lin),
+            err(&lin),
+            keys(&cub),
+            err(&cub),
+            keys(&u30),
+            err(&u30),
+            lin.tolerance
         );
         // A dense 240 fps bake for gltf-transform's resample.
         let (doc, _) = bake_on(

@@ -103,29 +103,29 @@ pub use math::dual::Dual;
 pub use math::dual_quat::DualQuat;
 pub use math::pose::{Pose, PoseDeriv};
 pub use motion::{
-    control_matrices, point_trajectory, BSplineMotion, BezierMotion, BezierPiece,
-    InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier, RationalBezierPiece, Side,
+    BSplineMotion, BezierMotion, BezierPiece, InterpolatingMotion, Key, Motion, MotionError,
+    PiecewiseBezier, RationalBezierPiece, Side, control_matrices, point_trajectory,
 };
 
 pub use spec::{AnyMotion, MotionSpec, SpecError, SpecFile};
 
 pub use io::{
-    from_bytes, load, write, ChannelData, ChannelValues, Container, Document, GltfView, InputError,
-    Loaded, OutputError, Source, Written,
+    ChannelData, ChannelValues, Container, Document, GltfView, InputError, Loaded, OutputError,
+    Source, Written, from_bytes, load, write,
 };
 pub use scene::SceneGraph;
 
 pub use bake::{
-    bake, BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
-    Placement, Player, Rotations, Tolerance, ToleranceError,
+    BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
+    Placement, Player, Rotations, Tolerance, ToleranceError, bake,
 };
 pub use reduce::{
-    reduce, AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts,
+    AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts, reduce,
 };
-pub use verify::{verify, verify_against, Baked, Outcome, VerifyError, VerifyReport};
+pub use verify::{Baked, Outcome, VerifyError, VerifyReport, verify, verify_against};
 
 pub use frames::{
-    sample as sample_frames, sample_at as sample_frames_at, Frame, FrameRate, FrameRateError,
+    Frame, FrameRate, FrameRateError, sample as sample_frames, sample_at as sample_frames_at,
 };
 
 /// Random motions for the unit tests' property tests: the suite's own file

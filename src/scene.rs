@@ -13,7 +13,9 @@ pub enum SceneError {
     #[error("nodes[{0}] is its own ancestor")]
     Cycle(usize),
     /// A scene lists a node that has a parent (glTF: a scene's nodes are roots).
-    #[error("scenes[{scene}] lists nodes[{node}], which is a child of nodes[{parent}]; a scene's nodes must be roots")]
+    #[error(
+        "scenes[{scene}] lists nodes[{node}], which is a child of nodes[{parent}]; a scene's nodes must be roots"
+    )]
     SceneNonRoot {
         /// The scene.
         scene: usize,

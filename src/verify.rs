@@ -19,11 +19,11 @@ use glam::DMat4;
 use serde::Serialize;
 
 use crate::bake::placement::{
-    default_tolerance, resolve, Driven, Place, Placement, Target, TargetError,
+    Driven, Place, Placement, Target, TargetError, default_tolerance, resolve,
 };
 use crate::bake::{Player, Tolerance};
 use crate::io::{ChannelError, GltfView};
-use crate::measure::playback::{mesh_nodes, played_worlds, sample_times, Worst};
+use crate::measure::playback::{Worst, mesh_nodes, played_worlds, sample_times};
 use crate::scene::{SceneError, SceneGraph};
 
 /// Why a file cannot be verified (as opposed to a verification that fails).
@@ -67,7 +67,9 @@ pub enum VerifyError {
     #[error("the file has no animation named `{0}`")]
     NoAnimation(String),
     /// The file compared with has no animation of that name.
-    #[error("the file it is compared with has no animation named `{name}`; its animations are: {available}")]
+    #[error(
+        "the file it is compared with has no animation named `{name}`; its animations are: {available}"
+    )]
     AgainstNoAnimation {
         /// The name.
         name: String,

@@ -10,8 +10,8 @@
 use glam::{DMat4, DVec3, DVec4};
 
 use crate::math::bernstein;
-use crate::motion::{control_matrices, Motion};
-use crate::scene::{decompose, max_stretch, Aabb, Bound, Local, SceneGraph};
+use crate::motion::{Motion, control_matrices};
+use crate::scene::{Aabb, Bound, Local, SceneGraph, decompose, max_stretch};
 
 /// Where a motion goes.
 ///
@@ -134,7 +134,9 @@ pub enum TargetError {
         available: String,
     },
     /// Several nodes have the target's name.
-    #[error("motions[{motion}].target: {count} nodes are named `{name}`; names must be unique to be targets")]
+    #[error(
+        "motions[{motion}].target: {count} nodes are named `{name}`; names must be unique to be targets"
+    )]
     Ambiguous {
         /// Motion index.
         motion: usize,

@@ -103,7 +103,9 @@ pub enum Problem {
         nodes: usize,
     },
     /// A pointer target without its pointer.
-    #[error("\"pointer\" (KHR_animation_pointer) needs the JSON pointer it animates in extensions.KHR_animation_pointer.pointer, which is missing")]
+    #[error(
+        "\"pointer\" (KHR_animation_pointer) needs the JSON pointer it animates in extensions.KHR_animation_pointer.pointer, which is missing"
+    )]
     PointerMissing,
     /// A pointer target with a node.
     #[error(
@@ -129,7 +131,9 @@ pub enum Problem {
         samplers: usize,
     },
     /// A node given by a matrix is animated.
-    #[error("the node is given by a matrix; glTF animates only nodes given by translation, rotation and scale")]
+    #[error(
+        "the node is given by a matrix; glTF animates only nodes given by translation, rotation and scale"
+    )]
     MatrixNode,
     /// Weights animated on a node without morph targets.
     #[error(
@@ -140,7 +144,9 @@ pub enum Problem {
     #[error("the sampler's accessors do not have the types glTF requires for this path")]
     Types,
     /// An output count that does not fit the input.
-    #[error("the sampler output has {outputs} values for {times} key times ({interpolation} needs {needs})")]
+    #[error(
+        "the sampler output has {outputs} values for {times} key times ({interpolation} needs {needs})"
+    )]
     Count {
         /// Values in the output.
         outputs: usize,
@@ -162,7 +168,9 @@ pub enum Problem {
         needs: usize,
     },
     /// A sampler accessor in a buffer view with a stride.
-    #[error("accessors[{accessor}] is in a buffer view with a byteStride, which glTF forbids for animation data")]
+    #[error(
+        "accessors[{accessor}] is in a buffer view with a byteStride, which glTF forbids for animation data"
+    )]
     Stride {
         /// The accessor.
         accessor: usize,
@@ -194,13 +202,17 @@ pub enum Problem {
         previous: f64,
     },
     /// A sampler input without min/max.
-    #[error("accessors[{accessor}] (the key times) has no min and max, which glTF requires of a sampler input")]
+    #[error(
+        "accessors[{accessor}] (the key times) has no min and max, which glTF requires of a sampler input"
+    )]
     NoBounds {
         /// The accessor.
         accessor: usize,
     },
     /// A sampler input whose min/max are not its first and last times.
-    #[error("accessors[{accessor}] (the key times) declares min {min} and max {max}, but the times run from {first} to {last} s")]
+    #[error(
+        "accessors[{accessor}] (the key times) declares min {min} and max {max}, but the times run from {first} to {last} s"
+    )]
     Bounds {
         /// The accessor.
         accessor: usize,
@@ -222,7 +234,9 @@ pub enum Problem {
         value: f64,
     },
     /// A rotation key that is not unit.
-    #[error("rotation key {key} is not a unit quaternion (length {length:.6}; glTF allows {UNIT_TOLERANCE} off)")]
+    #[error(
+        "rotation key {key} is not a unit quaternion (length {length:.6}; glTF allows {UNIT_TOLERANCE} off)"
+    )]
     NotUnit {
         /// The key.
         key: usize,
@@ -325,7 +339,7 @@ pub(crate) fn check_targets(root: &Map<String, Value>, file: &Path) -> Result<()
                                     sampler: s.unwrap_or(usize::MAX),
                                     samplers,
                                 },
-                            )
+                            );
                         }
                     }
                 }
@@ -335,7 +349,7 @@ pub(crate) fn check_targets(root: &Map<String, Value>, file: &Path) -> Result<()
                         Problem::Path {
                             found: path.cloned(),
                         },
-                    )
+                    );
                 }
             }
             if index(target.get("node")).is_none_or(|n| n >= nodes) {
@@ -609,7 +623,7 @@ fn times(view: &GltfView, input: usize, t: &[f64]) -> Result<(), Problem> {
     if let Some((key, &time)) = t.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(Problem::TimeNotFinite { key, time });
     }
-    if let Some((key, &time)) = t.iter().enumerate().find(|(_, &x)| x < 0.0) {
+    if let Some((key, &time)) = t.iter().enumerate().find(|&(_, &x)| x < 0.0) {
         return Err(Problem::TimeNegative { key, time });
     }
     if let Some(k) = t.windows(2).position(|w| w[1] <= w[0]) {

@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 
 use base64::Engine;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 
-use super::{image_mime, Document, Extension, GltfView, InputError, Loaded, Source};
+use super::{Document, Extension, GltfView, InputError, Loaded, Source, image_mime};
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Loaded, InputError> {
@@ -398,7 +398,7 @@ fn load_buffers(
                     return Err(InputError::Gltf {
                         file: file.to_path_buf(),
                         message: format!("{what} has no uri and there is no GLB BIN chunk"),
-                    })
+                    });
                 }
             };
             if (data.len() as u64) < len {

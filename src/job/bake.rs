@@ -7,11 +7,11 @@ use serde::Serialize;
 
 use super::{JobError, UsageError};
 use crate::bake::{
-    bake, BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance,
+    BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance, bake,
 };
 use crate::cli::{BakeArgs, InterpolationArg, PlayerArg};
 use crate::frames::FrameRate;
-use crate::io::{self, bin_path, same_file, write, Container, Extension, OutputError, Source};
+use crate::io::{self, Container, Extension, OutputError, Source, bin_path, same_file, write};
 use crate::spec::SpecFile;
 
 /// A checked bake job.
@@ -74,7 +74,7 @@ impl TryFrom<BakeArgs> for BakeJob {
                 return Err(UsageError::Extension {
                     path: a.output,
                     expected: ".glb or .gltf",
-                })
+                });
             }
         };
         let options = BakeOptions {
@@ -142,10 +142,10 @@ pub fn placements<'a>(
         .map(|m| {
             let place = match (source, &m.target) {
                 (Source::Obj { .. }, _) if spec.motions.len() != 1 => {
-                    return Err(obj(format!("this spec has {} motions", spec.motions.len())))
+                    return Err(obj(format!("this spec has {} motions", spec.motions.len())));
                 }
                 (Source::Obj { .. }, Some(_)) => {
-                    return Err(obj("this motion has a target".to_string()))
+                    return Err(obj("this motion has a target".to_string()));
                 }
                 (Source::Obj { root }, None) => Place::Node(root),
                 (Source::Gltf, None) => Place::NewRoot,

@@ -3,16 +3,16 @@
 use std::path::PathBuf;
 
 use glam::DVec3;
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
-use super::{point, JobError, UsageError};
+use super::{JobError, UsageError, point};
 use crate::cli::{FormatArg, FramesArgs, TrajectoryArgs};
 use crate::frames::{
-    check_frame_count, parse_times, sample, sample_at, write_csv, write_json, FrameRate, Sampled,
-    MAX_FRAMES,
+    FrameRate, MAX_FRAMES, Sampled, check_frame_count, parse_times, sample, sample_at, write_csv,
+    write_json,
 };
-use crate::io::{write_atomic, Destination, Extension};
-use crate::motion::{point_trajectory, Motion};
+use crate::io::{Destination, Extension, write_atomic};
+use crate::motion::{Motion, point_trajectory};
 use crate::spec::SpecFile;
 
 /// Where the frames are taken.

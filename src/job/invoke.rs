@@ -223,7 +223,7 @@ fn scalar(key: &str, value: &Value, base: Option<&Path>) -> Result<OsString, Arg
         Value::Null | Value::Array(_) | Value::Object(_) => {
             return Err(ArgsError::Value {
                 key: key.to_string(),
-            })
+            });
         }
     };
     match base {

@@ -9,8 +9,8 @@ use serde::Serialize;
 use super::{JobError, UsageError};
 use crate::bake::{Interpolation, OptionsError, Player};
 use crate::cli::ReduceArgs;
-use crate::io::{self, write, Container, Extension};
-use crate::reduce::{reduce, ReduceOptions, ReduceReport};
+use crate::io::{self, Container, Extension, write};
+use crate::reduce::{ReduceOptions, ReduceReport, reduce};
 
 /// A checked reduce job.
 #[derive(Clone, Debug)]
@@ -36,7 +36,7 @@ impl TryFrom<ReduceArgs> for ReduceJob {
                 return Err(UsageError::Extension {
                     path: a.output,
                     expected: ".glb or .gltf",
-                })
+                });
             }
         };
         let interpolation: Interpolation = a.interpolation.into();

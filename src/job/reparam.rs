@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use super::{place, JobError, ReparamError, UsageError};
+use super::{JobError, ReparamError, UsageError, place};
 use crate::cli::ReparamArgs;
-use crate::io::{write_atomic, Destination};
+use crate::io::{Destination, write_atomic};
 use crate::motion::check_lambda;
 use crate::spec::{AnyMotion, MotionSpec, SpecFile};
 
@@ -56,7 +56,7 @@ impl ReparamJob {
                     AnyMotion::BSpline(b.reparameterize(self.lambda).map_err(lambda)?)
                 }
                 AnyMotion::Interpolate(_) => {
-                    return Err(fail(ReparamError::NotBezier(m.motion.kind())))
+                    return Err(fail(ReparamError::NotBezier(m.motion.kind())));
                 }
             };
             motions.push(MotionSpec {

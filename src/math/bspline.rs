@@ -35,7 +35,9 @@ pub enum KnotError {
     #[error("the knot vector must be clamped: the first and the last {0} knots must be equal")]
     NotClamped(usize),
     /// An interior knot is repeated more than `degree` times (the curve would break apart).
-    #[error("interior knot {value} is repeated {multiplicity} times; at most the degree ({degree}) is allowed")]
+    #[error(
+        "interior knot {value} is repeated {multiplicity} times; at most the degree ({degree}) is allowed"
+    )]
     Multiplicity {
         /// The knot value.
         value: f64,

@@ -5,12 +5,12 @@
 
 use std::collections::HashMap;
 
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
-use super::channels::idx;
 use super::SamplerCounts;
-use crate::bake::{rotation_values, translation_values, Interpolation, Rotations, StoredKey};
-use crate::io::{min_max, Document, GltfView};
+use super::channels::idx;
+use crate::bake::{Interpolation, Rotations, StoredKey, rotation_values, translation_values};
+use crate::io::{Document, GltfView, min_max};
 
 /// New keys to write.
 #[derive(Clone)]

@@ -14,11 +14,11 @@ use std::path::{Path, PathBuf};
 
 use glam::DQuat;
 use serde::Deserialize;
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
 use field::FieldError;
 pub use field::FieldPath;
-pub use nodes::{NodePoses, NEEDS_SCENE};
+pub use nodes::{NEEDS_SCENE, NodePoses};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -26,8 +26,8 @@ use crate::math::bspline::uniform_knots;
 use crate::math::dual::Dual;
 use crate::math::pose::Pose;
 use crate::motion::{
-    continuous_signs, BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError,
-    PiecewiseBezier,
+    BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier,
+    continuous_signs,
 };
 
 /// The largest spec file read.
@@ -398,7 +398,7 @@ fn controlled(
             return Err(at(
                 "degree",
                 format!("degree {d} needs at least {} poses, found {n}", d + 1),
-            ))
+            ));
         }
         Some(d) => d,
         None => DEFAULT_DEGREE.min(n - 1),

@@ -8,7 +8,7 @@ use common::{bin, fixture};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
 /// The keys of a report line, in the contract's order.
 const KEYS: [&str; 9] = [
@@ -278,16 +278,40 @@ fn a_malformed_manifest_exits_2_naming_the_line_and_runs_nothing() {
     let d = dir("malformed");
     let good = json!({"command": "bake", "input": fixture("teapot.obj"), "motion": fixture("paper/fig5.json"), "output": "out/a.glb"}).to_string();
     let cases: [(&str, &str); 10] = [
-        ("{\"command\": \"info\", \"file\": ", "jobs.jsonl:2:28: not JSON: EOF while parsing a value"),
+        (
+            "{\"command\": \"info\", \"file\": ",
+            "jobs.jsonl:2:28: not JSON: EOF while parsing a value",
+        ),
         ("[1, 2]", "jobs.jsonl:2: expected a JSON object"),
         ("{\"file\": \"a.glb\"}", "jobs.jsonl:2: no \"command\""),
-        ("{\"command\": \"preview\", \"motion\": \"a.json\"}", "jobs.jsonl:2: unknown command `preview`"),
-        ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerence\": 1}", "jobs.jsonl:2: reduce: unexpected argument '--tolerence' found"),
-        ("{\"command\": \"reduce\", \"output\": \"b.glb\"}", "jobs.jsonl:2: reduce: the following required arguments were not provided: <INPUT>"),
-        ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerance\": -1}", "jobs.jsonl:2: reduce: --tolerance"),
-        ("{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"animation\": {\"a\": 1}}", "jobs.jsonl:2: `animation`: expected a string"),
-        ("{\"command\": \"reduce\", \"input\": \"x.glb\", \"output\": \"./out/a.glb\"}", "jobs.jsonl:2: ./out/a.glb: line 1 writes this output too"),
-        ("{\"command\": \"info\", \"file\": \"out/../out/a.glb\"}", "jobs.jsonl:2: out/../out/a.glb: line 1 writes this file"),
+        (
+            "{\"command\": \"preview\", \"motion\": \"a.json\"}",
+            "jobs.jsonl:2: unknown command `preview`",
+        ),
+        (
+            "{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerence\": 1}",
+            "jobs.jsonl:2: reduce: unexpected argument '--tolerence' found",
+        ),
+        (
+            "{\"command\": \"reduce\", \"output\": \"b.glb\"}",
+            "jobs.jsonl:2: reduce: the following required arguments were not provided: <INPUT>",
+        ),
+        (
+            "{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"tolerance\": -1}",
+            "jobs.jsonl:2: reduce: --tolerance",
+        ),
+        (
+            "{\"command\": \"reduce\", \"input\": \"a.glb\", \"output\": \"b.glb\", \"animation\": {\"a\": 1}}",
+            "jobs.jsonl:2: `animation`: expected a string",
+        ),
+        (
+            "{\"command\": \"reduce\", \"input\": \"x.glb\", \"output\": \"./out/a.glb\"}",
+            "jobs.jsonl:2: ./out/a.glb: line 1 writes this output too",
+        ),
+        (
+            "{\"command\": \"info\", \"file\": \"out/../out/a.glb\"}",
+            "jobs.jsonl:2: out/../out/a.glb: line 1 writes this file",
+        ),
     ];
     for (line, expected) in cases {
         std::fs::write(d.join("jobs.jsonl"), format!("{good}\n{line}\n")).unwrap();
