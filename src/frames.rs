@@ -30,7 +30,10 @@ pub struct FrameRate(f64);
 ///
 /// ```
 /// let e = ratmotion::FrameRate::new(0.0).unwrap_err();
-/// assert_eq!(e.to_string(), "the frame rate must be a positive number of frames per second, found 0");
+/// assert_eq!(
+///     e.to_string(),
+///     "the frame rate must be a positive number of frames per second, found 0"
+/// );
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("the frame rate must be a positive number of frames per second, found {0}")]

@@ -251,7 +251,8 @@ pub enum BakeError {
 /// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
 /// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
 /// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
-/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// let opts = BakeOptions::default();
+/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &opts, &mut |_| {})?;
 /// let c = &report.channels[0];
 /// assert_eq!((c.motion, c.node_name.as_deref()), (0, Some("motion")));
 /// assert!(c.max_error <= c.certified_error && c.certified_error <= report.tolerance);
@@ -296,7 +297,8 @@ pub struct ChannelReport {
 /// # let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
 /// # let graph = teapot.view.scene_graph(&teapot.document.bin)?;
 /// # let fig5 = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: None }];
-/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &BakeOptions::default(), &mut |_| {})?;
+/// let opts = BakeOptions::default();
+/// let (_, report) = bake(teapot.document, &graph, &fig5, "fig5", &opts, &mut |_| {})?;
 /// assert_eq!((report.interpolation, report.player), ("LINEAR", "gltf"));
 /// assert_eq!(report.bound, ["mesh"]);
 /// assert!(report.within_tolerance() && report.within_tolerance);
@@ -366,9 +368,11 @@ impl BakeReport {
 /// let spec = SpecFile::load(format!("{dir}/fixtures/paper/fig5.json").as_ref())?;
 /// let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
 /// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
-/// let placements = [Placement { place: Place::NewRoot, motion: &spec.motions[0].motion, name: Some("fig5") }];
-/// let mut done = 0;
-/// let (doc, report) = bake(teapot.document, &graph, &placements, "fig5", &BakeOptions::default(), &mut |n| done = n)?;
+/// let motion = &spec.motions[0].motion;
+/// let placements = [Placement { place: Place::NewRoot, motion, name: Some("fig5") }];
+/// let (opts, mut done) = (BakeOptions::default(), 0);
+/// let mut progress = |n: usize| done = n;
+/// let (doc, report) = bake(teapot.document, &graph, &placements, "fig5", &opts, &mut progress)?;
 /// assert_eq!(done, 1);
 /// let tmp = tempfile::tempdir()?;
 /// let out = tmp.path().join("teapot.glb");

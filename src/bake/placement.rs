@@ -28,7 +28,8 @@ use crate::scene::{Aabb, Bound, Local, SceneGraph, decompose, max_stretch};
 /// let teapot = load(format!("{dir}/fixtures/teapot.obj").as_ref())?;
 /// let graph = teapot.view.scene_graph(&teapot.document.bin)?;
 /// let Source::Obj { root } = teapot.source else { unreachable!() };
-/// let placements = [Placement { place: Place::Node(root), motion: &spec.motions[0].motion, name: None }];
+/// let motion = &spec.motions[0].motion;
+/// let placements = [Placement { place: Place::Node(root), motion, name: None }];
 /// let opts = BakeOptions::default();
 /// let (doc, report) = bake(teapot.document, &graph, &placements, "fig5", &opts, &mut |_| {})?;
 /// assert_eq!(report.channels[0].node, root);
@@ -59,9 +60,10 @@ pub enum Place {
 /// let fig6 = SpecFile::load(format!("{dir}/fixtures/paper/fig6.json").as_ref())?;
 /// let file = load(format!("{dir}/fixtures/hierarchy.glb").as_ref())?;
 /// let graph = file.view.scene_graph(&file.document.bin)?;
+/// let (a, b) = (&fig5.motions[0].motion, &fig6.motions[0].motion);
 /// let placements = [
-///     Placement { place: Place::Named("Base".into()), motion: &fig5.motions[0].motion, name: None },
-///     Placement { place: Place::Named("Eye".into()), motion: &fig6.motions[0].motion, name: None },
+///     Placement { place: Place::Named("Base".into()), motion: a, name: None },
+///     Placement { place: Place::Named("Eye".into()), motion: b, name: None },
 /// ];
 /// let opts = BakeOptions::default();
 /// let (_, report) = bake(file.document, &graph, &placements, "both", &opts, &mut |_| {})?;

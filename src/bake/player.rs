@@ -54,10 +54,12 @@ pub enum Player {
 /// let (doc, report) = bake(teapot.document, &graph, &fig5, "fig5", &opts, &mut |_| {})?;
 /// assert!(report.within_tolerance);
 /// let anim = doc.array("animations").last().unwrap();
-/// let c = anim["channels"].as_array().unwrap().iter().find(|c| c["target"]["path"] == "rotation").unwrap();
+/// let channels = anim["channels"].as_array().unwrap();
+/// let c = channels.iter().find(|c| c["target"]["path"] == "rotation").unwrap();
 /// let output = &anim["samplers"][c["sampler"].as_u64().unwrap() as usize]["output"];
 /// let accessor = &doc.array("accessors")[output.as_u64().unwrap() as usize];
-/// assert_eq!((accessor["componentType"].as_u64(), accessor["normalized"].as_bool()), (Some(5122), Some(true)));
+/// assert_eq!(accessor["componentType"], 5122);
+/// assert_eq!(accessor["normalized"], true);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -133,7 +133,7 @@ pub(crate) fn split_glb<'a>(
 ///
 /// let text = br#"{"asset": {"version": "2.0"}, "extensionsRequired": ["EXT_warp"]}"#;
 /// let e = from_bytes(text, "warp.gltf".as_ref()).unwrap_err();
-/// assert!(matches!(e, InputError::UnknownExtension { ref name, .. } if name == "EXT_warp"), "{e}");
+/// assert!(matches!(&e, InputError::UnknownExtension { name, .. } if name == "EXT_warp"), "{e}");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<Loaded, InputError> {

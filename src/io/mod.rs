@@ -208,7 +208,8 @@ impl Loaded {
     /// ```
     /// use ratmotion::load;
     ///
-    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
+    /// let dir = env!("CARGO_MANIFEST_DIR");
+    /// let path = format!("{dir}/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
     /// let mut packed = load(path.as_ref())?;
     /// assert!(packed.view.channel_data(&packed.document.bin, 0, 0).is_err());
     /// assert!(packed.decode_animations(path.as_ref())? >= 3);
@@ -348,7 +349,8 @@ impl Loaded {
     /// # Examples
     ///
     /// ```
-    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
+    /// let dir = env!("CARGO_MANIFEST_DIR");
+    /// let path = format!("{dir}/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
     /// let mut packed = ratmotion::load(path.as_ref())?;
     /// let mut keys_only = packed.clone();
     /// assert!(packed.decode_all(path.as_ref())? > keys_only.decode_animations(path.as_ref())?);

@@ -26,7 +26,10 @@ use crate::math::pose::Pose;
 /// let poses = vec![
 ///     Pose::IDENTITY,
 ///     Pose::new(DQuat::from_rotation_z(70f64.to_radians()), DVec3::new(6.0, 9.0, 3.0)),
-///     Pose::new(DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 2.0), DVec3::new(15.0, 7.0, -3.0)),
+///     Pose::new(
+///         DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 2.0),
+///         DVec3::new(15.0, 7.0, -3.0),
+///     ),
 ///     Pose::new(DQuat::from_xyzw(0.5, 0.5, 0.5, 0.5), DVec3::new(21.0, 0.0, 2.0)),
 /// ];
 /// let weights = vec![Dual::ONE, Dual::new(1.0, 3.0), Dual::new(1.0, -2.0), Dual::ONE];

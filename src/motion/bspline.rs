@@ -49,9 +49,9 @@ impl BSplineMotion {
     ///
     /// [`MotionError::Degree`] for degree 0; [`MotionError::TooFewPoses`] for fewer than
     /// `degree + 1` poses; [`MotionError::Weight`] and [`MotionError::Duration`] as for
-    /// [`BezierMotion::try_new`]; [`MotionError::Knots`] for a knot vector that is not clamped
-    /// and non-decreasing with `poses + degree + 1` knots; [`MotionError::Degenerate`] where
-    /// `Q(t)` vanishes.
+    /// [`BezierMotion::try_new`](crate::BezierMotion::try_new); [`MotionError::Knots`] for a
+    /// knot vector that is not clamped and non-decreasing with `poses + degree + 1` knots;
+    /// [`MotionError::Degenerate`] where `Q(t)` vanishes.
     ///
     /// # Examples
     ///
@@ -112,7 +112,8 @@ impl BSplineMotion {
     ///     unreachable!("fig6 is an interpolating motion")
     /// };
     /// let s = m.spline();
-    /// let copy = BSplineMotion::from_controls(s.degree(), s.knots().to_vec(), s.controls().to_vec())?;
+    /// let (knots, controls) = (s.knots().to_vec(), s.controls().to_vec());
+    /// let copy = BSplineMotion::from_controls(s.degree(), knots, controls)?;
     /// assert_eq!(copy.pose(2.0), s.pose(2.0));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```

@@ -53,7 +53,7 @@ pub struct Key {
 ///     .enumerate()
 ///     .map(|(i, &time)| Key {
 ///         time,
-///         pose: Pose::new(DQuat::from_rotation_y(0.5 * i as f64), DVec3::new(time, i as f64, 0.0)),
+///         pose: Pose::new(DQuat::from_rotation_y(0.5 * i as f64), DVec3::new(time, 1.0, 0.0)),
 ///         weight: Dual::ONE,
 ///     })
 ///     .collect();

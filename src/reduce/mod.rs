@@ -259,7 +259,8 @@ pub struct SamplerCounts {
 /// # let rig = load(path.as_ref())?;
 /// # let graph = rig.view.scene_graph(&rig.document.bin)?;
 /// let (_, report) = reduce(rig.document, &rig.view, &graph, &ReduceOptions::default())?;
-/// assert_eq!((report.tolerance_basis, report.interpolation, report.player), ("diagonal", "LINEAR", "gltf"));
+/// assert_eq!(report.tolerance_basis, "diagonal");
+/// assert_eq!((report.interpolation, report.player), ("LINEAR", "gltf"));
 /// assert!(report.within_tolerance && report.notes.is_empty());
 /// let json = serde_json::to_value(&report)?;
 /// assert_eq!(json["animations"][0]["name"], "Nod");

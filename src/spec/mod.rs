@@ -235,7 +235,8 @@ pub struct MotionSpec {
 /// assert_eq!(spec.motions[0].name.as_deref(), Some("fig5"));
 /// let json = spec.to_json()?;
 /// let again = SpecFile::parse(json.to_string().as_bytes(), "again.json".as_ref())?;
-/// let d = again.motions[0].motion.pose(1.0).translation - spec.motions[0].motion.pose(1.0).translation;
+/// let (a, b) = (&again.motions[0].motion, &spec.motions[0].motion);
+/// let d = a.pose(1.0).translation - b.pose(1.0).translation;
 /// assert!(d.length() < 1e-12);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -588,7 +589,8 @@ impl SpecFile {
     ///
     /// let dir = tempfile::tempdir()?;
     /// let path = dir.path().join("nodes.json");
-    /// let text = r#"{"kind": "bezier", "duration": 1, "poses": [{"node": "Lid"}, {"translation": [0, 1, 0]}]}"#;
+    /// let text = r#"{"kind": "bezier", "duration": 1,
+    ///   "poses": [{"node": "Lid"}, {"translation": [0, 1, 0]}]}"#;
     /// std::fs::write(&path, text)?;
     /// let e = SpecFile::load_in(&path, None).unwrap_err();
     /// assert!(e.needs_scene(), "{e}");
