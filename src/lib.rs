@@ -128,6 +128,11 @@ pub use frames::{
     Frame, FrameRate, FrameRateError, sample as sample_frames, sample_at as sample_frames_at,
 };
 
+/// The README's Rust code, run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 /// Random motions for the unit tests' property tests: the suite's own file
 /// (`tests/suite/strategies.rs`), which names the crate `ratmotion` as the suite does.
 #[cfg(test)]
