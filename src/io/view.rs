@@ -587,12 +587,18 @@ impl GltfView {
     ///
     /// # Examples
     ///
+    /// A translation sampler whose output is its own key times (scalars):
+    ///
     /// ```
-    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/animations/rig.glb");
-    /// let rig = ratmotion::load(path.as_ref())?;
-    /// for c in 0..rig.view.animations[0].channels.len() {
-    ///     rig.view.check_channel(0, c)?;
-    /// }
+    /// use ratmotion::GltfView;
+    ///
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf");
+    /// let mut doc = ratmotion::load(path.as_ref())?.document;
+    /// GltfView::new(&doc)?.check_channel(0, 0)?;
+    /// let sampler = &mut doc.json["animations"][0]["samplers"][0];
+    /// sampler["output"] = sampler["input"].clone();
+    /// let e = GltfView::new(&doc)?.check_channel(0, 0).unwrap_err();
+    /// assert!(e.to_string().starts_with("animations[0].channels[0]: the sampler's accessors"));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn check_channel(&self, animation: usize, channel: usize) -> Result<(), ChannelError> {
