@@ -11,12 +11,12 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ratmotion::FrameRate;
 use ratmotion::job::placements;
+use ratmotion::FrameRate;
+use ratmotion::{bake, BakeOptions, BakeReport, Interpolation, Player};
+use ratmotion::{write, Container, Document, Loaded};
 use ratmotion::{AnyMotion, MotionSpec, SpecFile};
 use ratmotion::{BSplineMotion, BezierMotion, Dual, Pose};
-use ratmotion::{BakeOptions, BakeReport, Interpolation, Player, bake};
-use ratmotion::{Container, Document, Loaded, write};
 use serde_json::json;
 
 fn root() -> PathBuf {

@@ -3,7 +3,7 @@
 //! which is what a user would reach for without rational motions. Measured in one run.
 #![allow(missing_docs, clippy::cast_possible_truncation)]
 
-use criterion::{BenchmarkId, Criterion, Throughput, black_box, criterion_group, criterion_main};
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::{DQuat, DVec3};
 use nalgebra::{Isometry3, Translation3, UnitDualQuaternion, UnitQuaternion};
 use ratmotion::{BSplineMotion, BezierMotion, Dual, InterpolatingMotion, Key, Motion, Pose};

@@ -8,9 +8,9 @@
 
 use glam::DVec3;
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
-use crate::bound::{ExactPath, RigidPath, certify};
+use crate::bound::{certify, ExactPath, RigidPath};
 use crate::io::GltfView;
 use crate::math::banded::BandMatrix;
 use crate::math::bspline::{basis_funs, find_span};
@@ -320,7 +320,7 @@ fn bake_tolerance(
     reference: &dyn RigidPath,
     start: f64,
 ) -> (f64, &'static str) {
-    use crate::bake::placement::{Place, Placement, ToleranceBasis, default_tolerance, resolve};
+    use crate::bake::placement::{default_tolerance, resolve, Place, Placement, ToleranceBasis};
     let s = reference.state(start, Side::After);
     let pose = crate::math::pose::Pose::new(s.rotation, s.translation);
     let one = crate::math::dual::Dual::ONE;

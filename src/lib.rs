@@ -103,29 +103,29 @@ pub use math::dual::Dual;
 pub use math::dual_quat::DualQuat;
 pub use math::pose::{Pose, PoseDeriv};
 pub use motion::{
-    BSplineMotion, BezierMotion, BezierPiece, InterpolatingMotion, Key, Motion, MotionError,
-    PiecewiseBezier, RationalBezierPiece, Side, control_matrices, point_trajectory,
+    control_matrices, point_trajectory, BSplineMotion, BezierMotion, BezierPiece,
+    InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier, RationalBezierPiece, Side,
 };
 
 pub use spec::{AnyMotion, MotionSpec, SpecError, SpecFile};
 
 pub use io::{
-    ChannelData, ChannelValues, Container, Document, GltfView, InputError, Loaded, OutputError,
-    Source, Written, from_bytes, load, write,
+    from_bytes, load, write, ChannelData, ChannelValues, Container, Document, GltfView, InputError,
+    Loaded, OutputError, Source, Written,
 };
 pub use scene::SceneGraph;
 
 pub use bake::{
-    BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
-    Placement, Player, Rotations, Tolerance, ToleranceError, bake,
+    bake, BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
+    Placement, Player, Rotations, Tolerance, ToleranceError,
 };
 pub use reduce::{
-    AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts, reduce,
+    reduce, AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts,
 };
-pub use verify::{Baked, Outcome, VerifyError, VerifyReport, verify, verify_against};
+pub use verify::{verify, verify_against, Baked, Outcome, VerifyError, VerifyReport};
 
 pub use frames::{
-    Frame, FrameRate, FrameRateError, sample as sample_frames, sample_at as sample_frames_at,
+    sample as sample_frames, sample_at as sample_frames_at, Frame, FrameRate, FrameRateError,
 };
 
 /// The README's Rust code, run as a doctest.

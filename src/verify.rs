@@ -19,11 +19,11 @@ use glam::DMat4;
 use serde::Serialize;
 
 use crate::bake::placement::{
-    Driven, Place, Placement, Target, TargetError, default_tolerance, resolve,
+    default_tolerance, resolve, Driven, Place, Placement, Target, TargetError,
 };
 use crate::bake::{Player, Tolerance};
 use crate::io::{ChannelError, GltfView};
-use crate::measure::playback::{Worst, mesh_nodes, played_worlds, sample_times};
+use crate::measure::playback::{mesh_nodes, played_worlds, sample_times, Worst};
 use crate::scene::{SceneError, SceneGraph};
 
 /// Why a file cannot be verified (as opposed to a verification that fails).

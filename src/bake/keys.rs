@@ -12,9 +12,9 @@
 use glam::{DMat3, DQuat, DVec3, DVec4};
 
 use super::player::{
-    Interpolation, Player, Rotations, SegmentPlay, StoredKey, play_segment, played_path,
+    play_segment, played_path, Interpolation, Player, Rotations, SegmentPlay, StoredKey,
 };
-use crate::bound::{Certified, RigidPath, TIGHT, certify_deciding, slerp_excess};
+use crate::bound::{certify_deciding, slerp_excess, Certified, RigidPath, TIGHT};
 use crate::math::dual_quat::quat_to_vec4;
 use crate::motion::Side;
 
@@ -1170,7 +1170,11 @@ mod tests {
             t = (t * len).sin() / sin;
         }
         let q = q0 * s + q1 * (t * dir);
-        if s == 1.0 - t { q / q.length() } else { q }
+        if s == 1.0 - t {
+            q / q.length()
+        } else {
+            q
+        }
     }
 
     proptest! {

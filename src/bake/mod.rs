@@ -7,16 +7,16 @@ pub mod placement;
 mod player;
 
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 use crate::bound::ExactPath;
-use crate::frames::{FrameRate, frame_times};
-use crate::io::{Document, min_max};
+use crate::frames::{frame_times, FrameRate};
+use crate::io::{min_max, Document};
 use crate::motion::Motion;
 use crate::scene::{Bound, SceneGraph};
+use keys::{keys_at, place_keys, KeyJob, Keys, Reference, Tangents};
 pub use keys::{KeyError, MAX_KEYS};
-use keys::{KeyJob, Keys, Reference, Tangents, keys_at, place_keys};
-use placement::{Driven, Target, default_tolerance, resolve};
+use placement::{default_tolerance, resolve, Driven, Target};
 pub use placement::{Place, Placement, TargetError, ToleranceBasis};
 pub(crate) use player::StoredKey;
 pub use player::{Interpolation, Player, Rotations};

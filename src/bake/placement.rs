@@ -10,8 +10,8 @@
 use glam::{DMat4, DVec3, DVec4};
 
 use crate::math::bernstein;
-use crate::motion::{Motion, control_matrices};
-use crate::scene::{Aabb, Bound, Local, SceneGraph, decompose, max_stretch};
+use crate::motion::{control_matrices, Motion};
+use crate::scene::{decompose, max_stretch, Aabb, Bound, Local, SceneGraph};
 
 /// Where a motion goes.
 ///

@@ -7,7 +7,7 @@
 use glam::{DQuat, DVec3, DVec4};
 use proptest::prelude::*;
 
-use super::{ExactPath, PlayedPath, RotationSegment, TranslationSegment, certify};
+use super::{certify, ExactPath, PlayedPath, RotationSegment, TranslationSegment};
 use crate::strategies::{bezier, bspline, interpolating, pose, probe_points, weight};
 use crate::{BezierMotion, Motion, Side};
 

@@ -7,7 +7,7 @@ use glam::{DQuat, DVec3, DVec4};
 
 use super::{RigidPath, RigidState};
 use crate::math::bernstein;
-use crate::motion::{Motion, Side, control_matrices};
+use crate::motion::{control_matrices, Motion, Side};
 
 /// How often an interval is halved when the weight's coefficients are not all positive.
 const MAX_SPLITS: u32 = 8;

@@ -23,7 +23,7 @@ mod played;
 use glam::{DMat3, DQuat, DVec3};
 
 pub use exact::ExactPath;
-pub use played::{PlayedPath, RotationSegment, TranslationSegment, slerp_excess};
+pub use played::{slerp_excess, PlayedPath, RotationSegment, TranslationSegment};
 
 use crate::motion::Side;
 
@@ -130,7 +130,11 @@ impl Certified {
 }
 
 fn nan_to_inf(x: f64) -> f64 {
-    if x.is_nan() { f64::INFINITY } else { x }
+    if x.is_nan() {
+        f64::INFINITY
+    } else {
+        x
+    }
 }
 
 /// Bounds the deviation between `a` and `b` at `points` over `[t0, t1]`. Refinement stops

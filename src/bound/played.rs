@@ -137,7 +137,11 @@ impl TranslationSegment {
                 let c = controls.map(|p| p.extend(0.0));
                 let (_, _, d2) = cubic_bounds(&c, param(t0, t1, a), param(t0, t1, b));
                 let dt = b - a;
-                if dt <= 0.0 { 0.0 } else { d2 / (dt * dt) }
+                if dt <= 0.0 {
+                    0.0
+                } else {
+                    d2 / (dt * dt)
+                }
             }
         }
     }

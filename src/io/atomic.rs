@@ -143,7 +143,7 @@ pub fn write_atomic(
 
 #[cfg(test)]
 mod tests {
-    use super::{Destination, write_atomic};
+    use super::{write_atomic, Destination};
 
     #[test]
     fn a_failed_write_leaves_the_previous_output_or_none() {

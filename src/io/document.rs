@@ -1,7 +1,7 @@
 //! A glTF document held as its JSON value (so that everything in it, known to us or not, is
 //! kept as it was) and one binary buffer holding all of its buffer data.
 
-use serde_json::{Map, Value, json};
+use serde_json::{json, Map, Value};
 
 /// A glTF document: the JSON root object and the bytes of its buffer 0.
 ///

@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 
 use base64::Engine;
-use serde_json::{Map, Value, json};
+use serde_json::{json, Map, Value};
 
-use super::{Document, Extension, GltfView, InputError, Loaded, Source, image_mime};
+use super::{image_mime, Document, Extension, GltfView, InputError, Loaded, Source};
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Loaded, InputError> {

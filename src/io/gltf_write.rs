@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine;
 
+use super::atomic::{write_atomic, Destination, OutputError};
 use super::Document;
-use super::atomic::{Destination, OutputError, write_atomic};
 
 /// The output container, from the output's extension.
 ///

@@ -16,12 +16,12 @@ mod view;
 
 pub use animation_check::{AnimationError, AnimationProblem};
 pub(crate) use atomic::same_file;
-pub use atomic::{Destination, OutputError, write_atomic};
+pub use atomic::{write_atomic, Destination, OutputError};
 pub use compact::compact;
-pub use document::Document;
 pub(crate) use document::min_max;
+pub use document::Document;
 pub use gltf_read::from_bytes;
-pub use gltf_write::{Container, Written, bin_path, write};
+pub use gltf_write::{bin_path, write, Container, Written};
 pub use obj::from_bytes as obj_from_bytes;
 pub use view::{
     AccessorInfo, ChannelData, ChannelError, ChannelInfo, ChannelValues, ComponentType,

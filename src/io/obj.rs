@@ -6,10 +6,10 @@
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 use super::document::min_max;
-use super::{Document, GltfView, InputError, Loaded, Source, image_mime};
+use super::{image_mime, Document, GltfView, InputError, Loaded, Source};
 
 /// Loads an OBJ file (and its MTL files and texture images).
 pub fn load(path: &Path) -> Result<Loaded, InputError> {

@@ -7,8 +7,8 @@
 
 use glam::{DMat4, DQuat, DVec3};
 
-use super::Document;
 use super::pointer::{self, PointerChannel};
+use super::Document;
 use crate::scene::{Local, Node, SceneError, SceneGraph};
 
 /// Why a document cannot be viewed: the gltf crate's validation failed.

@@ -7,11 +7,11 @@ use serde::Serialize;
 
 use super::{JobError, UsageError};
 use crate::bake::{
-    BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance, bake,
+    bake, BakeOptions, BakeReport, Interpolation, Place, Placement, Player, Tolerance,
 };
 use crate::cli::{BakeArgs, InterpolationArg, PlayerArg};
 use crate::frames::FrameRate;
-use crate::io::{self, Container, Extension, OutputError, Source, bin_path, same_file, write};
+use crate::io::{self, bin_path, same_file, write, Container, Extension, OutputError, Source};
 use crate::spec::SpecFile;
 
 /// A checked bake job.

@@ -18,7 +18,7 @@ use std::time::Instant;
 use serde::Serialize;
 use serde_json::Value;
 
-use super::invoke::{RunError, run_to_json};
+use super::invoke::{run_to_json, RunError};
 use super::manifest::{Manifest, ManifestJob};
 use super::resume::{fingerprint, forget, remember, up_to_date};
 use super::{JobError, UsageError};
@@ -252,13 +252,11 @@ pub fn run_batch(job: &BatchJob) -> Result<BatchOutcome, JobError> {
         for _ in 0..job.jobs.min(selected.len()) {
             let tx = tx.clone();
             let (next, selected) = (&next, &selected);
-            scope.spawn(move || {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(j) = selected.get(i) else { break };
-                    if tx.send((i, run_line(j, job.force))).is_err() {
-                        break;
-                    }
+            scope.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(j) = selected.get(i) else { break };
+                if tx.send((i, run_line(j, job.force))).is_err() {
+                    break;
                 }
             });
         }

@@ -3,16 +3,16 @@
 use std::path::PathBuf;
 
 use glam::DVec3;
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
-use super::{JobError, UsageError, point};
+use super::{point, JobError, UsageError};
 use crate::cli::{FormatArg, FramesArgs, TrajectoryArgs};
 use crate::frames::{
-    FrameRate, MAX_FRAMES, Sampled, check_frame_count, parse_times, sample, sample_at, write_csv,
-    write_json,
+    check_frame_count, parse_times, sample, sample_at, write_csv, write_json, FrameRate, Sampled,
+    MAX_FRAMES,
 };
-use crate::io::{Destination, Extension, write_atomic};
-use crate::motion::{Motion, point_trajectory};
+use crate::io::{write_atomic, Destination, Extension};
+use crate::motion::{point_trajectory, Motion};
 use crate::spec::SpecFile;
 
 /// Where the frames are taken.

@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 use clap::Parser;
 use serde_json::{Map, Value};
 
-use super::invoke::{ArgsError, argv};
+use super::invoke::{argv, ArgsError};
 use super::{Job, UsageError};
 use crate::cli::Cli;
 

@@ -20,19 +20,19 @@ mod verify;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-pub use bake::{BakeJob, BakeOutcome, animation_name, placements, run_bake};
+pub use bake::{animation_name, placements, run_bake, BakeJob, BakeOutcome};
 pub use batch::{
-    BatchJob, BatchOutcome, LineFailure, ReportLine, Shard, Status, run_batch, run_line,
+    run_batch, run_line, BatchJob, BatchOutcome, LineFailure, ReportLine, Shard, Status,
 };
 pub use frames::{FramesJob, Times, TrajectoryJob};
-pub use info::{InfoJob, info};
-pub use invoke::{ArgsError, JsonRun, RunError, argv, error_message, run_to_json};
-pub use manifest::{BATCH_COMMANDS, LineError, Manifest, ManifestError, ManifestJob, parse_line};
+pub use info::{info, InfoJob};
+pub use invoke::{argv, error_message, run_to_json, ArgsError, JsonRun, RunError};
+pub use manifest::{parse_line, LineError, Manifest, ManifestError, ManifestJob, BATCH_COMMANDS};
 pub use picture::{PictureFormat, PlotJob, PreviewJob};
-pub use reduce::{FitJob, ReduceJob, ReduceOutcome, run_fit, run_reduce};
+pub use reduce::{run_fit, run_reduce, FitJob, ReduceJob, ReduceOutcome};
 pub use reparam::ReparamJob;
-pub use resume::{Record, record_path};
-pub use verify::{VerifyAgainstJob, VerifyJob, run_verify, run_verify_against};
+pub use resume::{record_path, Record};
+pub use verify::{run_verify, run_verify_against, VerifyAgainstJob, VerifyJob};
 
 pub use crate::cli::{Cli, Command};
 

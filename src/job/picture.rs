@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use super::{JobError, UsageError, point};
+use super::{point, JobError, UsageError};
 use crate::cli::{PlotArgs, PreviewArgs};
-use crate::io::{self, Destination, Extension, write_atomic};
+use crate::io::{self, write_atomic, Destination, Extension};
 use crate::preview::plot::{plot, speeds};
 use crate::preview::{
-    Picture, PreviewOptions, builtin_teapot, named_view, preview, to_png, to_svg, triangles,
+    builtin_teapot, named_view, preview, to_png, to_svg, triangles, Picture, PreviewOptions,
 };
 
 /// A picture's format, from the output's extension.

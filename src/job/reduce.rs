@@ -9,8 +9,8 @@ use serde::Serialize;
 use super::{JobError, UsageError};
 use crate::bake::{Interpolation, OptionsError, Player};
 use crate::cli::ReduceArgs;
-use crate::io::{self, Container, Extension, write};
-use crate::reduce::{ReduceOptions, ReduceReport, reduce};
+use crate::io::{self, write, Container, Extension};
+use crate::reduce::{reduce, ReduceOptions, ReduceReport};
 
 /// A checked reduce job.
 #[derive(Clone, Debug)]

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use super::{JobError, ReparamError, UsageError, place};
+use super::{place, JobError, ReparamError, UsageError};
 use crate::cli::ReparamArgs;
-use crate::io::{Destination, write_atomic};
+use crate::io::{write_atomic, Destination};
 use crate::motion::check_lambda;
 use crate::spec::{AnyMotion, MotionSpec, SpecFile};
 

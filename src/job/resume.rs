@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
-use crate::io::{Destination, OutputError, write_atomic};
+use crate::io::{write_atomic, Destination, OutputError};
 
 /// The record beside an output.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -9,7 +9,7 @@ use crate::bake::{Player, Tolerance};
 use crate::cli::VerifyArgs;
 use crate::io;
 use crate::spec::SpecFile;
-use crate::verify::{Baked, Outcome, VerifyReport, verify, verify_against};
+use crate::verify::{verify, verify_against, Baked, Outcome, VerifyReport};
 
 /// A checked verify job: a baked file against the exact motions of its spec.
 #[derive(Clone, Debug)]

@@ -4,7 +4,7 @@
 
 use glam::{DQuat, DVec3};
 
-use super::geometry::{Animated, hull};
+use super::geometry::{hull, Animated};
 use crate::bake::Player;
 use crate::bound::channels::{LinearRotation, Sampling, Track};
 use crate::io::{

@@ -14,15 +14,15 @@ use std::collections::BTreeSet;
 
 use rayon::prelude::*;
 
-use super::channels::{Channel, linear_rotation, ranges, rest, rest_scale, scale_track, tracks};
+use super::channels::{linear_rotation, ranges, rest, rest_scale, scale_track, tracks, Channel};
 use super::geometry::{
     chain_others, chain_total, measured_corners, rotation_points, stretch, unscaled_reach,
 };
-use super::playback::{Worst, played_worlds, sample_times};
+use super::playback::{played_worlds, sample_times, Worst};
 use super::scale_gap::gap;
 use crate::bake::Player;
 use crate::bound::certify_deciding;
-use crate::bound::channels::{LinearRotation, Sampling, Track, channel_path};
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::io::ChannelValues;
 use crate::scene::SceneGraph;
 

@@ -6,7 +6,7 @@
 use glam::{DMat4, DVec3};
 
 use crate::bound::channels::Sampling;
-use crate::scene::{Aabb, Local, SceneGraph, max_stretch};
+use crate::scene::{max_stretch, Aabb, Local, SceneGraph};
 
 /// The range of a node's animated values in one animation: the hull of every value a player
 /// can reach (for CUBICSPLINE, of the Bézier control points).

@@ -10,5 +10,5 @@ pub mod geometry;
 pub mod playback;
 pub mod scale_gap;
 
-pub use compare::{PairBound, certify_pair, sample_pair};
+pub use compare::{certify_pair, sample_pair, PairBound};
 pub use geometry::scene_tolerance;

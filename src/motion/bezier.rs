@@ -4,10 +4,10 @@ use glam::DVec3;
 
 use super::degeneracy::check_nondegenerate;
 use super::piecewise::{BezierPiece, PiecewiseBezier};
-use super::{Motion, MotionError, check_controls};
+use super::{check_controls, Motion, MotionError};
 use crate::math::bernstein;
 use crate::math::dual::Dual;
-use crate::math::dual_quat::{DualQuat, qconj, qmul, quat_to_vec4};
+use crate::math::dual_quat::{qconj, qmul, quat_to_vec4, DualQuat};
 use crate::math::pose::Pose;
 
 /// A rational Bézier motion of degree `n = poses - 1` in dual-quaternion space (degree `2n`

@@ -3,7 +3,7 @@
 
 use super::degeneracy::check_nondegenerate;
 use super::piecewise::{BezierPiece, PiecewiseBezier};
-use super::{Motion, MotionError, check_controls};
+use super::{check_controls, Motion, MotionError};
 use crate::math::bspline::{extract_bezier, validate_knots};
 use crate::math::dual::Dual;
 use crate::math::dual_quat::DualQuat;

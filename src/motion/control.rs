@@ -5,7 +5,7 @@ use glam::{DMat4, DVec3, DVec4};
 
 use super::piecewise::{BezierPiece, PiecewiseBezier};
 use crate::math::bernstein;
-use crate::math::dual_quat::{DualQuat, qconj, qmul};
+use crate::math::dual_quat::{qconj, qmul, DualQuat};
 
 /// The bilinear form `F(A^, B^) P = A P B* + P4 (A0 B* - A B0*)` on the homogeneous point
 /// `P = (p, P4)` stored as the quaternion `(p, P4)`. On `A^ = B^ = Q^` it gives the displaced

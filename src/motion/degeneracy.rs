@@ -11,8 +11,8 @@
 //! interval is split (de Casteljau) until the polynomial is proven positive or a point where
 //! it is negative is found.
 
-use super::MotionError;
 use super::piecewise::{BezierPiece, PiecewiseBezier};
+use super::MotionError;
 use crate::math::bernstein;
 
 /// The smallest accepted `|Q(t)| / sum_i B_i(t) |Q_i|`. Below it a motion is refused as
@@ -42,7 +42,11 @@ fn rho(piece: &BezierPiece, u: f64) -> f64 {
     let denom = bernstein::eval(&q, u);
     let reals: Vec<glam::DVec4> = piece.controls.iter().map(|c| c.real).collect();
     let num = bernstein::eval(&reals, u).length();
-    if denom > 0.0 { num / denom } else { 0.0 }
+    if denom > 0.0 {
+        num / denom
+    } else {
+        0.0
+    }
 }
 
 /// A local parameter where `rho < tau`, if any.

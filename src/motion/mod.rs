@@ -15,7 +15,7 @@ mod reparam;
 
 pub use bezier::BezierMotion;
 pub use bspline::BSplineMotion;
-pub use control::{RationalBezierPiece, control_matrices, point_trajectory};
+pub use control::{control_matrices, point_trajectory, RationalBezierPiece};
 pub use degeneracy::DEGENERACY_THRESHOLD;
 pub use interpolate::{InterpolatingMotion, Key};
 pub use piecewise::{BezierPiece, PiecewiseBezier, Side};
@@ -24,7 +24,7 @@ pub use reparam::check_lambda;
 use glam::DQuat;
 
 use crate::math::bspline::KnotError;
-use crate::math::dual_quat::{DualQuat, qconj, qmul};
+use crate::math::dual_quat::{qconj, qmul, DualQuat};
 use crate::math::pose::{Pose, PoseDeriv};
 
 /// Why a motion cannot be built.

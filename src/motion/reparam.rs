@@ -1,9 +1,9 @@
 //! Reparameterization of a rational Bézier motion by its weights (Eqs. 26-29), and of a
 //! rational B-spline motion by its weights and knots.
 
-use super::MotionError;
 use super::bezier::BezierMotion;
 use super::bspline::BSplineMotion;
+use super::MotionError;
 
 impl BezierMotion {
     /// The motion with every weight `w^_i` replaced by `lambda^(n-i) w^_i` (Eq. 27): the same

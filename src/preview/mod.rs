@@ -11,11 +11,11 @@ mod svg;
 use glam::DVec3;
 
 use crate::io::{GltfView, InputError, Loaded};
-use crate::motion::{Motion, control_matrices, point_trajectory};
+use crate::motion::{control_matrices, point_trajectory, Motion};
 use crate::scene::{Aabb, SceneError};
 use crate::spec::{AnyMotion, MotionSpec};
 
-pub use raster::{RenderError, to_png};
+pub use raster::{to_png, RenderError};
 pub use svg::to_svg;
 
 /// Why a preview cannot be drawn.

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::{Anchor, BACKGROUND, Group, Item, Picture, Rgb};
+use super::{Anchor, Group, Item, Picture, Rgb, BACKGROUND};
 use crate::math::dual_quat::{pure, qconj, qmul, quat_to_vec4};
 use crate::motion::{Motion, Side};
 

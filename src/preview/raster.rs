@@ -4,7 +4,7 @@ use tiny_skia::{
     Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
 };
 
-use super::{Anchor, Item, Picture, Rgb, font};
+use super::{font, Anchor, Item, Picture, Rgb};
 
 /// Why a picture cannot be rendered.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 
 use super::plot::speeds;
-use super::{Item, PreviewOptions, preview, to_png, to_svg, triangles};
+use super::{preview, to_png, to_svg, triangles, Item, PreviewOptions};
 use crate::motion::Motion;
 use crate::spec::{AnyMotion, SpecFile};
 

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use super::channels::NodeChannels;
 use super::kept::{Kept, KeptReason, Path};
-use super::node::{NodeJob, Rekeyed, rekey_node};
+use super::node::{rekey_node, NodeJob, Rekeyed};
 use crate::scene::SceneGraph;
 
 /// Steps of the tolerance in the allocation.

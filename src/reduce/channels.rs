@@ -5,14 +5,14 @@
 use glam::{DQuat, DVec3};
 use serde_json::Value;
 
-use super::ReduceError;
 use super::kept::{Kept, KeptReason, Path};
 use super::node::Rest;
+use super::ReduceError;
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::bound::PlayedPath;
-use crate::bound::channels::{LinearRotation, Sampling, Track, channel_path};
 use crate::io::{ChannelValues, Document, GltfView};
 use crate::measure::channels::UNIT_OFF;
-use crate::measure::geometry::{Animated, hull};
+use crate::measure::geometry::{hull, Animated};
 use crate::scene::{Local, SceneGraph};
 
 /// A node's translation, rotation and scale channels in one animation: (channel index,

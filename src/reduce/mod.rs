@@ -34,10 +34,10 @@ use crate::io::{ChannelError, Document, GltfView};
 use crate::measure::channels::Channel;
 use crate::measure::geometry::chain_others;
 pub use crate::measure::geometry::scene_tolerance;
-use crate::measure::{PairBound, certify_pair, sample_pair};
+use crate::measure::{certify_pair, sample_pair, PairBound};
 use crate::scene::SceneGraph;
-use allocate::{Menu, allocate, menus};
-pub(crate) use channels::{NodeChannels, node_channels};
+use allocate::{allocate, menus, Menu};
+pub(crate) use channels::{node_channels, NodeChannels};
 pub use kept::{Kept, KeptReason};
 
 /// What to re-key and how. The default is the command line's: every animation, LINEAR keys

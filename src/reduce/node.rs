@@ -10,17 +10,17 @@
 
 use glam::{DQuat, DVec3};
 
-use super::channels::{NodeChannels, bytes_of};
+use super::channels::{bytes_of, NodeChannels};
 use super::kept::{Kept, KeptReason, Path};
 use super::plan::take_moving;
 use super::write::Data;
-use super::{NodeReport, ReduceOptions, scale, still};
+use super::{scale, still, NodeReport, ReduceOptions};
 use crate::bake::keys::{
-    KeyError, KeyJob, MAX_KEYS, Reference, Tangents, keys_at_closer, place_keys, short_rounding,
+    keys_at_closer, place_keys, short_rounding, KeyError, KeyJob, Reference, Tangents, MAX_KEYS,
 };
 use crate::bake::{Interpolation, Player, Rotations};
+use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
 use crate::bound::PlayedPath;
-use crate::bound::channels::{LinearRotation, Sampling, Track, channel_path};
 use crate::io::GltfView;
 use crate::measure::geometry::{self, Animated};
 use crate::scene::SceneGraph;

@@ -9,7 +9,7 @@
 //! far.
 
 use super::kept::{Kept, KeptReason, Path};
-use super::node::{Group, Node, Taken, placed, requantized};
+use super::node::{placed, requantized, Group, Node, Taken};
 use crate::bake::keys::KeyError;
 use crate::bake::{Interpolation, Rotations};
 

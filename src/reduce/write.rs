@@ -5,12 +5,12 @@
 
 use std::collections::HashMap;
 
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
-use super::SamplerCounts;
 use super::channels::idx;
-use crate::bake::{Interpolation, Rotations, StoredKey, rotation_values, translation_values};
-use crate::io::{Document, GltfView, min_max};
+use super::SamplerCounts;
+use crate::bake::{rotation_values, translation_values, Interpolation, Rotations, StoredKey};
+use crate::io::{min_max, Document, GltfView};
 
 /// New keys to write.
 #[derive(Clone)]

@@ -14,11 +14,11 @@ use std::path::{Path, PathBuf};
 
 use glam::DQuat;
 use serde::Deserialize;
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 use field::FieldError;
 pub use field::FieldPath;
-pub use nodes::{NEEDS_SCENE, NodePoses};
+pub use nodes::{NodePoses, NEEDS_SCENE};
 pub use raw::Kind;
 use raw::RawMotion;
 
@@ -26,8 +26,8 @@ use crate::math::bspline::uniform_knots;
 use crate::math::dual::Dual;
 use crate::math::pose::Pose;
 use crate::motion::{
-    BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError, PiecewiseBezier,
-    continuous_signs,
+    continuous_signs, BSplineMotion, BezierMotion, InterpolatingMotion, Key, Motion, MotionError,
+    PiecewiseBezier,
 };
 
 /// The largest spec file read.

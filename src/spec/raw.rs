@@ -4,8 +4,8 @@
 use std::fmt;
 
 use glam::{DQuat, DVec3};
-use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
 
 use crate::math::dual::Dual;
 

@@ -3,10 +3,10 @@
 //! channels ([`crate::measure::compare`]: the same code with which `reduce` certifies what it
 //! writes), added up along chains of animated nodes.
 
-use super::{Baked, Outcome, VerifyError, VerifyReport, check_same_nodes};
+use super::{check_same_nodes, Baked, Outcome, VerifyError, VerifyReport};
 use crate::bake::Player;
 use crate::io::GltfView;
-use crate::measure::channels::{Channel, Problem, animation_name, read};
+use crate::measure::channels::{animation_name, read, Channel, Problem};
 use crate::measure::playback::Worst;
 use crate::measure::{certify_pair, sample_pair, scene_tolerance};
 use crate::scene::SceneGraph;

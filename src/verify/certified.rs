@@ -5,12 +5,12 @@
 
 use glam::DVec3;
 
+use crate::bake::placement::{chain_sum, Driven, Placement, Target};
 use crate::bake::Player;
-use crate::bake::placement::{Driven, Placement, Target, chain_sum};
 use crate::bound::channels::channel_path;
-use crate::bound::{ExactPath, PlayedPath, certify};
+use crate::bound::{certify, ExactPath, PlayedPath};
 use crate::io::ChannelValues;
-use crate::measure::channels::{Channel, linear_rotation, rest, tracks};
+use crate::measure::channels::{linear_rotation, rest, tracks, Channel};
 use crate::scene::SceneGraph;
 
 /// The certified error in scene units and near where it is largest; `+inf` where a target's

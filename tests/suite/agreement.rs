@@ -9,12 +9,12 @@
 
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;
-use serde_json::{Map, Value, json};
+use serde_json::{json, Map, Value};
 
-use ratmotion::{Baked, verify_against};
+use ratmotion::{reduce, ReduceOptions};
+use ratmotion::{verify_against, Baked};
 use ratmotion::{Document, GltfView};
 use ratmotion::{Interpolation, Player, Rotations};
-use ratmotion::{ReduceOptions, reduce};
 
 /// How a joint's rotation keys are stored.
 #[derive(Clone, Copy, Debug)]

@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use ratmotion::job::{run_bake, run_verify, BakeJob, BakeOutcome, VerifyJob};
 use ratmotion::Container;
 use ratmotion::FrameRate;
-use ratmotion::job::{BakeJob, BakeOutcome, VerifyJob, run_bake, run_verify};
 use ratmotion::{BakeOptions, Interpolation, Player};
 use serde_json::Value;
 

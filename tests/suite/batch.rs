@@ -8,7 +8,7 @@ use common::{bin, fixture};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 /// The keys of a report line, in the contract's order.
 const KEYS: [&str; 9] = [

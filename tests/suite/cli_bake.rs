@@ -109,12 +109,10 @@ fn bake_verify_and_info_with_a_json_summary() {
     assert!(!d.join("e.bin").exists());
     let e: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("e.gltf")).unwrap()).unwrap();
-    assert!(
-        e["buffers"][0]["uri"]
-            .as_str()
-            .unwrap()
-            .starts_with("data:application/octet-stream;base64,")
-    );
+    assert!(e["buffers"][0]["uri"]
+        .as_str()
+        .unwrap()
+        .starts_with("data:application/octet-stream;base64,"));
     let v = run(
         d,
         &[

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DQuat, DVec3};
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures")

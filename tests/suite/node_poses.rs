@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use glam::{DMat4, DQuat, DVec3};
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 fn dir(name: &str) -> PathBuf {
     common::temp_dir("nodes", name)

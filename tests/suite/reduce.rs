@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use glam::{DMat4, DQuat, DVec3};
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 fn dir(name: &str) -> PathBuf {
     common::temp_dir("reduce", name)
@@ -1087,14 +1087,12 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
     // Before decoding, the keys are refused by name.
     let info = &loaded.view.animations[0].channels[0];
     assert!(info.input < loaded.view.accessors.len());
-    assert!(
-        loaded
-            .view
-            .channel_data(&loaded.document.bin, 0, 0)
-            .unwrap_err()
-            .to_string()
-            .contains("EXT_meshopt_compression")
-    );
+    assert!(loaded
+        .view
+        .channel_data(&loaded.document.bin, 0, 0)
+        .unwrap_err()
+        .to_string()
+        .contains("EXT_meshopt_compression"));
     assert!(loaded.decode_animations(&packed).unwrap() >= 3);
     let original = ratmotion::load(&dense).unwrap();
     let (t0, v0, s0, q0) = keys_of(&original, "teapot");
@@ -1128,13 +1126,11 @@ fn meshopt_compressed_keys_are_decoded_and_re_keyed() {
     assert_eq!(ok(&o)["outcome"], "within");
     // The decoded views are plain ones now; geometry stays compressed.
     let j = common::glb_parts(&out).0;
-    assert!(
-        j["extensionsUsed"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|e| e == "EXT_meshopt_compression")
-    );
+    assert!(j["extensionsUsed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e == "EXT_meshopt_compression"));
 }
 
 #[test]

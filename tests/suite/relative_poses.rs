@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 fn rig() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/animations/rig.glb")

@@ -15,7 +15,7 @@ use crate::common;
 
 use std::path::{Path, PathBuf};
 
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 use common::{bin, glb, glb_parts, temp_dir};
 

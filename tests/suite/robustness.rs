@@ -4,13 +4,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glam::{DQuat, DVec3};
+use ratmotion::job::{run_bake, run_verify, BakeJob, VerifyJob};
+use ratmotion::point_trajectory;
 use ratmotion::Container;
 use ratmotion::FrameRate;
-use ratmotion::job::{BakeJob, VerifyJob, run_bake, run_verify};
-use ratmotion::point_trajectory;
 use ratmotion::{BakeOptions, Interpolation, Player};
 use ratmotion::{BezierMotion, Dual, Motion, MotionError, Pose, Side};
-use serde_json::{Value, json};
+use serde_json::{json, Value};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -77,13 +77,12 @@ fn scaled(dir: &Path, s: f64) -> (PathBuf, PathBuf) {
         serde_json::from_slice(&std::fs::read(fixture("paper/fig5.json")).unwrap()).unwrap();
     for p in spec["poses"].as_array_mut().unwrap() {
         if let Some(t) = p.get_mut("translation") {
-            *t = json!(
-                t.as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|x| x.as_f64().unwrap() * s)
-                    .collect::<Vec<_>>()
-            );
+            *t = json!(t
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap() * s)
+                .collect::<Vec<_>>());
         }
         // The translation a dual weight adds is w0/w times a unit-free factor: a length too.
         if let Some(Value::Object(w)) = p.get_mut("weight") {

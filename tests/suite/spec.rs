@@ -70,12 +70,10 @@ fn euler_is_blenders_xyz_mode() {
     let rz = DMat3::from_cols_array(&[z.cos(), z.sin(), 0., -z.sin(), z.cos(), 0., 0., 0., 1.]);
     let expected = rz * ry * rx;
     let got = DMat3::from_quat(b.poses()[0].rotation);
-    assert!(
-        (got - expected)
-            .to_cols_array()
-            .iter()
-            .all(|v| v.abs() < 1e-15)
-    );
+    assert!((got - expected)
+        .to_cols_array()
+        .iter()
+        .all(|v| v.abs() < 1e-15));
 }
 
 #[test]
@@ -255,12 +253,11 @@ fn written_bezier_specs_read_back_to_the_same_motion() {
         r#"{"kind": "interpolate", "poses": [{"time": 0}, {"time": 1, "translation": [1, 0, 0]}]}"#,
     )
     .unwrap();
-    assert!(
-        im.to_json()
-            .unwrap_err()
-            .to_string()
-            .contains("only bezier")
-    );
+    assert!(im
+        .to_json()
+        .unwrap_err()
+        .to_string()
+        .contains("only bezier"));
 }
 
 #[test]

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 
 use common::pose_distance;
 use glam::{DQuat, DVec3};
+use ratmotion::{control_matrices, point_trajectory};
 use ratmotion::{AnyMotion, SpecFile};
 use ratmotion::{BezierMotion, Dual, Motion, MotionError, Pose};
-use ratmotion::{control_matrices, point_trajectory};
 
 fn fixture(name: &str) -> AnyMotion {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
