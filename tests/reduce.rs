@@ -2169,3 +2169,107 @@ fn a_vertex_view_whose_stride_is_shorter_than_its_elements_is_no_panic() {
     let v = against(&out, &input);
     assert_eq!(v["outcome"], "within", "{v}");
 }
+
+/// A scene like bench/reduce.py's long input: `nodes` boxes under one still root, each with
+/// its own smooth translation and rotation sampled at 30 fps for `seconds` (LINEAR), at rest
+/// in their first frame's pose.
+fn flat_scene(path: &Path, nodes: usize, seconds: f64) {
+    use std::f64::consts::TAU;
+    let frames = (seconds * 30.0) as usize + 1;
+    let times: Vec<f32> = (0..frames).map(|i| i as f32 / 30.0).collect();
+    let mut bin: Vec<u8> = Vec::new();
+    let (mut views, mut accessors) = (Vec::new(), Vec::new());
+    let mut push = |v: &[f32], kind: &str, minmax: Option<(Vec<f32>, Vec<f32>)>| {
+        let off = bin.len();
+        bin.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": v.len() * 4}));
+        let width = [("SCALAR", 1), ("VEC3", 3), ("VEC4", 4)]
+            .iter()
+            .find(|k| k.0 == kind)
+            .unwrap()
+            .1;
+        let mut a = json!({"bufferView": views.len() - 1, "componentType": 5126,
+            "count": v.len() / width, "type": kind});
+        if let Some((lo, hi)) = minmax {
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        accessors.push(a);
+        accessors.len() - 1
+    };
+    let bx = [-0.5f32, -0.5, -0.5, 0.5, -0.5, -0.5, 0.5, 0.5, 0.5];
+    let pos = push(&bx, "VEC3", Some((vec![-0.5; 3], vec![0.5; 3])));
+    let t_acc = push(
+        &times,
+        "SCALAR",
+        Some((vec![0.0], vec![*times.last().unwrap()])),
+    );
+    let (mut samplers, mut channels) = (Vec::new(), Vec::new());
+    let mut node_list = vec![json!({"name": "root", "children": (1..=nodes).collect::<Vec<_>>()})];
+    for k in 0..nodes {
+        let f = 0.05 + 0.01 * k as f64;
+        let (mut tr, mut rot) = (Vec::new(), Vec::<f64>::new());
+        for &t in &times {
+            let t = f64::from(t);
+            tr.extend([
+                3.0 * (TAU * f * t).cos() + (k % 10) as f64,
+                2.0 * (TAU * 1.3 * f * t).sin(),
+                (k / 10) as f64 + 0.5 * (TAU * 0.7 * f * t).sin(),
+            ]);
+            let ang = TAU * f * t * (1.0 + 0.3 * (0.5 * t).sin());
+            let ax = DVec3::new((0.1 * k as f64).sin(), (0.1 * k as f64).cos(), 0.5).normalize();
+            let s = (ang / 2.0).sin();
+            let q = [ax.x * s, ax.y * s, ax.z * s, (ang / 2.0).cos()];
+            let n = rot.len();
+            let flip = n >= 4 && (0..4).map(|j| q[j] * rot[n - 4 + j]).sum::<f64>() < 0.0;
+            rot.extend(q.map(|c| if flip { -c } else { c }));
+        }
+        let tr: Vec<f32> = tr.iter().map(|&x| x as f32).collect();
+        let rot: Vec<f32> = rot.iter().map(|&x| x as f32).collect();
+        let (a_t, a_r) = (push(&tr, "VEC3", None), push(&rot, "VEC4", None));
+        samplers.push(json!({"input": t_acc, "output": a_t}));
+        samplers.push(json!({"input": t_acc, "output": a_r}));
+        channels.push(json!({"sampler": 2 * k, "target": {"node": k + 1, "path": "translation"}}));
+        channels.push(json!({"sampler": 2 * k + 1, "target": {"node": k + 1, "path": "rotation"}}));
+        node_list.push(json!({"name": format!("part{k}"), "mesh": 0,
+            "translation": &tr[0..3], "rotation": &rot[0..4]}));
+    }
+    let j = json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": node_list,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos}}]}],
+        "accessors": accessors, "bufferViews": views, "buffers": [{"byteLength": bin.len()}],
+        "animations": [{"name": "long", "samplers": samplers, "channels": channels}],
+    });
+    std::fs::write(path, common::glb(&j, &bin)).unwrap();
+}
+
+#[test]
+fn on_independent_chains_no_node_is_starved_where_its_certificate_comes_out_a_little_higher() {
+    // Twelve boxes, each alone on its chain below a still root: each may take the whole
+    // tolerance. With 16-bit rotations the written file's certificate of some nodes came out
+    // a little above the plan's (both bounds, refined apart), and such a node was kept whole
+    // ("the tolerance went to the nodes of its chains"), though no other node shares its
+    // chain. Now it is re-keyed within a smaller share.
+    let d = dir("flat-chains");
+    let (input, out) = (d.join("flat.glb"), d.join("out.glb"));
+    flat_scene(&input, 12, 20.0);
+    for extra in [&["--rotations", "short"][..], &[][..]] {
+        let r = reduce(&input, &out, extra);
+        let a = &r["animations"][0];
+        assert_eq!(r["within_tolerance"], true, "{extra:?}: {r}");
+        let kept = a["kept"].to_string();
+        assert!(!kept.contains("save more with it"), "{extra:?}: {kept}");
+        // Every node is re-keyed (each saves bytes, alone on its chain).
+        assert_eq!(a["nodes"].as_array().unwrap().len(), 12, "{extra:?}: {a}");
+        let v = against(&out, &input);
+        assert_eq!(v["outcome"], "within", "{extra:?}: {v}");
+        assert_eq!(
+            v["certified_error"], a["certified_error"],
+            "{extra:?}: {v} {a}"
+        );
+        assert!(
+            a["bytes_after"].as_u64().unwrap() < a["bytes_before"].as_u64().unwrap() / 2,
+            "{extra:?}: {a}"
+        );
+    }
+}

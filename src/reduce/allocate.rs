@@ -29,6 +29,8 @@ pub(super) struct Choice {
     pub(super) kept: Vec<Kept>,
     /// Its bound in scene units, as planned (or as certified once written).
     pub(super) error: f64,
+    /// The share of the tolerance it was placed within (0 for the own keys).
+    pub(super) share: f64,
 }
 
 impl Choice {
@@ -117,20 +119,7 @@ pub(super) fn menus(
         .collect();
     let mut tried: Vec<(usize, Choice)> = jobs
         .par_iter()
-        .map(|&(i, node, share)| {
-            let ch = per[node].as_ref().expect("re-keyed nodes have channels");
-            let mut kept = Vec::new();
-            let rekeyed = rekey_node(job, (node, ch), share, &mut kept);
-            let error = rekeyed.as_ref().map_or(0.0, |r| r.report.certified_error);
-            (
-                i,
-                Choice {
-                    rekeyed,
-                    kept,
-                    error,
-                },
-            )
-        })
+        .map(|&(i, node, share)| (i, choice_at(job, node, per, share)))
         .collect();
     let mut menus: Vec<Menu> = rekey
         .iter()
@@ -153,6 +142,25 @@ pub(super) fn menus(
     menus
 }
 
+/// Node `node` re-keyed within `share` of the tolerance (in scene units).
+pub(super) fn choice_at(
+    job: NodeJob,
+    node: usize,
+    per: &[Option<NodeChannels>],
+    share: f64,
+) -> Choice {
+    let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+    let mut kept = Vec::new();
+    let rekeyed = rekey_node(job, (node, ch), share, &mut kept);
+    let error = rekeyed.as_ref().map_or(0.0, |r| r.report.certified_error);
+    Choice {
+        rekeyed,
+        kept,
+        error,
+        share,
+    }
+}
+
 /// Keeping a node's own keys: what its largest share said of the channels it keeps, or, where
 /// that share re-keyed it, that the tolerance went to the other nodes of its chains.
 fn keep_choice(job: NodeJob, node: usize, per: &[Option<NodeChannels>], first: &Choice) -> Choice {
@@ -170,6 +178,7 @@ fn keep_choice(job: NodeJob, node: usize, per: &[Option<NodeChannels>], first: &
         rekeyed: None,
         kept,
         error: 0.0,
+        share: 0.0,
     }
 }
 
@@ -306,6 +315,7 @@ mod tests {
             rekeyed,
             kept: Vec::new(),
             error,
+            share: error,
         }
     }
 

@@ -229,6 +229,11 @@ struct AnimationPlan {
     input: Vec<Channel>,
     /// Whether the animation is left as it is (not smaller as a whole).
     left: bool,
+    /// What re-keying a node again needs: its channels, what moves, the rests and the views.
+    per: Vec<Option<NodeChannels>>,
+    animated: Vec<crate::measure::geometry::Animated>,
+    rests: Vec<Option<node::Rest>>,
+    own_view: Vec<bool>,
 }
 
 /// Plans animation `a`: reads it, makes every re-keyed node's menu and allocates.
@@ -267,6 +272,10 @@ fn plan_animation(
         node_keys: write::keys_by_node(doc, a),
         input,
         left: false,
+        per,
+        animated,
+        rests,
+        own_view,
     })
 }
 
@@ -358,7 +367,7 @@ fn settled(
         round += 1;
         let mut changed = false;
         for (p, (b, _)) in plans.iter_mut().zip(&bounds) {
-            changed |= settle(p, b, graph, tolerance);
+            changed |= settle(p, b, (view, graph), opts, tolerance);
             changed |= smaller(p, &out);
         }
         if !changed || round == ROUNDS {
@@ -438,10 +447,17 @@ pub fn reduce(
 }
 
 /// After a file is certified (`bound`): where its chains are beyond the tolerance, the
-/// chosen bounds of the nodes become the certified ones and the allocation is made again
-/// (where that changes nothing, the node beyond most keeps its own keys); returns whether the
-/// plan changed.
-fn settle(p: &mut AnimationPlan, bound: &PairBound, graph: &SceneGraph, tolerance: f64) -> bool {
+/// chosen bounds of the nodes become the certified ones, each node on a chain beyond is
+/// re-keyed again within a share smaller by what its certificate exceeds (the plan's bound
+/// and the file's can differ a little), and the allocation is made again; where that changes
+/// nothing, the node beyond most keeps its own keys. Returns whether the plan changed.
+fn settle(
+    p: &mut AnimationPlan,
+    bound: &PairBound,
+    (view, graph): (&GltfView, &SceneGraph),
+    opts: &ReduceOptions,
+    tolerance: f64,
+) -> bool {
     if bound.total <= tolerance || p.left {
         return false;
     }
@@ -451,17 +467,18 @@ fn settle(p: &mut AnimationPlan, bound: &PairBound, graph: &SceneGraph, toleranc
             *e = e.max(b);
         }
     }
+    let over = |n: usize| {
+        bound.nodes.iter().find(|x| x.0 == n).map_or(0.0, |x| x.1)
+            + chain_others(graph, &bound.nodes, n)
+            - tolerance
+    };
+    tighter(p, (view, graph), opts, &over);
     let chosen = allocate(graph, &p.menus, tolerance);
     if chosen != p.chosen {
         p.chosen = chosen;
         return true;
     }
     // The node whose chains are beyond most keeps its own keys, where it may.
-    let over = |n: usize| {
-        bound.nodes.iter().find(|x| x.0 == n).map_or(0.0, |x| x.1)
-            + chain_others(graph, &bound.nodes, n)
-            - tolerance
-    };
     let worst = (0..p.menus.len())
         .filter(|&i| p.chosen[i] != 0 && p.menus[i].choices[0].rekeyed.is_none())
         .filter(|&i| over(p.menus[i].node) > 0.0)
@@ -477,6 +494,56 @@ fn settle(p: &mut AnimationPlan, bound: &PairBound, graph: &SceneGraph, toleranc
         }
         None => false,
     }
+}
+
+/// Each re-keyed node on a chain beyond the tolerance by `over` re-keyed again within a share
+/// smaller in the ratio its certified bound must shrink, on all cores; the new choices join
+/// the menus. Returns whether any did.
+fn tighter(
+    p: &mut AnimationPlan,
+    (view, graph): (&GltfView, &SceneGraph),
+    opts: &ReduceOptions,
+    over: &(dyn Fn(usize) -> f64 + Sync),
+) -> bool {
+    use rayon::prelude::*;
+    let job = node::NodeJob {
+        rests: &p.rests,
+        own_view: &p.own_view,
+        view,
+        graph,
+        animated: &p.animated,
+        opts,
+        animation: p.index,
+    };
+    let todo: Vec<(usize, usize, f64)> = p
+        .menus
+        .iter()
+        .zip(&p.chosen)
+        .enumerate()
+        .filter_map(|(i, (m, &c))| {
+            let choice = &m.choices[c];
+            let o = over(m.node);
+            if o <= 0.0 || choice.rekeyed.is_none() || choice.share <= 0.0 || choice.error <= o {
+                return None;
+            }
+            // 1% beyond the ratio, so that the next certificate lands within.
+            let share = choice.share * (1.0 - o / choice.error) * 0.99;
+            Some((i, m.node, share))
+        })
+        .collect();
+    let per = &p.per;
+    let tried: Vec<(usize, allocate::Choice)> = todo
+        .par_iter()
+        .map(|&(i, node, share)| (i, allocate::choice_at(job, node, per, share)))
+        .collect();
+    let mut any = false;
+    for (i, c) in tried {
+        if c.rekeyed.as_ref().is_some_and(|r| r.saved > 0 || r.forced) {
+            p.menus[i].choices.push(c);
+            any = true;
+        }
+    }
+    any
 }
 
 /// Leaves an animation as it is where its re-keying is not smaller as a whole (keys shared
