@@ -228,7 +228,7 @@ pub fn verify(
         placements,
         &played,
         player,
-        1e-3 * tolerance,
+        (1e-3 * tolerance, tolerance),
     );
     let outcome = Outcome::of(&problems, worst.0, certified_error, tolerance);
     Ok(VerifyReport {

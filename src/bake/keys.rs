@@ -11,6 +11,7 @@
 
 use glam::{DMat3, DQuat, DVec3, DVec4};
 
+use super::offcurve;
 use super::player::{
     play_segment, played_path, Interpolation, Player, Rotations, SegmentPlay, StoredKey,
 };
@@ -102,7 +103,7 @@ const REFINE_HALVINGS: usize = 4;
 /// Placement aims at this fraction of the tolerance, so that the final check rarely splits.
 const MARGIN: f64 = 0.9;
 /// Consecutive rotation keys keep a dot product of at least this (segments below 180 deg).
-const MIN_DOT: f64 = 0.05;
+pub(super) const MIN_DOT: f64 = 0.05;
 
 /// Why keys could not be placed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -295,7 +296,7 @@ fn f32_of(x: f64) -> f64 {
     f64::from(v)
 }
 
-fn f32_vec3(v: DVec3) -> DVec3 {
+pub(super) fn f32_vec3(v: DVec3) -> DVec3 {
     DVec3::new(f32_of(v.x), f32_of(v.y), f32_of(v.z))
 }
 
@@ -310,7 +311,7 @@ fn rotation_rate(state: &crate::bound::RigidState) -> DVec4 {
 }
 
 /// A key's rotation as it is stored.
-fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
+pub(super) fn stored_rotation(job: &KeyJob, q: DVec4) -> DVec4 {
     match job.rotations {
         Rotations::Float => f32_vec4(q),
         Rotations::Short if job.nearest => nearest_short(q),
@@ -455,7 +456,7 @@ fn within_at(
 /// What 16-bit keys' departure from unit norm adds to a segment's deviation where a player
 /// slerps them as stored: they lie off it by up to about 1e-4, and the final check adds that
 /// (`norm_excess`), so placement counts it too. Float keys' excess is at rounding level.
-fn norm_excess(job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> f64 {
+pub(super) fn norm_excess(job: &KeyJob, k0: &StoredKey, k1: &StoredKey) -> f64 {
     if job.rotations == Rotations::Short && job.player == Player::Gltf {
         let far = job.corners.iter().map(|c| c.length()).fold(0.0, f64::max);
         slerp_excess(k0.rotation, k1.rotation) * far
@@ -914,6 +915,11 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
         .filter(|&b| b > start && b < end)
         .collect();
     stops.push(end);
+    if job.interpolation == Interpolation::Linear {
+        let limit = job.tolerance * MARGIN;
+        let keys = off_curve(r, job, &stops, limit)?;
+        return finish(r, job, keys);
+    }
     let mut keys = vec![make_key(r, job, start, None)];
     let mut step = (end - start) / 8.0;
     for &stop in &stops {
@@ -973,6 +979,41 @@ pub fn place_keys(r: &Reference, job: &KeyJob, breaks: &[f64]) -> Result<Keys, K
     }
     // The last key sits exactly at the end.
     finish(r, job, keys)
+}
+
+/// LINEAR keys from the domain's start through each of `stops`, moved off the reference to
+/// straddle it, each segment as long as its sampled deviation stays within `limit`
+/// ([`offcurve::farthest`], the first trial as long as the segment before).
+fn off_curve(
+    r: &Reference,
+    job: &KeyJob,
+    stops: &[f64],
+    limit: f64,
+) -> Result<Vec<StoredKey>, KeyError> {
+    let (start, end) = r.domain;
+    let mut keys = vec![make_key(r, job, start, None)];
+    let mut step = (end - start) / 8.0;
+    for &stop in stops {
+        loop {
+            let k0 = *keys.last().expect("at least one key");
+            if f32_of(stop) <= k0.time {
+                break;
+            }
+            let Some(k) = offcurve::farthest(r, job, &k0, (stop, step), SEARCH_SAMPLES, limit)
+            else {
+                return Err(resolution_error(r, job, k0.time));
+            };
+            // A segment cut short by its stop says little of the next one's length.
+            if k.time < f32_of(stop) {
+                step = k.time - k0.time;
+            }
+            keys.push(k);
+            if keys.len() > job.most.min(MAX_KEYS) {
+                return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
+            }
+        }
+    }
+    Ok(keys)
 }
 
 /// The largest rotation tangent component that 16-bit CUBICSPLINE keys are placed for (a

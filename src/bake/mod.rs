@@ -3,6 +3,7 @@
 //! the motion stays within a tolerance.
 
 pub(crate) mod keys;
+mod offcurve;
 pub mod placement;
 mod player;
 

@@ -45,16 +45,30 @@ impl RigidPath for ExactPath<'_> {
         }
     }
 
+    /// The pose alone, from the piece's value (no derivative): what key placement samples.
+    fn pose(&self, t: f64, side: Side) -> (DQuat, DVec3) {
+        let curve = self.motion.curve();
+        let piece = &curve.pieces()[curve.piece_index(t, side)];
+        let pose = piece.value(t).to_pose_unchecked();
+        (pose.rotation, pose.translation)
+    }
+
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
-        super::starts_inside(self.pieces.iter().map(|p| p.0), a, b)
+        // The pieces are in time order: the starts strictly inside `(a, b)` by bisection (a
+        // spline of 10,000 spans is certified at some 60,000 segments).
+        let lo = self.pieces.partition_point(|p| p.0 <= a);
+        let hi = self.pieces.partition_point(|p| p.0 < b).max(lo);
+        super::starts_inside(self.pieces[lo..hi].iter().map(|p| p.0), a, b)
     }
 
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
         let mid = 0.5 * (a + b);
+        // The first piece holding `mid` (pieces meet end to end), else the last.
+        let i = self.pieces.partition_point(|p| p.1 < mid);
         let Some((start, end, mats)) = self
             .pieces
-            .iter()
-            .find(|p| mid >= p.0 && mid <= p.1)
+            .get(i)
+            .filter(|p| mid >= p.0)
             .or(self.pieces.last())
         else {
             return f64::INFINITY;

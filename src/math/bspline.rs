@@ -209,38 +209,59 @@ pub struct BezierSegment<T> {
 }
 
 /// Splits a clamped B-spline into its Bézier pieces, one per non-empty span, by inserting every
-/// interior knot up to multiplicity `degree`. The knots must pass [`validate_knots`].
+/// interior knot up to multiplicity `degree` (The NURBS Book, A5.6: each span's controls are
+/// computed from the previous span's as the knots are inserted, in time linear in the number
+/// of spans). The knots must pass [`validate_knots`].
 pub fn extract_bezier<T: Vector>(
     knots: &[f64],
     degree: usize,
     ctrl: &[T],
 ) -> Vec<BezierSegment<T>> {
     let p = degree;
-    let mut knots = knots.to_vec();
-    let mut ctrl = ctrl.to_vec();
-    let m = knots.len();
-    let interior: Vec<f64> = knots[p + 1..m - p - 1].to_vec();
-    let mut i = 0;
-    while i < interior.len() {
-        let u = interior[i];
-        let mult = interior[i..].iter().take_while(|&&k| k == u).count();
-        for _ in mult..p {
-            insert_knot(&mut knots, &mut ctrl, p, u);
+    let m = knots.len() - 1;
+    let mut out = Vec::new();
+    let mut q: Vec<T> = ctrl[..=p].to_vec();
+    let (mut a, mut b) = (p, p + 1);
+    let mut alphas = vec![0.0; p];
+    while b < m {
+        let i = b;
+        while b < m && knots[b + 1] == knots[b] {
+            b += 1;
         }
-        i += mult;
+        let mult = b - i + 1;
+        let mut next = vec![q[p]; p + 1];
+        if mult < p {
+            let numer = knots[b] - knots[a];
+            for j in (mult + 1..=p).rev() {
+                alphas[j - mult - 1] = numer / (knots[a + j] - knots[a]);
+            }
+            let r = p - mult;
+            for j in 1..=r {
+                let save = r - j;
+                let s = mult + j;
+                for k in (s..=p).rev() {
+                    let alpha = alphas[k - s];
+                    q[k] = q[k] * alpha + q[k - 1] * (1.0 - alpha);
+                }
+                next[save] = q[p];
+            }
+        }
+        out.push(BezierSegment {
+            start: knots[a],
+            end: knots[b],
+            points: q,
+        });
+        if b < m {
+            // The next span's last controls are the spline's own.
+            for (k, x) in next.iter_mut().enumerate().skip(p.saturating_sub(mult)) {
+                *x = ctrl[b - p + k];
+            }
+            a = b;
+            b += 1;
+        }
+        q = next;
     }
-    // Now every interior knot has multiplicity p: breakpoints are the distinct knots.
-    let mut breaks: Vec<f64> = knots.clone();
-    breaks.dedup();
-    breaks
-        .windows(2)
-        .enumerate()
-        .map(|(j, w)| BezierSegment {
-            start: w[0],
-            end: w[1],
-            points: ctrl[j * p..=j * p + p].to_vec(),
-        })
-        .collect()
+    out
 }
 
 #[cfg(test)]
@@ -257,6 +278,37 @@ mod tests {
         let expected = [1.0 / 8.0, 6.0 / 8.0, 1.0 / 8.0];
         for (a, b) in n.iter().zip(expected) {
             assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn bezier_pieces_equal_the_basis_sum_at_every_multiplicity() {
+        // Interior knots of every multiplicity up to the degree, spans of uneven lengths; each
+        // piece at its own parameters against the sum of the basis functions (A2.2).
+        for p in 1..=4usize {
+            let mut knots = vec![0.0; p + 1];
+            for (i, &u) in [0.1, 0.35, 0.4, 0.8].iter().enumerate() {
+                knots.extend(std::iter::repeat_n(u, 1 + i % p));
+            }
+            knots.extend(std::iter::repeat_n(1.0, p + 1));
+            let n = knots.len() - p - 1;
+            let ctrl: Vec<f64> = (0..n).map(|i| ((i * 7 + 3) % 11) as f64 - 5.0).collect();
+            let pieces = extract_bezier(&knots, p, &ctrl);
+            assert_eq!(pieces.len(), 5, "degree {p}");
+            for piece in &pieces {
+                for j in 0..=8 {
+                    let v = f64::from(j) / 8.0;
+                    let u = piece.start + (piece.end - piece.start) * v;
+                    let span = find_span(&knots, p, n, u);
+                    let basis = basis_funs(&knots, p, span, u);
+                    let sum: f64 = (0..=p).map(|k| basis[k] * ctrl[span - p + k]).sum();
+                    let got = crate::math::bernstein::eval(&piece.points, v);
+                    assert!(
+                        (got - sum).abs() < 1e-12,
+                        "degree {p} at {u}: {got} vs {sum}"
+                    );
+                }
+            }
         }
     }
 

@@ -119,7 +119,8 @@ impl BSplineMotion {
     pub fn continuity_at(&self, t: f64) -> Option<usize> {
         let p = self.degree;
         let interior = &self.knots[p + 1..self.knots.len() - p - 1];
-        let m = interior.iter().filter(|&&k| k == t).count();
+        // The knots do not decrease: the run equal to `t`, by bisection.
+        let m = interior.partition_point(|&k| k <= t) - interior.partition_point(|&k| k < t);
         (m > 0).then(|| p - m)
     }
 }

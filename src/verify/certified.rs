@@ -8,13 +8,14 @@ use glam::DVec3;
 use crate::bake::placement::{chain_sum, Driven, Placement, Target};
 use crate::bake::Player;
 use crate::bound::channels::channel_path;
-use crate::bound::{certify, ExactPath, PlayedPath};
+use crate::bound::{certify_deciding, Certified, ExactPath, PlayedPath, RigidPath, TIGHT};
 use crate::io::ChannelValues;
 use crate::measure::channels::{linear_rotation, rest, tracks, Channel};
 use crate::scene::SceneGraph;
 
 /// The certified error in scene units and near where it is largest; `+inf` where a target's
-/// channels cannot be bounded (a scale channel that changes the kept scale).
+/// channels cannot be bounded (a scale channel that changes the kept scale). Each target is
+/// bounded key segment by key segment ([`by_segment`]), as `bake` certifies its keys.
 pub(super) fn certified_error(
     input: &SceneGraph,
     output: &SceneGraph,
@@ -22,7 +23,7 @@ pub(super) fn certified_error(
     placements: &[Placement],
     played: &[Channel],
     player: Player,
-    floor: f64,
+    (floor, tolerance): (f64, f64),
 ) -> (f64, f64) {
     let mut worst_time = 0.0;
     let mut worst = 0.0f64;
@@ -39,7 +40,13 @@ pub(super) fn certified_error(
                 return f64::INFINITY;
             };
             let (a, b) = motion.domain();
-            let c = certify(&ExactPath::new(motion), &path, a, b, &t.corners, floor);
+            let c = by_segment(
+                &ExactPath::new(motion),
+                &path,
+                (a, b),
+                &t.corners,
+                (floor, tolerance / t.stretch),
+            );
             let v = c.bound * t.stretch;
             if v > worst {
                 worst = v;
@@ -49,6 +56,29 @@ pub(super) fn certified_error(
         })
         .collect();
     (chain_sum(input, targets, &values), worst_time)
+}
+
+/// The certified bound between `exact` and `played` over `[a, b]`, each piece of the played
+/// path (a key segment) on its own and refined until it decides against `decide` where
+/// halving can: the same bound, segment by segment, that `bake`'s final check puts on its
+/// keys. Over the whole interval at once, each segment would be refined only to within 10% of
+/// the largest deviation sampled anywhere, which does not decide for LINEAR keys placed off
+/// the curve (they deviate near the tolerance along whole segments) where a segment's
+/// 16-bit keys' departure from unit norm adds to it.
+fn by_segment(
+    exact: &dyn RigidPath,
+    played: &PlayedPath,
+    (a, b): (f64, f64),
+    corners: &[DVec3],
+    (floor, decide): (f64, f64),
+) -> Certified {
+    let mut ends = vec![a];
+    ends.extend(played.breaks(a, b));
+    ends.push(b);
+    ends.windows(2)
+        .map(|w| certify_deciding(exact, played, (w[0], w[1]), corners, (floor, TIGHT), decide))
+        .reduce(Certified::max)
+        .expect("at least one segment")
 }
 
 /// The node's played translation and rotation over `domain`; `None` when a channel would

@@ -1,0 +1,287 @@
+//! LINEAR keys off the curve: each key's value is moved off the reference so that the played
+//! segments straddle it rather than lie on one side of it, and the segments are placed that
+//! much longer.
+//!
+//! A chord between two points of a smooth curve lies on one side of it, off by its sag `s` in
+//! the middle; the best line over the interval is the chord moved by `s / 2`, off by `s / 2`
+//! at the middle and at both ends, so at one tolerance a segment can be `sqrt(2)` longer and
+//! `1 / sqrt(2)` of the keys do (issue #27). The keys are shared by the segments beside them,
+//! so the move is chosen as the keys are placed, each segment from its start key as already
+//! moved:
+//!
+//! - a trial end key at time `t1` is first taken on the reference, and the segment from the
+//!   start key (moved) to it is sampled; where the deviation over the corners is largest, at
+//!   the fraction `u` of the segment, the reference differs from the played pose by a rigid
+//!   motion (a turn and a shift, which is what the deviation at every corner is, nearly);
+//! - the end key is moved by `1 / (1 + u)` of that turn and shift. Moving the end key by `b`
+//!   moves the played segment by `u b` at `u`, so the deviation there becomes `w / (1 + u)`
+//!   for a deviation `w`, as large as the end key's own (`b`): the segment's deviation is even
+//!   between its inside and its end. In the steady state of a smooth curve (the start key moved
+//!   by `a`, the chord's sag `s`, `u = 1/2`) the end key moves by `b = (2 s - a) / 3`, which is
+//!   `a` where `a = s / 2`: the chord moved by half its sag, as above;
+//! - the moved key's segment is sampled again (against the reference poses of the first
+//!   sampling), and the trial passes where it is within the placement's limit.
+//!
+//! In 1-D, with the error `e(u) = 4 s u (1 - u) - (1 - u) a - u b` of a segment with sag `s`
+//! whose keys are moved by `a` and `b`, the rule gives `s <= 3/2 L + a/2` for a limit `L`: from
+//! a key on the curve (`a = 0`, the first key) a segment of sag `1.5 L`, then `1.83 L`, `1.94 L`
+//! and on toward `2 L`, twice the on-curve sag. In 3-D the turn and the shift differ from one
+//! segment to the next; each trial is sampled with the start key as it is, so a start key moved
+//! for the segment before it leaves the next segment shorter, never beyond the limit.
+//!
+//! Over continuous time (a bake), the longest trial within the limit is found by a search on
+//! the segment's length that models its deviation as `a + c h^2` (the sag grows as the
+//! square of the length) from its last two trials, bracketed and bisected where the model
+//! leaves the bracket ([`farthest`]): about 3 trials a key instead of 15 by doubling and
+//! bisection. Every key is certified afterwards against the keys as stored (the caller's final
+//! check): what is placed here only aims.
+
+use glam::{DMat3, DQuat, DVec3};
+
+use super::keys::{make_key, norm_excess, stored_rotation, KeyJob, Reference, MIN_DOT};
+use super::player::{SegmentPlay, StoredKey};
+use crate::math::dual_quat::quat_to_vec4;
+use crate::motion::Side;
+
+/// A trial whose deviation is within the limit and at least this fraction of it ends the
+/// search ([`farthest`]): the segment is within 1% of as long as it can be, nearly (the
+/// deviation grows as the square of its length).
+const AIM: f64 = 0.98;
+/// The search also ends where its lengths within and beyond the limit are this close,
+/// relatively.
+const CLOSE: f64 = 0.004;
+/// The most a trial's length grows over the one before (where the model predicts more).
+const GROW: f64 = 4.0;
+/// A predicted length is kept this fraction of the bracket away from its ends, so that each
+/// trial at least shortens the bracket by that much.
+const INSIDE: f64 = 0.1;
+/// A moved key deviates from the reference at its own time by at most this share of the
+/// limit (where the rule would move it farther, it is moved less): the segment after it starts
+/// there, and needs room to leave it. In 1-D a share `k` lets a segment's sag reach
+/// `(1 + k) L` rather than `2 L`.
+const KEY_SHARE: f64 = 0.85;
+/// Trials per key at most (the bracket shrinks by [`INSIDE`] at least each time).
+const TRIALS: usize = 48;
+
+/// The reference's poses at a trial's sample times (rotation matrix and translation), kept so
+/// that the moved end key is played against them without evaluating the reference again.
+struct Sampled {
+    times: Vec<f64>,
+    poses: Vec<(DQuat, DMat3, DVec3)>,
+}
+
+impl Sampled {
+    fn new(r: &Reference, times: impl Iterator<Item = f64>) -> Sampled {
+        let times: Vec<f64> = times.collect();
+        let poses = times
+            .iter()
+            .map(|&t| {
+                let (q, d) = r.path.pose(t, Side::After);
+                (q, DMat3::from_quat(q), d)
+            })
+            .collect();
+        Sampled { times, poses }
+    }
+}
+
+/// The largest squared deviation over the corners between the reference at the samples and
+/// the segment from `k0` to `k1`, and the sample where it is; stopping at the first sample
+/// beyond `stop` (squared).
+fn worst(job: &KeyJob, k0: &StoredKey, k1: &StoredKey, s: &Sampled, stop: f64) -> (f64, usize) {
+    let play = SegmentPlay::new(k0, k1, job.interpolation, job.player);
+    let mut worst = (0.0f64, 0);
+    for (i, (&t, (_, m_ref, d_ref))) in s.times.iter().zip(&s.poses).enumerate() {
+        let (tr, rot) = play.at(t);
+        // The deviation of the corner `c` is `(R_ref - R_played) c + (d_ref - d_played)`.
+        let m = *m_ref - DMat3::from_quat(rot);
+        let d = *d_ref - tr;
+        for &c in job.corners {
+            let e = (m * c + d).length_squared();
+            if e > worst.0 || e.is_nan() {
+                worst = (if e.is_nan() { f64::INFINITY } else { e }, i);
+            }
+        }
+        if worst.0 > stop {
+            break;
+        }
+    }
+    worst
+}
+
+/// `k1` moved by the fraction `share / (1 + u)` of the rigid motion from the played pose to the
+/// reference's at sample `w` of `s` (at the fraction `u` of the segment from `k0`): turned by
+/// that part of the turn `q_ref q_played^-1`, and, where the translation is written, shifted
+/// by that part of `d_ref - d_played`.
+fn moved(
+    job: &KeyJob,
+    k0: &StoredKey,
+    k1: &StoredKey,
+    (s, w): (&Sampled, usize),
+    share: f64,
+) -> StoredKey {
+    let t = s.times[w];
+    let (tr, rot) = SegmentPlay::new(k0, k1, job.interpolation, job.player).at(t);
+    let (q_ref, _, d_ref) = s.poses[w];
+    let u = ((t - k0.time) / (k1.time - k0.time)).clamp(0.0, 1.0);
+    let f = share / (1.0 + u);
+    let turn = q_ref * rot.conjugate();
+    let turn = if turn.w < 0.0 { -turn } else { turn };
+    let q = DQuat::IDENTITY.slerp(turn.normalize(), f) * DQuat::from_vec4(k1.rotation).normalize();
+    let q = quat_to_vec4(q);
+    // The sign the key had, which continues its neighbour's.
+    let q = if q.dot(k1.rotation) < 0.0 { -q } else { q };
+    let translation = if job.writes_translation {
+        super::keys::f32_vec3(k1.translation + f * (d_ref - tr))
+    } else {
+        k1.translation
+    };
+    StoredKey {
+        rotation: stored_rotation(job, q),
+        translation,
+        ..*k1
+    }
+}
+
+/// The key at `t` after `k0` (LINEAR), moved off the reference so that the segment straddles
+/// it (the module's rule), and the segment's deviation at `times` (those after `k0`), with
+/// what 16-bit keys' norm adds; or, where that is smaller, the key on the reference and its
+/// deviation. `None` where no key can follow `k0` at `t` (the same f32 time, or a turn of
+/// 180 degrees or more). Where the deviation on the reference is beyond `give_up` the key is
+/// not moved (the trial fails either way, by far).
+pub(super) fn straddled(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    t: f64,
+    times: impl Iterator<Item = f64>,
+    (limit, give_up): (f64, f64),
+) -> Option<(StoredKey, f64)> {
+    let on = make_key(r, job, t, Some(k0.rotation));
+    if on.time <= k0.time || k0.rotation.dot(on.rotation) < MIN_DOT {
+        return None;
+    }
+    let inside = times.filter(|&x| x > k0.time && x < on.time);
+    // The key's own time last.
+    let s = Sampled::new(r, inside.chain(std::iter::once(on.time)));
+    let (e_on, w) = worst(job, k0, &on, &s, f64::INFINITY);
+    let on_error = e_on.sqrt() + norm_excess(job, k0, &on);
+    if on_error > give_up {
+        return Some((on, on_error));
+    }
+    let mut off = moved(job, k0, &on, (&s, w), 1.0);
+    // The moved key's own deviation, where the next segment starts: kept within a share of
+    // the limit, so that the next segment has room to leave it.
+    let own = key_deviation(job, &off, &s);
+    if own > KEY_SHARE * limit {
+        off = moved(job, k0, &on, (&s, w), KEY_SHARE * limit / own);
+    }
+    if k0.rotation.dot(off.rotation) < MIN_DOT {
+        return Some((on, on_error));
+    }
+    // Stopped once beyond the key on the reference: then that one is kept.
+    let (e_off, _) = worst(job, k0, &off, &s, e_on);
+    let off_error = e_off.sqrt() + norm_excess(job, k0, &off);
+    Some(if off_error < on_error {
+        (off, off_error)
+    } else {
+        (on, on_error)
+    })
+}
+
+/// The deviation over the corners of the key `k` at its own time, the last of `s`.
+fn key_deviation(job: &KeyJob, k: &StoredKey, s: &Sampled) -> f64 {
+    let (_, m_ref, d_ref) = s.poses[s.poses.len() - 1];
+    let m = m_ref - DMat3::from_quat(DQuat::from_vec4(k.rotation).normalize());
+    let d = d_ref - k.translation;
+    job.corners
+        .iter()
+        .map(|&c| (m * c + d).length())
+        .fold(0.0, f64::max)
+}
+
+/// The even sample times of a trial segment from `t0` to `t1` (the end included).
+fn even(t0: f64, t1: f64, samples: usize) -> impl Iterator<Item = f64> {
+    (1..=samples).map(move |j| t0 + (t1 - t0) * (j as f64) / (samples as f64))
+}
+
+/// The farthest key after `k0`, no later than `stop`, whose straddled segment ([`straddled`],
+/// `samples` even times) stays within `limit`, found from a first trial `guess` seconds long;
+/// `None` where no key after `k0` is found within (f32 times too coarse there).
+pub(super) fn farthest(
+    r: &Reference,
+    job: &KeyJob,
+    k0: &StoredKey,
+    (stop, guess): (f64, f64),
+    samples: usize,
+    limit: f64,
+) -> Option<StoredKey> {
+    let t0 = k0.time;
+    let full = stop - t0;
+    // Within: (length, key, deviation); beyond: (length, deviation).
+    let mut good: Option<(f64, StoredKey, f64)> = None;
+    let mut bad: Option<(f64, f64)> = None;
+    let mut last: Option<(f64, f64)> = None;
+    let mut h = guess.clamp(0.0, full);
+    for _ in 0..TRIALS {
+        let t = if h >= full { stop } else { t0 + h };
+        let trial = straddled(r, job, k0, t, even(t0, t, samples), (limit, 4.0 * limit));
+        let e = trial.as_ref().map_or(f64::INFINITY, |x| x.1);
+        match trial {
+            Some((k, e)) if e <= limit => {
+                good = Some((h, k, e));
+                if h >= full || e >= AIM * limit {
+                    break;
+                }
+            }
+            _ => bad = Some((h, e)),
+        }
+        let lo = good.as_ref().map_or(0.0, |g| g.0);
+        let hi = bad.map_or(f64::INFINITY, |b| b.0);
+        if hi.is_finite() && hi - lo <= CLOSE * hi {
+            break;
+        }
+        let next = predict(last, (h, e), 0.5 * (1.0 + AIM) * limit);
+        last = Some((h, e));
+        h = bracketed(next, (lo, hi), h).min(full);
+    }
+    good.map(|g| g.1)
+}
+
+/// The length at which the deviation reaches `target`, by the model `e = a + c h^2` through
+/// the trials `last` and `now` (lengths and deviations), or `e = c h^2` through `now` alone.
+fn predict(last: Option<(f64, f64)>, now: (f64, f64), target: f64) -> f64 {
+    let (h, e) = now;
+    if !e.is_finite() {
+        return 0.5 * h;
+    }
+    if let Some((h0, e0)) = last.filter(|l| l.1.is_finite() && (l.0 - h).abs() > 1e-3 * h) {
+        let c = (e - e0) / (h * h - h0 * h0);
+        if c > 0.0 {
+            let a = e - c * h * h;
+            let h2 = (target - a) / c;
+            if h2 > 0.0 {
+                return h2.sqrt();
+            }
+        }
+    }
+    if e > 0.0 {
+        h * (target / e).sqrt()
+    } else {
+        h * GROW
+    }
+}
+
+/// `next` kept within the growth limit from `h` and inside the bracket `(lo, hi)`, away from
+/// its ends.
+fn bracketed(next: f64, (lo, hi): (f64, f64), h: f64) -> f64 {
+    let next = next.clamp(h / GROW, h * GROW);
+    if hi.is_finite() {
+        let room = INSIDE * (hi - lo);
+        next.clamp(lo + room, hi - room)
+    } else if next <= lo * (1.0 + INSIDE) {
+        // The model sees no growth (the deviation near the start key, not the sag): double.
+        2.0 * lo
+    } else {
+        next
+    }
+}
