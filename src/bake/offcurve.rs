@@ -285,3 +285,227 @@ fn bracketed(next: f64, (lo, hi): (f64, f64), h: f64) -> f64 {
         next
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Off-curve LINEAR placement on random exact motions and random sampled inputs (LINEAR
+    //! keys played as a reference), checked two ways against the keys as placed: the certified
+    //! bound of each segment (built here from the keys) and 10,000 samples per segment of a
+    //! playback written here from the glTF specification's formulas, against the reference
+    //! evaluated on its own (the motion's pose, or the sampled keys played the same way).
+
+    use glam::{DQuat, DVec3, DVec4};
+    use proptest::prelude::*;
+
+    use super::super::keys::{place_keys, KeyJob, Reference, Tangents, MAX_KEYS};
+    use super::super::player::{Interpolation, Player, Rotations, StoredKey};
+    use crate::bound::{
+        certify_deciding, ExactPath, PlayedPath, RigidPath, RotationSegment, TranslationSegment,
+        TIGHT,
+    };
+    use crate::motion::Motion;
+    use crate::{BezierMotion, Dual, Pose};
+
+    /// Samples of the played keys per segment.
+    const DENSE: usize = 10_000;
+    /// The tolerance of every case, for corners about 0.6 from the origin.
+    const TOLERANCE: f64 = 1e-3;
+
+    fn corners() -> Vec<DVec3> {
+        let h = DVec3::new(0.5, 0.3, 0.4);
+        (0..8)
+            .map(|i| {
+                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
+                DVec3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)
+            })
+            .collect()
+    }
+
+    /// The glTF specification's slerp of two stored keys (`a = acos(|d|)`, `s = sign(d)`),
+    /// or Blender's component-wise lerp, normalized.
+    fn spec_rotation(q0: DVec4, q1: DVec4, u: f64, player: Player) -> DQuat {
+        let d = q0.dot(q1);
+        let s = if d < 0.0 { -1.0 } else { 1.0 };
+        let q = match player {
+            Player::Blender => q0 * (1.0 - u) + q1 * s * u,
+            Player::Gltf => {
+                let cos = (d.abs() / (q0.length() * q1.length())).min(1.0);
+                let a = cos.acos();
+                if a < 1e-9 {
+                    q0 * (1.0 - u) + q1 * s * u
+                } else {
+                    q0 * ((a * (1.0 - u)).sin() / a.sin()) + q1 * (s * (a * u).sin() / a.sin())
+                }
+            }
+        };
+        DQuat::from_vec4(q.normalize())
+    }
+
+    /// The pose played between two LINEAR keys at `t`, from the specification.
+    fn spec_play(k0: (f64, DVec3, DVec4), k1: (f64, DVec3, DVec4), t: f64, p: Player) -> Pose {
+        let u = ((t - k0.0) / (k1.0 - k0.0)).clamp(0.0, 1.0);
+        Pose::new(spec_rotation(k0.2, k1.2, u, p), k0.1 + (k1.1 - k0.1) * u)
+    }
+
+    /// The largest deviation over the corners between two poses.
+    fn deviation(a: &Pose, b: &Pose, corners: &[DVec3]) -> f64 {
+        corners
+            .iter()
+            .map(|&c| (a.rotation * c + a.translation).distance(b.rotation * c + b.translation))
+            .fold(0.0, f64::max)
+    }
+
+    /// Places off-curve LINEAR keys for `reference` and checks them: every segment's certified
+    /// bound, and its deviation at [`DENSE`] times, within the tolerance.
+    fn check(
+        path: &dyn RigidPath,
+        domain: (f64, f64),
+        reference: &dyn Fn(f64) -> Pose,
+        (player, rotations): (Player, Rotations),
+    ) -> Result<usize, TestCaseError> {
+        let corners = corners();
+        let r = Reference {
+            path,
+            domain,
+            tangents: Tangents::Derivative,
+            candidates: &[],
+        };
+        let job = KeyJob {
+            corners: &corners,
+            tolerance: TOLERANCE,
+            interpolation: Interpolation::Linear,
+            player,
+            rotations,
+            most: MAX_KEYS,
+            writes_translation: true,
+            nearest: false,
+        };
+        let placed = place_keys(&r, &job, &[]).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert!(placed.certified_error <= TOLERANCE);
+        let keys = &placed.keys;
+        prop_assert_eq!(keys[0].time, domain.0);
+        for w in keys.windows(2) {
+            let (k0, k1): (&StoredKey, &StoredKey) = (&w[0], &w[1]);
+            prop_assert!(k1.time > k0.time);
+            let (t0, t1) = (k0.time, k1.time);
+            let (q0, q1) = (DQuat::from_vec4(k0.rotation), DQuat::from_vec4(k1.rotation));
+            let rotation = match player {
+                Player::Gltf => RotationSegment::Slerp { t0, t1, q0, q1 },
+                Player::Blender => RotationSegment::Nlerp { t0, t1, q0, q1 },
+            };
+            let translation = TranslationSegment::Linear {
+                t0,
+                t1,
+                p0: k0.translation,
+                p1: k1.translation,
+            };
+            let played = PlayedPath::new(vec![(t0, translation, rotation)], t1);
+            let c = certify_deciding(
+                path,
+                &played,
+                (t0, t1),
+                &corners,
+                (1e-3 * TOLERANCE, TIGHT),
+                TOLERANCE,
+            );
+            prop_assert!(
+                c.bound <= TOLERANCE,
+                "[{t0}, {t1}]: certified {:e}",
+                c.bound
+            );
+            let a = (k0.time, k0.translation, k0.rotation);
+            let b = (k1.time, k1.translation, k1.rotation);
+            for j in 0..=DENSE {
+                let t = t0 + (t1 - t0) * j as f64 / DENSE as f64;
+                let e = deviation(&reference(t), &spec_play(a, b, t, player), &corners);
+                prop_assert!(e <= c.bound + 1e-12, "at {t}: {e:e} beyond {:e}", c.bound);
+            }
+        }
+        prop_assert!((keys[keys.len() - 1].time - domain.1).abs() <= 1e-6 * (1.0 + domain.1));
+        Ok(keys.len())
+    }
+
+    fn rotation(turn: f64) -> impl Strategy<Value = DQuat> {
+        (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -turn..turn)
+            .prop_filter("an axis", |(x, y, z, _)| x * x + y * y + z * z > 0.01)
+            .prop_map(|(x, y, z, a)| DQuat::from_axis_angle(DVec3::new(x, y, z).normalize(), a))
+    }
+
+    fn pose(turn: f64, reach: f64) -> impl Strategy<Value = Pose> {
+        (rotation(turn), -reach..reach, -reach..reach, -reach..reach)
+            .prop_map(|(q, x, y, z)| Pose::new(q, DVec3::new(x, y, z)))
+    }
+
+    fn how() -> impl Strategy<Value = (Player, Rotations)> {
+        prop_oneof![
+            Just((Player::Gltf, Rotations::Float)),
+            Just((Player::Gltf, Rotations::Short)),
+            Just((Player::Blender, Rotations::Float)),
+        ]
+    }
+
+    fn short_way(mut poses: Vec<Pose>) -> Vec<Pose> {
+        for i in 1..poses.len() {
+            if poses[i].rotation.dot(poses[i - 1].rotation) < 0.0 {
+                poses[i].rotation = -poses[i].rotation;
+            }
+        }
+        poses
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        #[test]
+        fn off_curve_keys_of_exact_motions_are_within_the_tolerance(
+            poses in prop::collection::vec(pose(1.5, 1.0), 2..=5),
+            weights in prop::collection::vec((0.5..2.0f64, -1.0..1.0f64), 5),
+            duration in 1.0..3.0f64,
+            how in how(),
+        ) {
+            let n = poses.len();
+            let weights = weights[..n].iter().map(|&(w, w0)| Dual::new(w, w0)).collect();
+            let Ok(m) = BezierMotion::try_new(short_way(poses), weights, duration) else {
+                return Ok(());
+            };
+            let path = ExactPath::new(&m);
+            check(&path, m.domain(), &|t| m.pose(t), how)?;
+        }
+
+        #[test]
+        fn off_curve_keys_of_sampled_inputs_are_within_the_tolerance(
+            poses in prop::collection::vec(pose(0.6, 0.3), 3..=12),
+            gaps in prop::collection::vec(0.02..0.3f64, 11),
+            how in how(),
+        ) {
+            // A LINEAR animation (glTF's slerp) of random nearby poses at uneven times.
+            let poses = short_way(poses);
+            let mut times = vec![0.0];
+            for g in &gaps[..poses.len() - 1] {
+                times.push(times[times.len() - 1] + g);
+            }
+            let key = |i: usize| {
+                (times[i], poses[i].translation, DVec4::from(poses[i].rotation))
+            };
+            let pieces = (0..poses.len() - 1)
+                .map(|i| {
+                    let (t0, t1) = (times[i], times[i + 1]);
+                    let (q0, q1) = (poses[i].rotation, poses[i + 1].rotation);
+                    let (p0, p1) = (poses[i].translation, poses[i + 1].translation);
+                    (
+                        t0,
+                        TranslationSegment::Linear { t0, t1, p0, p1 },
+                        RotationSegment::Slerp { t0, t1, q0, q1 },
+                    )
+                })
+                .collect();
+            let end = times[times.len() - 1];
+            let input = PlayedPath::new(pieces, end);
+            let reference = |t: f64| {
+                let i = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
+                spec_play(key(i), key(i + 1), t, Player::Gltf)
+            };
+            check(&input, (0.0, end), &reference, how)?;
+        }
+    }
+}
