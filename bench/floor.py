@@ -3,7 +3,8 @@
 tolerance of the input's playback. Issue #13's benchmark measures every tool against them, and
 checks that every output `verify --against` certifies within has at least as many keys.
 
-    python3 bench/floor.py INPUT.glb TOLERANCE      # per channel, as JSON
+    python3 bench/floor.py INPUT.glb TOLERANCE          # per channel, as JSON
+    python3 bench/floor.py --joint INPUT.glb TOLERANCE  # per node, both channels sharing T
 
 The argument, per channel of a node (the README restates it, under the benchmarks). Where an
 output channel has no key strictly inside a window of time, it is one piece there:
@@ -400,9 +401,12 @@ def windows_floor(track, test_of, order):
     return stab(windows)
 
 
-def floors(path, tolerance):
+def floors(path, tolerance, shares=None, cache=None):
     """Per animation and channel with a floor: (animation, node, path) -> {"linear": keys,
-    "cubic": keys} (rotations: LINEAR only)."""
+    "cubic": keys} (rotations: LINEAR only). `shares` maps a path to the fraction of the
+    tolerance its channel is given (1 where absent: the whole of it); `cache` keeps the hulls'
+    distances and spreads, which do not depend on the tolerance, from one call to the next."""
+    shares = shares or {}
     doc, binary = load(path)
     nodes = doc.get("nodes", [])
     parent = {}
@@ -410,7 +414,7 @@ def floors(path, tolerance):
         for c in n.get("children", []):
             parent[c] = i
     out = {}
-    cache = {}
+    cache = {} if cache is None else cache
     for ai, anim in enumerate(doc.get("animations", [])):
         name = anim.get("name", f"animations[{ai}]")
         moved = {}
@@ -447,10 +451,10 @@ def floors(path, tolerance):
             points = vertices_below(doc, binary, nodes, n, moved, scale)
             if not points:
                 continue
-            tl = tolerance / stretch
             for pth, sampler in paths.items():
                 if pth not in ("translation", "rotation") or sampler.get("interpolation", "LINEAR") != "LINEAR":
                     continue
+                tl = shares.get(pth, 1.0) * tolerance / stretch
                 times = [t[0] for t in accessor(doc, binary, sampler["input"]) or []]
                 values = accessor(doc, binary, sampler["output"])
                 if not times or values is None or len(values) != len(times):
@@ -504,6 +508,41 @@ def floors(path, tolerance):
 
                     out[(name, n, pth)] = {"linear": channel_floor(track, turn, 3, apart)}
     return out
+
+
+SPLITS = [k / 10 for k in range(1, 10)]
+
+
+def joint_floors(path, tolerance):
+    """Per node whose translation and rotation both move (LINEAR): the floors of the two
+    channels each given the whole tolerance (`alone`, the per-channel floors above), and the
+    `joint` floor: the fewest keys, over splits `f` of the tolerance in [0.1, 0.9], of a
+    translation within `f T` plus a rotation within `(1 - f) T` (each channel's floor at its
+    share). A vertex's deviation is at most the translation's error plus what the rotation's
+    error moves it, so every output that keeps its channels within such a split is within T:
+    that is how an output re-keys both channels of a node at once, and the joint floor is its
+    limit (an output may also trade the shares over time; the joint floor does not bound that
+    one). The ratio `joint / alone` says how far the per-channel floor is from reachable."""
+    cache = {}
+    alone = floors(path, tolerance, cache=cache)
+    split = {f: floors(path, tolerance, {"translation": f, "rotation": 1 - f}, cache)
+             for f in SPLITS}
+    out = []
+    for (a, n, p), v in sorted(alone.items()):
+        if p != "translation" or (a, n, "rotation") not in alone:
+            continue
+        both = v["linear"] + alone[(a, n, "rotation")]["linear"]
+        best = min(((s[(a, n, "translation")]["linear"] + s[(a, n, "rotation")]["linear"], f)
+                    for f, s in split.items()
+                    if (a, n, "translation") in s and (a, n, "rotation") in s), default=None)
+        if best is None:
+            continue
+        out.append({"animation": a, "node": n, "alone": both, "joint": best[0],
+                    "translation_share": best[1],
+                    "ratio": round(best[0] / both, 3) if both else None})
+    total_alone = sum(r["alone"] for r in out)
+    total_joint = sum(r["joint"] for r in out)
+    return {"nodes": out, "alone": total_alone, "joint": total_joint}
 
 
 def vertices_below(doc, binary, nodes, n, moved, scale):
@@ -599,6 +638,9 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["--self-test"]:
         self_test(sys.argv[2] if len(sys.argv) > 2 else ".")
         print("bench/floor.py: self-test passed")
+        sys.exit(0)
+    if sys.argv[1:2] == ["--joint"]:
+        print(json.dumps(joint_floors(sys.argv[2], float(sys.argv[3])), indent=1))
         sys.exit(0)
     result = floors(sys.argv[1], float(sys.argv[2]))
     print(json.dumps([{"animation": a, "node": n, "path": p, **v} for (a, n, p), v in sorted(result.items())],

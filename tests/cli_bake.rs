@@ -295,3 +295,54 @@ fn bad_bakes_exit_2_with_a_clear_message_and_no_output() {
         .collect();
     assert!(leftovers.is_empty());
 }
+
+#[test]
+fn off_curve_linear_bakes_verify_within_with_the_bake_s_certified_bound() {
+    // LINEAR keys placed off the curve deviate near the tolerance along whole segments; with
+    // 16-bit rotations their norm adds to it. verify certifies each file within, by the same
+    // bound that bake reports, for the glTF player and Blender's.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for motion in ["paper/fig2b.json", "paper/fig4.json", "paper/fig6.json"] {
+        for extra in [&[][..], &["--rotations", "short"], &["--player", "blender"]] {
+            let mut args = vec![
+                "bake",
+                "--motion",
+                "-o",
+                "o.glb",
+                "--interpolation",
+                "linear",
+                "--json",
+            ];
+            let (teapot, spec) = (fixture("teapot.obj"), fixture(motion));
+            args.insert(1, &teapot);
+            args.insert(3, &spec);
+            args.extend_from_slice(extra);
+            let out = run(d, &args);
+            assert!(out.status.success(), "{motion} {extra:?}: {}", stderr(&out));
+            let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let baked = summary["channels"][0]["certified_error"].as_f64().unwrap();
+            let tol = summary["tolerance"].as_f64().unwrap();
+            assert!(baked <= tol, "{motion} {extra:?}: {baked:e} beyond {tol:e}");
+            let mut args = vec!["verify", "o.glb", "--motion", &spec, "--input", &teapot];
+            args.push("--json");
+            if extra.first() == Some(&"--player") {
+                args.extend_from_slice(extra);
+            }
+            let v = run(d, &args);
+            assert_eq!(
+                v.status.code(),
+                Some(0),
+                "{motion} {extra:?}: {}",
+                stderr(&v)
+            );
+            let report: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+            assert_eq!(report["outcome"], "within", "{motion} {extra:?}");
+            let verified = report["certified_error"].as_f64().unwrap();
+            assert!(
+                (verified - baked).abs() <= 1e-3 * tol,
+                "{motion} {extra:?}: verify {verified:e}, bake {baked:e}"
+            );
+        }
+    }
+}
