@@ -400,8 +400,10 @@ fn verify_says_when_the_sampled_deviation_passes_but_the_bound_does_not() {
         r["certified_error"].as_f64().unwrap(),
     );
     assert!(sampled < certified, "{r}");
-    // A tolerance between the two: the samples pass, the bound does not.
-    let between = format!("{}", 0.5 * (sampled + certified));
+    // A tolerance between the two: the samples pass, the bound does not. verify refines its
+    // bound until it decides against the tolerance it is given, as far as halving can, so the
+    // tolerance is just above the samples' largest deviation, where no refinement decides.
+    let between = format!("{}", sampled * (1.0 + 1e-9));
     let (code, r) = json(&[&base[..], &["--json", "--tolerance", &between]].concat());
     assert_eq!(code, Some(1));
     assert_eq!(r["outcome"], "unproven", "{r}");

@@ -20,7 +20,9 @@
 //!   by `a`, the chord's sag `s`, `u = 1/2`) the end key moves by `b = (2 s - a) / 3`, which is
 //!   `a` where `a = s / 2`: the chord moved by half its sag, as above;
 //! - the moved key's segment is sampled again (against the reference poses of the first
-//!   sampling), and the trial passes where it is within the placement's limit.
+//!   sampling), and the trial passes where it is within the placement's limit;
+//! - the keys at the domain's ends and at the motion's breaks (where it is only C0) stay on
+//!   it: the animation starts and ends at the motion's own poses.
 //!
 //! In 1-D, with the error `e(u) = 4 s u (1 - u) - (1 - u) a - u b` of a segment with sag `s`
 //! whose keys are moved by `a` and `b`, the rule gives `s <= 3/2 L + a/2` for a limit `L`: from
@@ -147,7 +149,7 @@ fn moved(
 /// what 16-bit keys' norm adds; or, where that is smaller, the key on the reference and its
 /// deviation. `None` where no key can follow `k0` at `t` (the same f32 time, or a turn of
 /// 180 degrees or more). Where the deviation on the reference is beyond `give_up` the key is
-/// not moved (the trial fails either way, by far).
+/// not moved (the trial fails either way, by far), nor where it is `pinned`.
 pub(super) fn straddled(
     r: &Reference,
     job: &KeyJob,
@@ -155,6 +157,7 @@ pub(super) fn straddled(
     t: f64,
     times: impl Iterator<Item = f64>,
     (limit, give_up): (f64, f64),
+    pinned: bool,
 ) -> Option<(StoredKey, f64)> {
     let on = make_key(r, job, t, Some(k0.rotation));
     if on.time <= k0.time || k0.rotation.dot(on.rotation) < MIN_DOT {
@@ -165,7 +168,7 @@ pub(super) fn straddled(
     let s = Sampled::new(r, inside.chain(std::iter::once(on.time)));
     let (e_on, w) = worst(job, k0, &on, &s, f64::INFINITY);
     let on_error = e_on.sqrt() + norm_excess(job, k0, &on);
-    if on_error > give_up {
+    if on_error > give_up || pinned {
         return Some((on, on_error));
     }
     let mut off = moved(job, k0, &on, (&s, w), 1.0);
@@ -206,7 +209,10 @@ fn even(t0: f64, t1: f64, samples: usize) -> impl Iterator<Item = f64> {
 
 /// The farthest key after `k0`, no later than `stop`, whose straddled segment ([`straddled`],
 /// `samples` even times) stays within `limit`, found from a first trial `guess` seconds long;
-/// `None` where no key after `k0` is found within (f32 times too coarse there).
+/// `None` where no key after `k0` is found within (f32 times too coarse there). A key at
+/// `stop` itself (a break where the motion is only C0, or the domain's end) is the
+/// reference's own, on the curve: the animation ends at the motion's last pose, and meets it
+/// at its corners.
 pub(super) fn farthest(
     r: &Reference,
     job: &KeyJob,
@@ -224,7 +230,8 @@ pub(super) fn farthest(
     let mut h = guess.clamp(0.0, full);
     for _ in 0..TRIALS {
         let t = if h >= full { stop } else { t0 + h };
-        let trial = straddled(r, job, k0, t, even(t0, t, samples), (limit, 4.0 * limit));
+        let limits = (limit, 4.0 * limit);
+        let trial = straddled(r, job, k0, t, even(t0, t, samples), limits, h >= full);
         let e = trial.as_ref().map_or(f64::INFINITY, |x| x.1);
         match trial {
             Some((k, e)) if e <= limit => {
@@ -422,6 +429,20 @@ mod tests {
             }
         }
         prop_assert!((keys[keys.len() - 1].time - domain.1).abs() <= 1e-6 * (1.0 + domain.1));
+        // The ends are the reference's own poses, to the rounding of the stored keys.
+        let rounding = match rotations {
+            Rotations::Float => 1e-5,
+            Rotations::Short => 1e-4,
+        };
+        for k in [&keys[0], &keys[keys.len() - 1]] {
+            let stored = Pose::new(DQuat::from_vec4(k.rotation).normalize(), k.translation);
+            let e = deviation(&reference(k.time), &stored, &corners);
+            prop_assert!(
+                e <= rounding,
+                "the key at {} is {e:e} off the reference",
+                k.time
+            );
+        }
         Ok(keys.len())
     }
 
