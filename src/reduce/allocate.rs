@@ -11,13 +11,17 @@
 //! up to it) by dynamic programming over the forest of re-keyed nodes: the best a subtree can
 //! save within what its chain leaves, for every amount left. A node whose keys save little
 //! thereby leaves its share to the nodes of its chains that save more with it; kept nodes add
-//! nothing, so their chains go to the others whole.
+//! nothing, so their chains go to the others whole. With 16-bit rotations, a node on a chain
+//! of several moving nodes also has each share with float rotations on its menu (their
+//! rounding adds to every chain through the node).
 
 use rayon::prelude::*;
 
 use super::channels::NodeChannels;
 use super::kept::{Kept, KeptReason, Path};
 use super::node::{rekey_node, NodeJob, Rekeyed};
+use super::ReduceOptions;
+use crate::bake::Rotations;
 use crate::scene::SceneGraph;
 
 /// Steps of the tolerance in the allocation.
@@ -108,18 +112,37 @@ pub(super) fn menus(
     tolerance: f64,
 ) -> Vec<Menu> {
     let depth = depths(job.graph, rekey);
-    let jobs: Vec<(usize, usize, f64)> = rekey
+    // With 16-bit rotations, a node on a chain of several moving nodes is offered float
+    // rotations too: their rounding, which adds to every chain through it, can cost the
+    // nodes below more bytes than the floats' 8 more per key.
+    let floats = ReduceOptions {
+        rotations: Rotations::Float,
+        ..job.opts.clone()
+    };
+    let float_job = NodeJob {
+        opts: &floats,
+        ..job
+    };
+    let short = job.opts.rotations == Rotations::Short;
+    let jobs: Vec<(usize, usize, f64, bool)> = rekey
         .iter()
         .enumerate()
         .flat_map(|(i, &n)| {
-            ladder(tolerance, depth[i])
+            let shares = ladder(tolerance, depth[i]);
+            let float = short && depth[i] > 1;
+            let with_floats = shares.clone().into_iter().filter(move |_| float);
+            shares
                 .into_iter()
-                .map(move |s| (i, n, s))
+                .map(move |s| (i, n, s, false))
+                .chain(with_floats.map(move |s| (i, n, s, true)))
         })
         .collect();
     let mut tried: Vec<(usize, Choice)> = jobs
         .par_iter()
-        .map(|&(i, node, share)| (i, choice_at(job, node, per, share)))
+        .map(|&(i, node, share, float)| {
+            let j = if float { float_job } else { job };
+            (i, choice_at(j, node, per, share))
+        })
         .collect();
     let mut menus: Vec<Menu> = rekey
         .iter()
