@@ -424,3 +424,30 @@ pub fn decompose(m: &DMat4) -> Option<(DVec3, DQuat, DVec3)> {
     let scale = m.to_cols_array().iter().fold(1.0f64, |a, v| a.max(v.abs()));
     (err <= 1e-6 * scale && r.is_finite()).then_some((t, r, s))
 }
+
+/// A forest of `parents` (each node's parent, `None` for a root), for tests.
+#[cfg(test)]
+pub(crate) fn forest(parents: &[Option<usize>]) -> SceneGraph {
+    let nodes: Vec<Node> = (0..parents.len())
+        .map(|i| Node {
+            name: None,
+            parent: None,
+            children: (0..parents.len())
+                .filter(|&j| parents[j] == Some(i))
+                .collect(),
+            local: Local::Trs {
+                t: glam::DVec3::ZERO,
+                r: glam::DQuat::IDENTITY,
+                s: glam::DVec3::ONE,
+            },
+            mesh_box: None,
+            skinned_mesh: false,
+            skeleton_root: None,
+            bound: Default::default(),
+        })
+        .collect();
+    let roots = (0..parents.len())
+        .filter(|&i| parents[i].is_none())
+        .collect();
+    SceneGraph::new(nodes, Some(0), vec![roots]).unwrap()
+}

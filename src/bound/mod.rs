@@ -176,6 +176,23 @@ pub fn certify_deciding(
     (floor, tight): (f64, f64),
     decide: f64,
 ) -> Certified {
+    certify_profile(a, b, (t0, t1), points, (floor, tight), decide).0
+}
+
+/// A certified bound over time: the intervals `(start, end, bound)` that a refinement ended on,
+/// in order and covering the interval certified, each bound holding over its closed interval.
+pub type Profile = Vec<(f64, f64, f64)>;
+
+/// [`certify_deciding`] with the bound over time: the [`Profile`] of the intervals its
+/// refinement ended on (whose largest bound is the result's).
+pub fn certify_profile(
+    a: &dyn RigidPath,
+    b: &dyn RigidPath,
+    (t0, t1): (f64, f64),
+    points: &[DVec3],
+    (floor, tight): (f64, f64),
+    decide: f64,
+) -> (Certified, Profile) {
     let mut cuts = a.breaks(t0, t1);
     cuts.extend(b.breaks(t0, t1));
     cuts.retain(|&c| c > t0 && c < t1);
@@ -208,19 +225,19 @@ pub fn certify_deciding(
     // Rounding-level bounds need no refining: the playback's own f64 rounding is larger.
     let scale = points.iter().map(|p| p.length()).fold(1.0, f64::max);
     let floor = floor.max(1e-12 * scale);
+    let mut profile = Vec::new();
     for w in ends.windows(2) {
         out = out.max(refine(
             a,
             b,
-            w[0],
-            w[1],
+            (w[0], w[1]),
             points,
             (floor, tight, decide),
             MAX_HALVINGS,
-            &mut seen,
+            (&mut seen, &mut profile),
         ));
     }
-    out
+    (out, profile)
 }
 
 /// The largest deviation between `a` and `b` at `points`, sampled at `seeds + 1` times over
@@ -253,16 +270,16 @@ const MIN_SEED_SAMPLES: usize = 2;
 /// How often an interval is halved at most.
 const MAX_HALVINGS: u32 = 10;
 
-#[allow(clippy::too_many_arguments)]
+/// The bound over `[s, e]`, halved until it is tight enough; each interval it ends on joins
+/// `profile` with its bound, in order.
 fn refine(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
-    s: f64,
-    e: f64,
+    (s, e): (f64, f64),
     points: &[DVec3],
     (floor, tight, decide): (f64, f64, f64),
     halvings: u32,
-    seen: &mut f64,
+    (seen, profile): (&mut f64, &mut Profile),
 ) -> Certified {
     let accel: Vec<f64> = points
         .iter()
@@ -280,28 +297,21 @@ fn refine(
     let undecided = c.bound > room && *seen <= room;
     if (c.bound <= floor.max(tight * *seen) && !undecided) || halvings == 0 {
         c.bound += excess;
+        profile.push((s, e, c.bound));
         return c;
     }
     let m = 0.5 * (s + e);
-    let left = refine(
-        a,
-        b,
-        s,
-        m,
-        points,
-        (floor, tight, decide),
-        halvings - 1,
-        seen,
-    );
+    let settings = (floor, tight, decide);
+    let sink = (&mut *seen, &mut *profile);
+    let left = refine(a, b, (s, m), points, settings, halvings - 1, sink);
     let right = refine(
         a,
         b,
-        m,
-        e,
+        (m, e),
         points,
-        (floor, tight, decide),
+        settings,
         halvings - 1,
-        seen,
+        (seen, profile),
     );
     left.max(right)
 }

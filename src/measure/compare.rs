@@ -16,13 +16,14 @@ use rayon::prelude::*;
 
 use super::channels::{linear_rotation, ranges, rest, rest_scale, scale_track, tracks, Channel};
 use super::geometry::{
-    chain_others, chain_total, measured_corners, rotation_points, stretch, unscaled_reach,
+    chain_others, chain_total_over_time, measured_corners, rotation_points, stretch,
+    unscaled_reach, NodeProfile,
 };
 use super::playback::{played_worlds, sample_times, Worst};
 use super::scale_gap::gap;
 use crate::bake::Player;
-use crate::bound::certify_deciding;
 use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::bound::{certify_profile, Profile};
 use crate::io::ChannelValues;
 use crate::scene::SceneGraph;
 
@@ -35,9 +36,10 @@ const FLOOR: f64 = 1e-3;
 /// The certified bound between two plays of one animation.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PairBound {
-    /// The largest sum of the nodes' bounds along a chain, in scene units.
+    /// The largest sum along a chain of the nodes' bounds at one time, in scene units (at
+    /// most the sum of their largest bounds, `nodes`).
     pub total: f64,
-    /// Near where the largest node bound is.
+    /// Near when the largest sum along a chain is.
     pub time: f64,
     /// Each animated node's bound (what it moves a point below it by, in scene units).
     pub nodes: Vec<(usize, f64)>,
@@ -111,8 +113,8 @@ fn certified(
 ) -> PairBound {
     let animated = ranges(graph, &[a, b]);
     let (start, end) = span(a, b);
-    // Each node's bound on its own, on all cores.
-    let bounds: Vec<(usize, f64, f64)> = animated_nodes(graph, a, b)
+    // Each node's bound on its own and over time, on all cores.
+    let bounds: Vec<(usize, f64, f64, Profile)> = animated_nodes(graph, a, b)
         .par_iter()
         .map(|&n| {
             let (ta, ra) = tracks(a, n);
@@ -131,8 +133,18 @@ fn certified(
             ) * reach;
             let stretch = stretch(graph, n, &animated);
             if same_t && same_r {
-                return (n, scale * stretch, start);
+                let v = scale * stretch;
+                return (n, v, start, vec![(start, end, v)]);
             }
+            // A STEP channel jumps: its deviation is bounded by its largest bound at every time
+            // (the jumps of two nodes need not be played on the same side).
+            let step = |s: Option<Sampling>| s == Some(Sampling::Step);
+            let steps = (!same_t
+                && (step(ta.as_ref().map(|t| t.sampling))
+                    || step(tb.as_ref().map(|t| t.sampling))))
+                || (!same_r
+                    && (step(ra.as_ref().map(|r| r.sampling))
+                        || step(rb.as_ref().map(|r| r.sampling))));
             let rest = rest(graph, n);
             let pa = channel_path(
                 ta.filter(|_| !same_t).as_ref(),
@@ -156,22 +168,24 @@ fn certified(
             };
             // What `room` leaves the node's own bound.
             let decide = room(n) / stretch - scale;
-            let c = certify_deciding(&pa, &pb, (start, end), &corners, (floor, tight), decide);
-            (n, (c.bound + scale) * stretch, c.bound_time)
+            let (c, profile) =
+                certify_profile(&pa, &pb, (start, end), &corners, (floor, tight), decide);
+            let v = (c.bound + scale) * stretch;
+            let profile = if steps {
+                vec![(start, end, v)]
+            } else {
+                profile
+                    .into_iter()
+                    .map(|(s, e, b)| (s, e, (b + scale) * stretch))
+                    .collect()
+            };
+            (n, v, c.bound_time, profile)
         })
         .collect();
-    let mut worst = (0.0f64, start);
-    for &(_, v, time) in &bounds {
-        if v > worst.0 {
-            worst = (v, time);
-        }
-    }
-    let nodes: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _)| (n, v)).collect();
-    PairBound {
-        total: chain_total(graph, &nodes),
-        time: worst.1,
-        nodes,
-    }
+    let profiles: Vec<NodeProfile> = bounds.iter().map(|(n, _, _, p)| (*n, &p[..])).collect();
+    let (total, time) = chain_total_over_time(graph, &profiles);
+    let nodes: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _, _)| (n, v)).collect();
+    PairBound { total, time, nodes }
 }
 
 /// The largest deviation between `a` played in `graph_a` (by the glTF rules) and `b` played in

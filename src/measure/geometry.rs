@@ -205,6 +205,7 @@ pub fn rotation_points(graph: &SceneGraph, node: usize, animated: &[Animated]) -
 
 /// The largest sum of per-node errors `(node, error)` along a chain: a vertex below several
 /// animated nodes carries all their errors.
+#[cfg(test)]
 pub fn chain_total(graph: &SceneGraph, errors: &[(usize, f64)]) -> f64 {
     errors
         .iter()
@@ -216,6 +217,60 @@ pub fn chain_total(graph: &SceneGraph, errors: &[(usize, f64)]) -> f64 {
                 .sum::<f64>()
         })
         .fold(0.0, f64::max)
+}
+
+/// A node and its bounds over time: intervals `(start, end, bound)` in order.
+pub type NodeProfile<'a> = (usize, &'a [(f64, f64, f64)]);
+
+/// The largest sum along a chain of the nodes' bounds over time `(node, profile)`, and near
+/// when: at each time a vertex below several animated nodes carries what each moves it by
+/// then, so the sum is taken time by time (at most [`chain_total`] of the profiles' largest
+/// bounds). Each profile covers the same interval in order; its bounds hold over closed
+/// intervals of a deviation continuous in time, so the bound over each interval between any
+/// profile's ends holds at those ends too.
+pub fn chain_total_over_time(graph: &SceneGraph, profiles: &[NodeProfile]) -> (f64, f64) {
+    let mut worst = (
+        0.0f64,
+        profiles
+            .first()
+            .and_then(|p| p.1.first())
+            .map_or(0.0, |x| x.0),
+    );
+    for &(n, _) in profiles {
+        // Only a chain's lowest node need be summed: a sum of bounds grows down the chain.
+        if profiles
+            .iter()
+            .any(|&(m, _)| m != n && graph.is_ancestor_or_self(n, m))
+        {
+            continue;
+        }
+        let chain: Vec<&[(f64, f64, f64)]> = profiles
+            .iter()
+            .filter(|&&(o, _)| graph.is_ancestor_or_self(o, n))
+            .map(|&(_, p)| p)
+            .filter(|p| !p.is_empty())
+            .collect();
+        let mut ends: Vec<f64> = chain.iter().flat_map(|p| p.iter().map(|x| x.1)).collect();
+        ends.sort_by(f64::total_cmp);
+        ends.dedup();
+        let mut at = vec![0usize; chain.len()];
+        let mut start = chain.iter().map(|p| p[0].0).fold(f64::INFINITY, f64::min);
+        for &end in &ends {
+            let mid = 0.5 * (start + end);
+            let mut sum = 0.0;
+            for (p, i) in chain.iter().zip(at.iter_mut()) {
+                while *i + 1 < p.len() && p[*i].1 < mid {
+                    *i += 1;
+                }
+                sum += p[*i].2;
+            }
+            if sum > worst.0 || sum.is_nan() {
+                worst = (sum, mid);
+            }
+            start = end;
+        }
+    }
+    worst
 }
 
 /// The largest sum of the errors `(node, error)` of the nodes other than `node` along a chain
@@ -288,4 +343,82 @@ pub fn scene_tolerance(graph: &SceneGraph) -> Option<f64> {
         }
     }
     bx.map(|b| 1e-4 * b.diagonal()).filter(|&t| t > 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::forest;
+    use proptest::prelude::*;
+
+    /// A profile over `[0, 1]`: interval ends from `cuts` (in `(0, 1)`), a bound on each.
+    fn profile(mut cuts: Vec<f64>, bounds: &[f64]) -> Vec<(f64, f64, f64)> {
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let mut ends = vec![0.0];
+        ends.extend(cuts);
+        ends.push(1.0);
+        ends.windows(2)
+            .zip(bounds.iter().cycle())
+            .map(|(w, &b)| (w[0], w[1], b))
+            .collect()
+    }
+
+    /// A profile's bound at `t`, inside one of its intervals, by a search of them all.
+    fn at(p: &[(f64, f64, f64)], t: f64) -> f64 {
+        p.iter().find(|x| x.0 < t && t < x.1).map_or(0.0, |x| x.2)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+        /// Summed time by time, as a search of every node's intervals at times inside every
+        /// interval of the union of their ends finds, and at most the sum of the largest.
+        #[test]
+        fn chain_sums_over_time_are_the_sums_at_each_time(
+            parents in prop::collection::vec(0.0..1.0f64, 1..9),
+            cuts in prop::collection::vec(prop::collection::vec(0.01..0.99f64, 0..12), 9),
+            bounds in prop::collection::vec(prop::collection::vec(0.0..1.0f64, 1..6), 9),
+            inside in prop::collection::vec(0.05..0.95f64, 3),
+        ) {
+            // Node i's parent is one of the nodes before it, or none.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let parents: Vec<Option<usize>> = parents
+                .iter()
+                .enumerate()
+                .map(|(i, &u)| (i > 0 && u < 0.8).then(|| ((u / 0.8) * i as f64) as usize))
+                .collect();
+            let graph = forest(&parents);
+            let profiles: Vec<Vec<(f64, f64, f64)>> = (0..parents.len())
+                .map(|i| profile(cuts[i].clone(), &bounds[i]))
+                .collect();
+            let of: Vec<NodeProfile> =
+                profiles.iter().enumerate().map(|(i, p)| (i, &p[..])).collect();
+            let (total, time) = chain_total_over_time(&graph, &of);
+            let mut ends: Vec<f64> = profiles.iter().flatten().flat_map(|x| [x.0, x.1]).collect();
+            ends.sort_by(f64::total_cmp);
+            ends.dedup();
+            let mut searched = 0.0f64;
+            for w in ends.windows(2) {
+                for &u in &inside {
+                    let t = w[0] + u * (w[1] - w[0]);
+                    for n in 0..parents.len() {
+                        let sum: f64 = (0..parents.len())
+                            .filter(|&o| graph.is_ancestor_or_self(o, n))
+                            .map(|o| at(&profiles[o], t))
+                            .sum();
+                        searched = searched.max(sum);
+                    }
+                }
+            }
+            prop_assert!((total - searched).abs() <= 1e-12 * total.max(1.0), "{total} {searched}");
+            prop_assert!((0.0..=1.0).contains(&time));
+            let largest: Vec<(usize, f64)> = profiles
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i, p.iter().map(|x| x.2).fold(0.0, f64::max)))
+                .collect();
+            prop_assert!(total <= chain_total(&graph, &largest) * (1.0 + 1e-12));
+        }
+    }
 }

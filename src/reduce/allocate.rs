@@ -292,33 +292,7 @@ fn subtree_best(
 mod tests {
     use super::*;
     use crate::reduce::NodeReport;
-    use crate::scene::{Local, Node};
-
-    /// A forest of `parents` (each node's parent, `None` for a root).
-    fn forest(parents: &[Option<usize>]) -> SceneGraph {
-        let nodes: Vec<Node> = (0..parents.len())
-            .map(|i| Node {
-                name: None,
-                parent: None,
-                children: (0..parents.len())
-                    .filter(|&j| parents[j] == Some(i))
-                    .collect(),
-                local: Local::Trs {
-                    t: glam::DVec3::ZERO,
-                    r: glam::DQuat::IDENTITY,
-                    s: glam::DVec3::ONE,
-                },
-                mesh_box: None,
-                skinned_mesh: false,
-                skeleton_root: None,
-                bound: Default::default(),
-            })
-            .collect();
-        let roots = (0..parents.len())
-            .filter(|&i| parents[i].is_none())
-            .collect();
-        SceneGraph::new(nodes, Some(0), vec![roots]).unwrap()
-    }
+    use crate::scene::forest;
 
     fn choice(node: usize, error: f64, saved: usize) -> Choice {
         let rekeyed = (saved > 0).then(|| Rekeyed {

@@ -444,14 +444,14 @@ fn write_plans(
 /// certified replace the planned ones.
 const ROUNDS: usize = 6;
 
-/// Writes the plans' choices and certifies the file against the input, the plans settled
-/// ([`settle`], [`smaller`]) until the file is within the tolerance (or [`ROUNDS`] times):
-/// the file and each animation's report.
+/// Writes the plans' choices and certifies the file against the input within `tolerance`,
+/// the plans settled ([`settle`], [`smaller`]) until the file is within `planned`, the
+/// tolerance they were made for (or [`ROUNDS`] times): the file and each animation's report.
 fn settled(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
     plans: &mut [AnimationPlan],
-    tolerance: f64,
+    (planned, tolerance): (f64, f64),
     opts: &ReduceOptions,
 ) -> Result<(Document, Vec<AnimationReport>), ReduceError> {
     let mut round = 0;
@@ -469,7 +469,7 @@ fn settled(
         round += 1;
         let mut changed = false;
         for (p, (b, _)) in plans.iter_mut().zip(&bounds) {
-            changed |= settle(p, b, (view, graph), opts, tolerance);
+            changed |= settle(p, b, (view, graph), opts, planned);
             changed |= smaller(p, &out);
         }
         if !changed || round == ROUNDS {
@@ -540,11 +540,38 @@ pub fn reduce(
     }
     let animations = selected(view, opts)?;
     let (tolerance, basis) = tolerance_of(opts, graph);
-    let mut plans = animations
-        .iter()
-        .map(|&a| plan_animation(&doc, (view, graph), a, tolerance, opts))
-        .collect::<Result<Vec<_>, _>>()?;
-    let (mut out, mut reports) = settled(&doc, (view, graph), &mut plans, tolerance, opts)?;
+    let plan = |opts: &ReduceOptions, planned: f64| {
+        let mut plans = animations
+            .iter()
+            .map(|&a| plan_animation(&doc, (view, graph), a, planned, opts))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (out, reports) = settled(&doc, (view, graph), &mut plans, (planned, tolerance), opts)?;
+        Ok(Run {
+            plans,
+            out,
+            reports,
+        })
+    };
+    let mut run = inflated(|planned| plan(opts, planned), tolerance)?;
+    if opts.interpolation == Interpolation::Cubic {
+        // CUBICSPLINE keys where they are fewer bytes: planned for larger tolerances, LINEAR
+        // keys alone may come out smaller on the whole; then they are taken.
+        let linear = ReduceOptions {
+            interpolation: Interpolation::Linear,
+            ..opts.clone()
+        };
+        let other = inflated(|planned| plan(&linear, planned), tolerance)?;
+        let size = |r: &Run| (r.out.json_bytes().len() + r.out.bin.len(), r.bytes());
+        let (a, b) = (size(&run), size(&other));
+        if (a.0 > b.0 || a.1 > b.1) && other.certified() <= tolerance.max(run.certified()) {
+            run = other;
+        }
+    }
+    let Run {
+        mut plans,
+        mut out,
+        mut reports,
+    } = run;
     let mut notes = Vec::new();
     let size = |d: &Document| d.json_bytes().len() + d.bin.len();
     let forced = plans.iter().any(AnimationPlan::forced);
@@ -555,7 +582,13 @@ pub fn reduce(
         for p in &mut plans {
             p.left = true;
         }
-        (out, reports) = settled(&doc, (view, graph), &mut plans, tolerance, opts)?;
+        (out, reports) = settled(
+            &doc,
+            (view, graph),
+            &mut plans,
+            (tolerance, tolerance),
+            opts,
+        )?;
         notes.push(format!(
             "re-keying would not make the file smaller (the JSON of the new accessors outweighs \
              the bytes of keys it saves: {written} bytes of JSON and buffer against {before}): \
@@ -582,6 +615,77 @@ pub fn reduce(
             notes,
         },
     ))
+}
+
+/// How many times the plans are made again for a larger tolerance, at most.
+const INFLATIONS: usize = 3;
+/// Plans are made again where their file certifies below this fraction of the tolerance.
+const SLACK: f64 = 0.99;
+
+/// The plans made by `plan` for the tolerance, and again for larger ones while their file
+/// certifies well below it: the node bounds that plans add up along chains are each a node's
+/// largest over the whole animation, and the certificate adds them time by time, which is
+/// less. Each is made for `tolerance / certified` times the last one's tolerance, until one
+/// certifies beyond the tolerance; of those within, the one of fewest bytes is taken.
+fn inflated<P>(
+    plan: impl Fn(f64) -> Result<P, ReduceError>,
+    tolerance: f64,
+) -> Result<P, ReduceError>
+where
+    P: Attempt,
+{
+    let mut best = plan(tolerance)?;
+    if !best.rekeyed() {
+        return Ok(best);
+    }
+    let (mut planned, mut last) = (tolerance, best.certified());
+    for _ in 0..INFLATIONS {
+        if last <= 0.0 || last > SLACK * tolerance {
+            break;
+        }
+        planned *= tolerance / last;
+        let next = plan(planned)?;
+        last = next.certified();
+        if last > tolerance {
+            break;
+        }
+        if next.bytes() < best.bytes() {
+            best = next;
+        }
+    }
+    Ok(best)
+}
+
+/// What [`inflated`] compares of one attempt at re-keying.
+trait Attempt {
+    /// The largest certified bound of its animations.
+    fn certified(&self) -> f64;
+    /// Its animations' bytes.
+    fn bytes(&self) -> usize;
+    /// Whether any node is re-keyed.
+    fn rekeyed(&self) -> bool;
+}
+
+/// The plans for one tolerance, their file and its reports.
+struct Run {
+    plans: Vec<AnimationPlan>,
+    out: Document,
+    reports: Vec<AnimationReport>,
+}
+
+impl Attempt for Run {
+    fn certified(&self) -> f64 {
+        self.reports
+            .iter()
+            .map(|r| r.certified_error)
+            .fold(0.0, f64::max)
+    }
+    fn bytes(&self) -> usize {
+        self.reports.iter().map(|r| r.bytes_after).sum()
+    }
+    fn rekeyed(&self) -> bool {
+        self.plans.iter().any(AnimationPlan::rekeyed)
+    }
 }
 
 /// After a file is certified (`bound`): where its chains are beyond the tolerance, the
@@ -789,4 +893,79 @@ fn beyond_notes(reports: &[AnimationReport], tolerance: f64, player: Player) -> 
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An attempt whose bound and bytes are given for each tolerance planned.
+    #[derive(Debug, PartialEq)]
+    struct Made {
+        planned: f64,
+        certified: f64,
+        bytes: usize,
+    }
+
+    impl Attempt for Made {
+        fn certified(&self) -> f64 {
+            self.certified
+        }
+        fn bytes(&self) -> usize {
+            self.bytes
+        }
+        fn rekeyed(&self) -> bool {
+            true
+        }
+    }
+
+    /// Plans whose certificate is `ratio` times the tolerance planned (to the power `power`),
+    /// their bytes `table` by how often the plan was made; every tolerance planned is kept in
+    /// `asked`.
+    fn planner<'a>(
+        (ratio, power): (f64, i32),
+        table: &'a [usize],
+        asked: &'a std::cell::RefCell<Vec<f64>>,
+    ) -> impl Fn(f64) -> Result<Made, ReduceError> + 'a {
+        move |planned| {
+            let mut a = asked.borrow_mut();
+            a.push(planned);
+            Ok(Made {
+                planned,
+                certified: ratio * planned.powi(power),
+                bytes: table[(a.len() - 1).min(table.len() - 1)],
+            })
+        }
+    }
+
+    #[test]
+    fn plans_for_larger_tolerances_while_within_and_takes_the_fewest_bytes() {
+        // Certified at 0.9 of what was planned: 1, 1/0.9, 1/0.81, ... of the tolerance 1,
+        // each certifying 0.9, 1.0, 1.11: the third is beyond, so the second is the last.
+        let asked = std::cell::RefCell::new(Vec::new());
+        let best = inflated(planner((0.9, 1), &[100, 90, 80, 70], &asked), 1.0).unwrap();
+        let asked = asked.into_inner();
+        assert_eq!(asked.len(), 2, "{asked:?}");
+        assert!((asked[1] - 1.0 / 0.9).abs() < 1e-12);
+        assert_eq!(best.bytes, 90);
+        assert!(best.certified <= 1.0);
+    }
+
+    #[test]
+    fn keeps_the_first_plan_where_later_ones_are_larger_or_beyond() {
+        let asked = std::cell::RefCell::new(Vec::new());
+        // 0.5 of what was planned: 1, 2 (certified 1.0), then 2 again; bytes grow.
+        let best = inflated(planner((0.5, 1), &[100, 120, 130], &asked), 1.0).unwrap();
+        assert_eq!((best.planned, best.bytes), (1.0, 100));
+        // A plan beyond the tolerance is never taken, though it has fewer bytes: 0.95, then
+        // 0.95 / 0.95^2 = 1.05.
+        let asked = std::cell::RefCell::new(Vec::new());
+        let best = inflated(planner((0.95, 2), &[100, 10], &asked), 1.0).unwrap();
+        assert_eq!(asked.borrow().len(), 2);
+        assert_eq!((best.planned, best.bytes), (1.0, 100));
+        // Within SLACK of the tolerance: planned once.
+        let asked = std::cell::RefCell::new(Vec::new());
+        let best = inflated(planner((0.995, 1), &[100, 10], &asked), 1.0).unwrap();
+        assert_eq!((asked.borrow().len(), best.bytes), (1, 100));
+    }
 }

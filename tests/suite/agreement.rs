@@ -1,5 +1,6 @@
 //! One certificate (issue #24): on random animations, what `reduce` says of the file it writes
-//! is what `verify --against` finds on it, and a file against its own copy certifies 0.
+//! is what `verify --against` finds on it, at least what sampling finds, and a file against
+//! its own copy certifies 0.
 //!
 //! The animations are chains of up to 12 animated joints (a box at the end of the chain),
 //! each joint's translation and rotation keyed LINEAR or CUBICSPLINE at random times, the
@@ -207,6 +208,8 @@ proptest! {
         )
         .unwrap();
         prop_assert_eq!(v.certified_error, report.animations[0].certified_error);
+        // The bound summed along the chain time by time holds where it is sampled densely.
+        prop_assert!(v.max_error <= v.certified_error, "{:?}", v);
         prop_assert_eq!(report.within_tolerance, v.passed(), "{:?}", v);
         prop_assert!(report.within_tolerance, "{:?}", report);
         // The input against itself.
