@@ -23,6 +23,11 @@ fn teapot() -> Vec<[DVec3; 3]> {
     triangles(&mesh.view, &mesh.document.bin).unwrap()
 }
 
+/// Whether an element of the parsed SVG has the id `id`.
+fn has_id(doc: &roxmltree::Document, id: &str) -> bool {
+    doc.descendants().any(|n| n.attribute("id") == Some(id))
+}
+
 #[test]
 fn svg_parses_with_one_group_per_instant() {
     let spec = SpecFile::load(&fixture("paper/fig5.json")).unwrap();
@@ -33,23 +38,25 @@ fn svg_parses_with_one_group_per_instant() {
     };
     let pic = preview(&[&spec.motions[0], &other.motions[0]], &teapot(), &opts).unwrap();
     let svg = to_svg(&pic.picture);
-    let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
+    let tree = roxmltree::Document::parse(&svg).unwrap();
     for m in 0..2 {
         for k in 0..7 {
             let id = format!("instant-{m}-{k}");
-            assert!(tree.node_by_id(&id).is_some(), "{id} missing");
+            assert!(has_id(&tree, &id), "{id} missing");
         }
         for id in [
             format!("controls-{m}"),
             format!("structure-{m}"),
             format!("trajectory-{m}-0"),
         ] {
-            assert!(tree.node_by_id(&id).is_some(), "{id} missing");
+            assert!(has_id(&tree, &id), "{id} missing");
         }
     }
-    assert!(tree.node_by_id("instant-0-7").is_none());
-    let (w, h) = (tree.size().width(), tree.size().height());
-    assert_eq!((w, h), (1000.0, 750.0));
+    assert!(!has_id(&tree, "instant-0-7"));
+    let svg = tree.root_element();
+    let size = |a: &str| svg.attribute(a).and_then(|v| v.parse::<f64>().ok());
+    assert_eq!(svg.tag_name().name(), "svg");
+    assert_eq!((size("width"), size("height")), (Some(1000.0), Some(750.0)));
 }
 
 #[test]
@@ -198,8 +205,8 @@ fn speeds_equal_finite_differences_and_the_plot_parses() {
         ("a".into(), samples),
         ("b".into(), sb),
     ]));
-    let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
+    let tree = roxmltree::Document::parse(&svg).unwrap();
     for id in ["linear-0", "angular-0", "linear-1", "angular-1"] {
-        assert!(tree.node_by_id(id).is_some(), "{id}");
+        assert!(has_id(&tree, id), "{id}");
     }
 }

@@ -3,7 +3,8 @@
 //! skinned to them): `{"node": "Head", "translate": T, "rotate": R}` is `N . T . R`, the
 //! bone's rest pose moved and turned in its own frame, as Blender's pose mode turns a bone.
 //! The bake of such a spec is compared with the pose computed here from the file's own numbers
-//! with nalgebra (not the crate's glam), and with the bake of the same poses written out as
+//! by hand with 4x4 matrices and quaternion products (not the crate's glam), and with the bake
+//! of the same poses written out as
 //! absolute ones; then the warning for mixed poses, the refusals at their lines, and `fit`
 //! then `bake` at the animation's own times.
 
@@ -14,8 +15,75 @@ use crate::common;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
+
+/// A vector, and a quaternion `[x, y, z, w]`, as plain arrays: the pose is computed here by
+/// hand, not with the crate's glam.
+type V3 = [f64; 3];
+type Q = [f64; 4];
+type M4 = [[f64; 4]; 4];
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm(a: V3) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// The Hamilton product `a b`.
+fn qmul(a: Q, b: Q) -> Q {
+    let ([ax, ay, az, aw], [bx, by, bz, bw]) = (a, b);
+    [
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ]
+}
+
+fn qdot(a: Q, b: Q) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The angle between two rotations.
+fn angle_between(a: Q, b: Q) -> f64 {
+    let n = qdot(a, a).sqrt() * qdot(b, b).sqrt();
+    2.0 * (qdot(a, b).abs() / n).min(1.0).acos()
+}
+
+/// The matrix of the translation `t` after the rotation `q` (unit).
+fn matrix(t: V3, q: Q) -> M4 {
+    let [x, y, z, w] = q;
+    [
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w), t[0]],
+        [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w), t[1]],
+        [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y), t[2]],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+fn mmul(a: &M4, b: &M4) -> M4 {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..4).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn apply(m: &M4, p: V3) -> V3 {
+    std::array::from_fn(|i| m[i][0] * p[0] + m[i][1] * p[1] + m[i][2] * p[2] + m[i][3])
+}
+
+/// Slerp from `a` to `b` (unit, on the short arc) at `u`.
+fn slerp(a: Q, mut b: Q, u: f64) -> Q {
+    if qdot(a, b) < 0.0 {
+        b = b.map(|x| -x);
+    }
+    let c = qdot(a, b).min(1.0);
+    let th = c.acos();
+    if th < 1e-12 {
+        return a;
+    }
+    let (wa, wb) = (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin());
+    std::array::from_fn(|i| wa * a[i] + wb * b[i])
+}
 
 fn rig() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/animations/rig.glb")
@@ -38,7 +106,7 @@ fn nums(v: &Value) -> Vec<f64> {
 }
 
 /// A node's rest translation and rotation, as the rig's JSON writes them.
-fn rest(json: &Value, name: &str) -> (Vector3<f64>, UnitQuaternion<f64>) {
+fn rest(json: &Value, name: &str) -> (V3, Q) {
     let n = json["nodes"]
         .as_array()
         .unwrap()
@@ -47,10 +115,8 @@ fn rest(json: &Value, name: &str) -> (Vector3<f64>, UnitQuaternion<f64>) {
         .unwrap();
     let t = nums(&n["translation"]);
     let q = nums(&n["rotation"]);
-    (
-        Vector3::new(t[0], t[1], t[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
-    )
+    let n = qdot([q[0], q[1], q[2], q[3]], [q[0], q[1], q[2], q[3]]).sqrt();
+    ([t[0], t[1], t[2]], [q[0] / n, q[1] / n, q[2] / n, q[3] / n])
 }
 
 /// The f32 keys (times, translations, rotations) that animation `name` of a file sets on
@@ -108,13 +174,23 @@ fn a_head_turned_forty_degrees_from_rest_bakes_as_the_pose_computed_by_hand() {
     let dir = tempfile::tempdir().unwrap();
     let (json, _) = common::glb_parts(&rig());
     let (t, q) = rest(&json, "Head");
-    // N . T(translate) . R(rotate), by nalgebra: the bone moved 5 cm along its own y, then
-    // turned 40 degrees about its own x.
-    let turn = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 40f64.to_radians());
-    let moved = Vector3::new(0.0, 0.05, 0.0);
-    let n = Translation3::from(t) * q;
-    let p = n * Translation3::from(moved) * turn;
-    let (pt, pq) = (p.translation.vector, p.rotation);
+    // N . T(translate) . R(rotate), by hand: the bone moved 5 cm along its own y, then
+    // turned 40 degrees about its own x. The pose's rotation is the product of the rest's and
+    // the turn's; its translation the rest's plus the turned move; the matrices say the same.
+    let half = 20f64.to_radians();
+    let turn = [half.sin(), 0.0, 0.0, half.cos()];
+    let moved = [0.0, 0.05, 0.0];
+    let n = matrix(t, q);
+    let moved_n = mmul(&n, &matrix(moved, [0.0, 0.0, 0.0, 1.0]));
+    let p = mmul(&moved_n, &matrix([0.0; 3], turn));
+    let pq = qmul(q, turn);
+    let pt = apply(&n, moved);
+    let by_product = matrix(pt, pq);
+    for i in 0..4 {
+        for j in 0..4 {
+            assert!((by_product[i][j] - p[i][j]).abs() < 1e-12, "{by_product:?} {p:?}");
+        }
+    }
     let relative = dir.path().join("relative.json");
     std::fs::write(
         &relative,
@@ -125,13 +201,13 @@ fn a_head_turned_forty_degrees_from_rest_bakes_as_the_pose_computed_by_hand() {
         .to_string(),
     )
     .unwrap();
-    let quat = |q: &UnitQuaternion<f64>| json!({"quaternion": [q.i, q.j, q.k, q.w]});
+    let quat = |q: &Q| json!({"quaternion": q});
     let absolute = dir.path().join("absolute.json");
     std::fs::write(
         &absolute,
         json!({"target": "Head", "duration": 1, "poses": [
-            {"translation": [t.x, t.y, t.z], "rotation": quat(&q)},
-            {"translation": [pt.x, pt.y, pt.z], "rotation": quat(&pq)}
+            {"translation": t, "rotation": quat(&q)},
+            {"translation": pt, "rotation": quat(&pq)}
         ]})
         .to_string(),
     )
@@ -154,19 +230,17 @@ fn a_head_turned_forty_degrees_from_rest_bakes_as_the_pose_computed_by_hand() {
     assert_eq!((times[0], *times.last().unwrap()), (0.0, 1.0));
     // The last key is the pose computed by hand (to f32), the first the rest pose.
     let last_t = ts.last().unwrap();
-    assert!((Vector3::new(last_t[0], last_t[1], last_t[2]) - pt).norm() < 1e-6);
+    assert!(norm(sub([last_t[0], last_t[1], last_t[2]], pt)) < 1e-6);
     let r = rs.last().unwrap();
-    let played = UnitQuaternion::from_quaternion(Quaternion::new(r[3], r[0], r[1], r[2]));
-    assert!(played.angle_to(&pq) < 1e-6, "{}", played.angle_to(&pq));
+    let played = [r[0], r[1], r[2], r[3]];
+    let off = angle_between(played, pq);
+    assert!(off < 1e-6, "{off}");
     let r0 = &rs[0];
-    let first = UnitQuaternion::from_quaternion(Quaternion::new(r0[3], r0[0], r0[1], r0[2]));
-    assert!(first.angle_to(&q) < 1e-6);
+    assert!(angle_between([r0[0], r0[1], r0[2], r0[3]], q) < 1e-6);
     // The turn is about the bone's own origin: the head's tip (0.3 m up its y) swings by the
     // chord of 40 degrees, from wherever the translate put it.
-    let tip = Vector3::new(0.0, 0.3, 0.0);
-    let swing = (p * nalgebra::Point3::from(tip)
-        - (n * Translation3::from(moved)) * nalgebra::Point3::from(tip))
-    .norm();
+    let tip = [0.0, 0.3, 0.0];
+    let swing = norm(sub(apply(&p, tip), apply(&moved_n, tip)));
     assert!(
         (swing - 2.0 * 0.3 * 20f64.to_radians().sin()).abs() < 1e-12,
         "{swing}"
@@ -275,26 +349,20 @@ fn bake_help_shows_the_relative_pose() {
 }
 
 /// The point `p` of a node's frame in its parent's frame, under LINEAR keys played at `t`
-/// (lerp, and nalgebra's slerp), each channel held outside its keys.
-fn played(
-    keys: &(Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>),
-    t: f64,
-    p: Vector3<f64>,
-) -> Vector3<f64> {
+/// (lerp, and slerp by hand), each channel held outside its keys.
+fn played(keys: &(Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>), t: f64, p: V3) -> V3 {
     let (times, ts, rs) = keys;
     let k = times
         .partition_point(|&x| x <= t)
         .saturating_sub(1)
         .min(times.len() - 2);
     let u = ((t - times[k]) / (times[k + 1] - times[k])).clamp(0.0, 1.0);
-    let v = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
-    let q = |a: &[f64]| UnitQuaternion::from_quaternion(Quaternion::new(a[3], a[0], a[1], a[2]));
-    let tr = v(&ts[k]).lerp(&v(&ts[k + 1]), u);
-    let (a, mut b) = (q(&rs[k]), q(&rs[k + 1]));
-    if a.coords.dot(&b.coords) < 0.0 {
-        b = UnitQuaternion::new_unchecked(-b.into_inner());
-    }
-    tr + a.slerp(&b, u) * p
+    let tr: V3 = std::array::from_fn(|i| ts[k][i] + u * (ts[k + 1][i] - ts[k][i]));
+    let q = |a: &[f64]| {
+        let n = (a.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        [a[0] / n, a[1] / n, a[2] / n, a[3] / n]
+    };
+    apply(&matrix(tr, slerp(q(&rs[k]), q(&rs[k + 1]), u)), p)
 }
 
 #[test]
@@ -348,8 +416,8 @@ fn fit_then_bake_plays_at_the_animations_own_times_within_its_tolerance() {
     // tolerances at the head's tip and at its origin.
     let mut worst = 0.0f64;
     for &t in &original.0 {
-        for p in [Vector3::zeros(), Vector3::new(0.0, 0.3, 0.0)] {
-            worst = worst.max((played(&original, t, p) - played(&rebaked, t, p)).norm());
+        for p in [[0.0; 3], [0.0, 0.3, 0.0]] {
+            worst = worst.max(norm(sub(played(&original, t, p), played(&rebaked, t, p))));
         }
     }
     assert!(worst <= tf + tb, "{worst} > {tf} + {tb}");
