@@ -56,9 +56,24 @@ fn angle_between(a: Q, b: Q) -> f64 {
 fn matrix(t: V3, q: Q) -> M4 {
     let [x, y, z, w] = q;
     [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w), t[0]],
-        [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w), t[1]],
-        [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y), t[2]],
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - z * w),
+            2.0 * (x * z + y * w),
+            t[0],
+        ],
+        [
+            2.0 * (x * y + z * w),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - x * w),
+            t[1],
+        ],
+        [
+            2.0 * (x * z - y * w),
+            2.0 * (y * z + x * w),
+            1.0 - 2.0 * (x * x + y * y),
+            t[2],
+        ],
         [0.0, 0.0, 0.0, 1.0],
     ]
 }
@@ -188,7 +203,10 @@ fn a_head_turned_forty_degrees_from_rest_bakes_as_the_pose_computed_by_hand() {
     let by_product = matrix(pt, pq);
     for i in 0..4 {
         for j in 0..4 {
-            assert!((by_product[i][j] - p[i][j]).abs() < 1e-12, "{by_product:?} {p:?}");
+            assert!(
+                (by_product[i][j] - p[i][j]).abs() < 1e-12,
+                "{by_product:?} {p:?}"
+            );
         }
     }
     let relative = dir.path().join("relative.json");
