@@ -352,23 +352,12 @@ fn plan_animation(
     let (keys_before, bytes_before) = channels::totals_before(view, doc, a);
     let rests = channels::rests(view, doc, graph, a);
     let own_view = channels::own_views(doc);
-    let job = node::NodeJob {
-        rests: &rests,
-        own_view: &own_view,
-        view,
-        graph,
-        animated: &animated,
-        opts,
-        animation: a,
-    };
-    let menus = menus(job, &rekey, &per, tolerance);
-    let chosen = allocate(graph, &menus, tolerance);
     let input = crate::measure::channels::read(view, &doc.bin, a, &mut Vec::new())?;
-    Ok(AnimationPlan {
+    let mut plan = AnimationPlan {
         index: a,
         kept,
-        menus,
-        chosen,
+        menus: Vec::new(),
+        chosen: Vec::new(),
         keys_before,
         bytes_before,
         node_keys: write::keys_by_node(doc, a),
@@ -378,10 +367,30 @@ fn plan_animation(
         animated,
         rests,
         own_view,
-    })
+    };
+    plan.menus = menus(plan.job((view, graph), opts), &rekey, &plan.per, tolerance);
+    plan.chosen = allocate(graph, &plan.menus, tolerance);
+    Ok(plan)
 }
 
 impl AnimationPlan {
+    /// What re-keying one of its nodes needs.
+    fn job<'a>(
+        &'a self,
+        (view, graph): (&'a GltfView, &'a SceneGraph),
+        opts: &'a ReduceOptions,
+    ) -> node::NodeJob<'a> {
+        node::NodeJob {
+            rests: &self.rests,
+            own_view: &self.own_view,
+            view,
+            graph,
+            animated: &self.animated,
+            opts,
+            animation: self.index,
+        }
+    }
+
     /// Whether any node is re-keyed.
     fn rekeyed(&self) -> bool {
         !self.left
@@ -748,15 +757,6 @@ fn tighter(
     over: &(dyn Fn(usize) -> f64 + Sync),
 ) -> bool {
     use rayon::prelude::*;
-    let job = node::NodeJob {
-        rests: &p.rests,
-        own_view: &p.own_view,
-        view,
-        graph,
-        animated: &p.animated,
-        opts,
-        animation: p.index,
-    };
     let todo: Vec<(usize, usize, f64)> = p
         .menus
         .iter()
@@ -773,7 +773,7 @@ fn tighter(
             Some((i, m.node, share))
         })
         .collect();
-    let per = &p.per;
+    let (job, per) = (p.job((view, graph), opts), &p.per);
     let tried: Vec<(usize, allocate::Choice)> = todo
         .par_iter()
         .map(|&(i, node, share)| (i, allocate::choice_at(job, node, per, share)))
