@@ -671,9 +671,44 @@ fn into_gap(
     good.filter(|k| k.time > t0 && f32_of(k.time) < end)
 }
 
-/// Keys at the reference's candidates ([`greedy_at_candidates`]), then [`finish`] as for
-/// [`place_keys`]. For LINEAR keys, placements are tried first whose segments are placed for
-/// a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations: the
+/// Keys for a reference with candidates ([`place_keys`]): CUBICSPLINE keys at the candidates
+/// ([`greedy_at_candidates`]); LINEAR keys at the candidates and straddled
+/// ([`straddled_at_candidates`]), or off the curve over continuous time ([`off_curve`], each
+/// trial segment sampled at the candidates inside it as well), whichever has fewer keys. Each
+/// placement is certified against the keys as stored.
+fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+    if job.interpolation != Interpolation::Linear {
+        return plain_at_candidates(r, job);
+    }
+    let on = straddled_at_candidates(r, job);
+    // Off the curve, only where it has fewer keys.
+    let fewer = capped_below(job, on.as_ref().ok());
+    let (_, end) = r.domain;
+    let off =
+        off_curve(r, &fewer, &[end], job.tolerance * MARGIN).and_then(|k| finish(r, &fewer, k));
+    match (off, &on) {
+        (Ok(off), Err(_)) => Ok(off),
+        (Ok(off), Ok(k)) if off.keys.len() < k.keys.len() => Ok(off),
+        _ => on,
+    }
+}
+
+/// `job` with room for fewer keys than `best` (placed so far), or for as many as it has.
+fn capped_below<'a>(job: &KeyJob<'a>, best: Option<&Keys>) -> KeyJob<'a> {
+    KeyJob {
+        most: best.map_or(job.most, |b| job.most.min(b.keys.len().saturating_sub(1))),
+        ..*job
+    }
+}
+
+/// Keys at the candidates, each segment as long as it stays within the tolerance, on the
+/// reference.
+fn plain_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+    greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN).and_then(|k| finish(r, job, k))
+}
+
+/// LINEAR keys at the reference's candidates ([`greedy_at_candidates`], then [`finish`]):
+/// placements are tried first whose segments are placed for a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations: the
 /// middle width, then the wider where the final check is predicted to split few keys
 /// ([`FEW_SPLITS`], by [`failing`]), else the narrower) and whose keys are then moved off the
 /// reference to straddle it ([`straddle`]); the one predicted to have fewer keys after the
@@ -684,19 +719,12 @@ fn into_gap(
 /// are worth placing ([`KeyJob::most`]), narrower ones would need more: placement stops there.
 /// The second placement stops once it has as many keys as the first is predicted to have.
 /// Every placement kept is certified against the keys as stored.
-fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
-    // Fewer keys than `best` (placed so far), or no placement.
-    let capped = |best: Option<&Keys>| KeyJob {
-        most: best.map_or(job.most, |b| job.most.min(b.keys.len().saturating_sub(1))),
-        ..*job
-    };
+fn straddled_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
+    let capped = |best: Option<&Keys>| capped_below(job, best);
     let greedy = |job: &KeyJob, widen: f64| {
         greedy_at_candidates(r, job, job.tolerance * CANDIDATE_MARGIN * widen)
     };
-    let plain = |job: &KeyJob| greedy(job, 1.0).and_then(|keys| finish(r, job, keys));
-    if job.interpolation != Interpolation::Linear {
-        return plain(job);
-    }
+    let plain = |job: &KeyJob| plain_at_candidates(r, job);
     let widens = match job.rotations {
         Rotations::Float => SHIFT_WIDEN,
         Rotations::Short => SHIFT_WIDEN_SHORT,

@@ -207,6 +207,18 @@ fn even(t0: f64, t1: f64, samples: usize) -> impl Iterator<Item = f64> {
     (1..=samples).map(move |j| t0 + (t1 - t0) * (j as f64) / (samples as f64))
 }
 
+/// A trial segment's sample times: [`even`], and the reference's candidates inside it (the
+/// keys of an input played as the reference, where its deviation has its corners), in order.
+fn trial_times(r: &Reference, (t0, t1): (f64, f64), samples: usize) -> impl Iterator<Item = f64> {
+    let lo = r.candidates.partition_point(|&c| c <= t0);
+    let hi = r.candidates.partition_point(|&c| c < t1).max(lo);
+    let mut times: Vec<f64> = even(t0, t1, samples)
+        .chain(r.candidates[lo..hi].iter().copied())
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.into_iter()
+}
+
 /// The farthest key after `k0`, no later than `stop`, whose straddled segment ([`straddled`],
 /// `samples` even times) stays within `limit`, found from a first trial `guess` seconds long;
 /// `None` where no key after `k0` is found within (f32 times too coarse there). A key at
@@ -231,7 +243,15 @@ pub(super) fn farthest(
     for _ in 0..TRIALS {
         let t = if h >= full { stop } else { t0 + h };
         let limits = (limit, 4.0 * limit);
-        let trial = straddled(r, job, k0, t, even(t0, t, samples), limits, h >= full);
+        let trial = straddled(
+            r,
+            job,
+            k0,
+            t,
+            trial_times(r, (t0, t), samples),
+            limits,
+            h >= full,
+        );
         let e = trial.as_ref().map_or(f64::INFINITY, |x| x.1);
         match trial {
             Some((k, e)) if e <= limit => {
@@ -362,10 +382,12 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
-    /// Places off-curve LINEAR keys for `reference` and checks them: every segment's certified
-    /// bound, and its deviation at [`DENSE`] times, within the tolerance.
+    /// Places off-curve LINEAR keys for `reference` (with `candidates`, the input's key times,
+    /// as `reduce` places them: at the candidates, straddled, or off the curve over continuous
+    /// time, whichever has fewer keys) and checks them: every segment's certified bound, and
+    /// its deviation at [`DENSE`] times, within the tolerance.
     fn check(
-        path: &dyn RigidPath,
+        (path, candidates): (&dyn RigidPath, &[f64]),
         domain: (f64, f64),
         reference: &dyn Fn(f64) -> Pose,
         (player, rotations): (Player, Rotations),
@@ -375,7 +397,7 @@ mod tests {
             path,
             domain,
             tangents: Tangents::Derivative,
-            candidates: &[],
+            candidates,
         };
         let job = KeyJob {
             corners: &corners,
@@ -490,7 +512,7 @@ mod tests {
                 return Ok(());
             };
             let path = ExactPath::new(&m);
-            check(&path, m.domain(), &|t| m.pose(t), how)?;
+            check((&path, &[]), m.domain(), &|t| m.pose(t), how)?;
         }
 
         #[test]
@@ -498,6 +520,7 @@ mod tests {
             poses in prop::collection::vec(pose(0.6, 0.3), 3..=12),
             gaps in prop::collection::vec(0.02..0.3f64, 11),
             how in how(),
+            at_keys in any::<bool>(),
         ) {
             // A LINEAR animation (glTF's slerp) of random nearby poses at uneven times.
             let poses = short_way(poses);
@@ -526,7 +549,8 @@ mod tests {
                 let i = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
                 spec_play(key(i), key(i + 1), t, Player::Gltf)
             };
-            check(&input, (0.0, end), &reference, how)?;
+            let candidates: &[f64] = if at_keys { &times } else { &[] };
+            check((&input, candidates), (0.0, end), &reference, how)?;
         }
     }
 }
