@@ -1029,7 +1029,19 @@ fn off_curve(
             }
             let Some(k) = offcurve::farthest(r, job, &k0, (stop, step), SEARCH_SAMPLES, limit)
             else {
-                return Err(resolution_error(r, job, k0.time));
+                // From a key moved off the curve no segment may fit (its own deviation and what
+                // 16-bit keys' norm adds leave no room): it goes back onto the curve, and the
+                // placement goes on from there (the segment before it is certified by the
+                // final check, and split where it is beyond).
+                let n = keys.len();
+                let back = (n >= 2).then(|| make_key(r, job, k0.time, Some(keys[n - 2].rotation)));
+                match back {
+                    Some(b) if b != k0 && b.time == k0.time => {
+                        keys[n - 1] = b;
+                        continue;
+                    }
+                    _ => return Err(resolution_error(r, job, k0.time)),
+                }
             };
             // A segment cut short by its stop says little of the next one's length.
             if k.time < f32_of(stop) {

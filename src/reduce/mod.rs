@@ -606,6 +606,18 @@ pub fn reduce(
     }
     let within = reports.iter().all(|r| r.certified_error <= tolerance);
     notes.extend(beyond_notes(&reports, tolerance, opts.player));
+    let written =
+        |f: fn(&SamplerCounts) -> usize| reports.iter().map(|r| f(&r.samplers)).sum::<usize>();
+    if opts.interpolation == Interpolation::Cubic
+        && written(|s| s.cubicspline) == 0
+        && written(|s| s.linear) > 0
+    {
+        notes.push(
+            "no CUBICSPLINE sampler is written: LINEAR keys are fewer bytes for every channel \
+             re-keyed here (CUBICSPLINE keys are taken only where they make the file smaller)"
+                .into(),
+        );
+    }
     Ok((
         out,
         ReduceReport {

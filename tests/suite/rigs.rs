@@ -284,6 +284,20 @@ fn deep_rigs_other_tools_wrote_are_smaller_certified_and_compact() {
         let (cubic, cubic_size) =
             checked_reduce(&input, &out("cubic"), &["--interpolation", "cubic"]);
         checked_reduce(&input, &out("short"), &["--rotations", "short"]);
+        // Where CUBICSPLINE asked for writes none but LINEAR samplers, the summary says why.
+        let written = |kind: &str| -> u64 {
+            cubic["animations"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| a["samplers"][kind].as_u64().unwrap())
+                .sum()
+        };
+        let says = cubic["notes"]
+            .to_string()
+            .contains("no CUBICSPLINE sampler is written");
+        let all_linear = written("cubicspline") == 0 && written("linear") > 0;
+        assert_eq!(all_linear, says, "{stem}: {cubic}");
         assert!(
             animation_bytes(&cubic) <= animation_bytes(&linear) && cubic_size <= linear_size,
             "{stem}: CUBICSPLINE {} bytes ({cubic_size} in the file), LINEAR {} ({linear_size})",
