@@ -708,9 +708,10 @@ fn plain_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
 }
 
 /// LINEAR keys at the reference's candidates ([`greedy_at_candidates`], then [`finish`]):
-/// placements are tried first whose segments are placed for a wider tolerance ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations: the
-/// middle width, then the wider where the final check is predicted to split few keys
-/// ([`FEW_SPLITS`], by [`failing`]), else the narrower) and whose keys are then moved off the
+/// placements are tried first whose segments are placed for a wider tolerance
+/// ([`SHIFT_WIDEN`], or [`SHIFT_WIDEN_SHORT`] for 16-bit rotations: the middle width, then
+/// the wider where the final check is predicted to split few keys ([`FEW_SPLITS`], by
+/// [`failing`]), else the narrower) and whose keys are then moved off the
 /// reference to straddle it ([`straddle`]); the one predicted to have fewer keys after the
 /// final check is certified (the other where it fails). The plain placement (for the
 /// tolerance itself, keys on the reference) is tried where none of those passes, where the

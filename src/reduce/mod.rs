@@ -549,43 +549,15 @@ pub fn reduce(
     }
     let animations = selected(view, opts)?;
     let (tolerance, basis) = tolerance_of(opts, graph);
-    let plan = |opts: &ReduceOptions, planned: f64| {
-        let mut plans = animations
-            .iter()
-            .map(|&a| plan_animation(&doc, (view, graph), a, planned, opts))
-            .collect::<Result<Vec<_>, _>>()?;
-        let (out, reports) = settled(&doc, (view, graph), &mut plans, (planned, tolerance), opts)?;
-        Ok(Run {
-            plans,
-            out,
-            reports,
-        })
-    };
-    let mut run = inflated(|planned| plan(opts, planned), tolerance)?;
-    if opts.interpolation == Interpolation::Cubic {
-        // CUBICSPLINE keys where they are fewer bytes: planned for larger tolerances, LINEAR
-        // keys alone may come out smaller on the whole; then they are taken.
-        let linear = ReduceOptions {
-            interpolation: Interpolation::Linear,
-            ..opts.clone()
-        };
-        let other = inflated(|planned| plan(&linear, planned), tolerance)?;
-        let size = |r: &Run| (r.out.json_bytes().len() + r.out.bin.len(), r.bytes());
-        let (a, b) = (size(&run), size(&other));
-        if (a.0 > b.0 || a.1 > b.1) && other.certified() <= tolerance.max(run.certified()) {
-            run = other;
-        }
-    }
     let Run {
         mut plans,
         mut out,
         mut reports,
-    } = run;
+    } = planned_run(&doc, (view, graph), &animations, tolerance, opts)?;
     let mut notes = Vec::new();
-    let size = |d: &Document| d.json_bytes().len() + d.bin.len();
     let forced = plans.iter().any(AnimationPlan::forced);
     let rekeyed = plans.iter().any(AnimationPlan::rekeyed);
-    let (written, before) = (size(&out), size(&doc));
+    let (written, before) = (file_size(&out), file_size(&doc));
     if written >= before && rekeyed && !forced {
         // Smaller keys whose accessors' JSON outweighs them: the animations stay as they are.
         for p in &mut plans {
@@ -606,18 +578,7 @@ pub fn reduce(
     }
     let within = reports.iter().all(|r| r.certified_error <= tolerance);
     notes.extend(beyond_notes(&reports, tolerance, opts.player));
-    let written =
-        |f: fn(&SamplerCounts) -> usize| reports.iter().map(|r| f(&r.samplers)).sum::<usize>();
-    if opts.interpolation == Interpolation::Cubic
-        && written(|s| s.cubicspline) == 0
-        && written(|s| s.linear) > 0
-    {
-        notes.push(
-            "no CUBICSPLINE sampler is written: LINEAR keys are fewer bytes for every channel \
-             re-keyed here (CUBICSPLINE keys are taken only where they make the file smaller)"
-                .into(),
-        );
-    }
+    notes.extend(all_linear_note(&reports, opts));
     Ok((
         out,
         ReduceReport {
@@ -636,6 +597,64 @@ pub fn reduce(
             notes,
         },
     ))
+}
+
+/// The bytes of a document as written: its JSON and its buffer.
+fn file_size(d: &Document) -> usize {
+    d.json_bytes().len() + d.bin.len()
+}
+
+/// The animations planned, written and certified within `tolerance`, the plans made again
+/// for larger tolerances where that pays ([`inflated`]); with `--interpolation cubic`, LINEAR
+/// keys alone where their file is smaller (planned for larger tolerances, they may be).
+fn planned_run(
+    doc: &Document,
+    (view, graph): (&GltfView, &SceneGraph),
+    animations: &[usize],
+    tolerance: f64,
+    opts: &ReduceOptions,
+) -> Result<Run, ReduceError> {
+    let plan = |opts: &ReduceOptions, planned: f64| {
+        let mut plans = animations
+            .iter()
+            .map(|&a| plan_animation(doc, (view, graph), a, planned, opts))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (out, reports) = settled(doc, (view, graph), &mut plans, (planned, tolerance), opts)?;
+        Ok(Run {
+            plans,
+            out,
+            reports,
+        })
+    };
+    let run = inflated(|planned| plan(opts, planned), tolerance)?;
+    if opts.interpolation != Interpolation::Cubic {
+        return Ok(run);
+    }
+    let linear = ReduceOptions {
+        interpolation: Interpolation::Linear,
+        ..opts.clone()
+    };
+    let other = inflated(|planned| plan(&linear, planned), tolerance)?;
+    let size = |r: &Run| (file_size(&r.out), r.bytes());
+    let (a, b) = (size(&run), size(&other));
+    Ok(
+        if (a.0 > b.0 || a.1 > b.1) && other.certified() <= tolerance.max(run.certified()) {
+            other
+        } else {
+            run
+        },
+    )
+}
+
+/// Where CUBICSPLINE keys were asked for and the file has none but LINEAR ones, why.
+fn all_linear_note(reports: &[AnimationReport], opts: &ReduceOptions) -> Option<String> {
+    let written = |f: fn(&SamplerCounts) -> usize| reports.iter().map(|r| f(&r.samplers)).sum();
+    let (cubic, linear): (usize, usize) = (written(|s| s.cubicspline), written(|s| s.linear));
+    (opts.interpolation == Interpolation::Cubic && cubic == 0 && linear > 0).then(|| {
+        "no CUBICSPLINE sampler is written: LINEAR keys are fewer bytes for every channel \
+         re-keyed here (CUBICSPLINE keys are taken only where they make the file smaller)"
+            .into()
+    })
 }
 
 /// How many times the plans are made again for a larger tolerance, at most.
