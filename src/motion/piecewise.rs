@@ -168,9 +168,16 @@ pub struct PiecewiseBezier {
 
 impl PiecewiseBezier {
     /// Joins pieces; each must start where the previous one ends. At least one piece.
+    ///
+    /// # Panics
+    ///
+    /// Where `pieces` is empty, or a piece does not start where the one before it ends.
     pub fn new(pieces: Vec<BezierPiece>) -> Self {
-        debug_assert!(!pieces.is_empty());
-        debug_assert!(pieces.windows(2).all(|w| w[0].end == w[1].start));
+        assert!(!pieces.is_empty(), "a piecewise Bezier curve needs a piece");
+        assert!(
+            pieces.windows(2).all(|w| w[0].end == w[1].start),
+            "each piece starts where the one before it ends"
+        );
         PiecewiseBezier { pieces }
     }
 

@@ -182,6 +182,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
 
     #[test]
+    #[ignore = "heavy (about 10 s): `cargo test -- --ignored` runs it, as CI does"]
     fn reduce_says_what_verify_against_finds(
         joints in prop::collection::vec(joint(), 1..12),
         cubic in any::<bool>(),

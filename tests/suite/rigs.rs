@@ -275,6 +275,7 @@ fn animation_bytes(r: &Value) -> u64 {
 }
 
 #[test]
+#[ignore = "heavy (about 20 s): `cargo test -- --ignored` runs it, as CI does"]
 fn deep_rigs_other_tools_wrote_are_smaller_certified_and_compact() {
     let d = temp_dir("rigs", "reduce");
     for input in inputs(&d) {
