@@ -38,6 +38,27 @@ pub struct Track<'a, T> {
     pub values: &'a [T],
 }
 
+impl<T: PartialEq + Copy + std::ops::Sub<Output = T>> Track<'_, T> {
+    /// The value the track holds at every time, where every key has it (and, CUBICSPLINE,
+    /// every tangent is zero): its interpolation plays that value between and beyond its keys,
+    /// however many there are.
+    pub fn held(&self) -> Option<T> {
+        let cubic = self.sampling == Sampling::Cubic;
+        let first = *self.values.get(usize::from(cubic))?;
+        // The zero of `T` (a value not finite has none: such a track holds nothing).
+        #[allow(clippy::eq_op)]
+        let zero = first - first;
+        let held = if cubic {
+            self.values
+                .chunks(3)
+                .all(|k| k.len() == 3 && k[0] == zero && k[1] == first && k[2] == zero)
+        } else {
+            self.values.iter().all(|&v| v == first)
+        };
+        held.then_some(first)
+    }
+}
+
 impl<T: Copy> Track<'_, T> {
     fn value(&self, k: usize) -> T {
         if self.sampling == Sampling::Cubic {
@@ -177,4 +198,38 @@ pub fn channel_path(
         })
         .collect();
     PlayedPath::new(pieces, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn track(sampling: Sampling, values: &[DVec3]) -> Option<DVec3> {
+        let times: Vec<f64> = (0..values.len()).map(|i| i as f64).collect();
+        Track {
+            sampling,
+            times: &times,
+            values,
+        }
+        .held()
+    }
+
+    #[test]
+    fn a_track_holds_a_value_only_where_every_key_and_tangent_plays_it() {
+        let v = DVec3::new(0.0, 1.4, -1.96e-8);
+        let w = DVec3::new(0.0, 1.4, -1.95e-8);
+        for s in [Sampling::Linear, Sampling::Step] {
+            assert_eq!(track(s, &[v]), Some(v));
+            assert_eq!(track(s, &[v; 24]), Some(v));
+            assert_eq!(track(s, &[v, v, w, v]), None);
+        }
+        let z = DVec3::ZERO;
+        assert_eq!(track(Sampling::Cubic, &[z, v, z, z, v, z]), Some(v));
+        // A tangent moves the value between the keys; so does a second value.
+        assert_eq!(track(Sampling::Cubic, &[z, v, DVec3::X, z, v, z]), None);
+        assert_eq!(track(Sampling::Cubic, &[z, v, z, z, w, z]), None);
+        assert_eq!(track(Sampling::Linear, &[]), None);
+        assert_eq!(track(Sampling::Linear, &[DVec3::NAN; 2]), None);
+    }
 }

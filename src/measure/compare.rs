@@ -4,13 +4,15 @@
 //! `reduce` certifies what it writes with this, and `verify --against` presents it: one
 //! certificate.
 //!
-//! Channels that are the same in both plays (the same interpolation, times and values, played
-//! by the same rules) add nothing: a node whose channels are all the same is bounded by 0, and
+//! Channels that are the same in both plays (the same interpolation, times and values, or one
+//! value held at every time by both however many keys hold it, played by the same rules) add
+//! nothing: a node whose channels are all the same is bounded by 0, and
 //! a node with one channel the same is bounded on the other alone (the same translation, or
 //! the same rotation, cancels from the deviation `(R_a - R_b) p + (d_a - d_b)` exactly, keys
 //! off unit length included).
 
 use std::collections::BTreeSet;
+use std::ops::Sub;
 
 use rayon::prelude::*;
 
@@ -45,15 +47,25 @@ pub struct PairBound {
     pub nodes: Vec<(usize, f64)>,
 }
 
-/// Whether two tracks play alike: the same interpolation, times and values.
-fn same<T: PartialEq>(a: Option<&Track<T>>, b: Option<&Track<T>>) -> bool {
+/// Whether two tracks play alike: the same interpolation, times and values, or one value held
+/// at every time by both, whatever their keys ([`Track::held`]; a track absent holds the
+/// node's `rest`).
+fn same<T: PartialEq + Copy + Sub<Output = T>>(
+    a: Option<&Track<T>>,
+    b: Option<&Track<T>>,
+    rest: T,
+) -> bool {
     match (a, b) {
-        (None, None) => true,
-        (Some(a), Some(b)) => {
-            a.sampling == b.sampling && a.times == b.times && a.values == b.values
+        (None, None) => return true,
+        (Some(a), Some(b))
+            if a.sampling == b.sampling && a.times == b.times && a.values == b.values =>
+        {
+            return true;
         }
-        _ => false,
+        _ => {}
     }
+    let held = |t: Option<&Track<T>>| t.map_or(Some(rest), Track::held);
+    matches!((held(a), held(b)), (Some(x), Some(y)) if x == y)
 }
 
 /// The certified bound between `a` (played by the glTF rules) and `b` (played as `player`
@@ -120,10 +132,11 @@ fn certified(
             let (ta, ra) = tracks(a, n);
             let (tb, rb) = tracks(b, n);
             // Channels that play alike cancel: left out of both paths.
-            let same_t = same(ta.as_ref(), tb.as_ref());
+            let rest = rest(graph, n);
+            let same_t = same(ta.as_ref(), tb.as_ref(), rest.0);
             let rotation_alike = player == Player::Gltf
                 || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
-            let same_r = rotation_alike && same(ra.as_ref(), rb.as_ref());
+            let same_r = rotation_alike && same(ra.as_ref(), rb.as_ref(), rest.1);
             // A point p below the node moves by its scale's change times |p| as well.
             let reach = unscaled_reach(graph, n, &animated);
             let scale = gap(
@@ -145,7 +158,6 @@ fn certified(
                 || (!same_r
                     && (step(ra.as_ref().map(|r| r.sampling))
                         || step(rb.as_ref().map(|r| r.sampling))));
-            let rest = rest(graph, n);
             let pa = channel_path(
                 ta.filter(|_| !same_t).as_ref(),
                 ra.filter(|_| !same_r).as_ref(),

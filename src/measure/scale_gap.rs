@@ -64,7 +64,8 @@ pub(crate) fn value_at(c: &Track<DVec3>, t: f64, before: bool) -> DVec3 {
 
 /// An upper bound on the component-wise gap between two plays of a scale channel (`None`:
 /// the channel is absent there, its rest value `rest` held) at every time: exact for STEP and
-/// LINEAR tracks, and for CUBICSPLINE the spread of the hulls of both.
+/// LINEAR tracks (0 where both hold one value), and for CUBICSPLINE the spread of the hulls of
+/// both.
 pub fn gap(a: Option<&Track<DVec3>>, b: Option<&Track<DVec3>>, rest: DVec3) -> f64 {
     let rest = [rest];
     let held = Track {
@@ -75,6 +76,12 @@ pub fn gap(a: Option<&Track<DVec3>>, b: Option<&Track<DVec3>>, rest: DVec3) -> f
     let (a, b) = (a.unwrap_or(&held), b.unwrap_or(&held));
     if a.sampling == b.sampling && a.times == b.times && a.values == b.values {
         return 0.0;
+    }
+    // One value held by both, whatever their keys (interpolating it would round).
+    if let (Some(x), Some(y)) = (a.held(), b.held()) {
+        if x == y {
+            return 0.0;
+        }
     }
     if let Some(g) = piecewise_gap(a, b) {
         return g;
@@ -108,6 +115,38 @@ mod tests {
         };
         // Just after t = 1 the step plays 2 and the line 1.
         assert!((gap(Some(&s), Some(&l), DVec3::ONE) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn one_value_held_by_both_is_no_gap_however_many_keys_hold_it() {
+        // A value whose interpolation rounds (0.99999994 (1 - u) + 0.99999994 u is not always
+        // 0.99999994 in f64): 24 keys of it against 2, and against it held at rest.
+        let v = DVec3::new(1.0, 1.0, f64::from(0.999_999_94_f32));
+        let many_t: Vec<f64> = (1..=24).map(|i| f64::from(i) / 24.0).collect();
+        let many_v = vec![v; 24];
+        let many = Track {
+            sampling: Sampling::Linear,
+            times: &many_t,
+            values: &many_v,
+        };
+        let two_t = [many_t[0], 1.0];
+        let two_v = [v, v];
+        let two = Track {
+            sampling: Sampling::Linear,
+            times: &two_t,
+            values: &two_v,
+        };
+        assert_eq!(gap(Some(&many), Some(&two), DVec3::ONE), 0.0);
+        assert_eq!(gap(Some(&many), None, v), 0.0);
+        // Held by one only: the gap is the other's departure.
+        let mut moved = many_v.clone();
+        moved[5].z = 1.5;
+        let moving = Track {
+            values: &moved,
+            ..many
+        };
+        let g = gap(Some(&moving), Some(&two), DVec3::ONE);
+        assert!((g - (1.5 - v.z)).abs() < 1e-12, "{g}");
     }
 
     #[test]

@@ -2023,6 +2023,34 @@ fn verify_against_does_not_count_f64_rounding_far_from_the_origin_as_deviation()
 }
 
 #[test]
+fn channels_holding_one_value_certify_zero_however_many_keys_hold_it() {
+    // Found by the reduce fuzz target (fuzz/seeds/reduce/fuzz_far_child.glb): Blender's
+    // three-joint nod with one translation key of the head 3e34 from its parent. The neck's
+    // channels hold one value; reduce wrote them as 2 keys where the input has 24. Compared
+    // key by key, the f64 rounding of interpolating that one value, times the 3e34 reach, was
+    // certified as 3.3e18: reduce said beyond and `verify --against` NOT PROVEN. One value held
+    // by both plays alike and bounds 0, however many keys hold it.
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/reduce/fuzz_far_child.glb");
+    let d = dir("held-values");
+    let out = d.join("out.glb");
+    let r = reduce(&input, &out, &[]);
+    assert_eq!(r["within_tolerance"], true, "{r}");
+    let t = r["tolerance"].as_f64().unwrap();
+    let said = r["animations"][0]["certified_error"].as_f64().unwrap();
+    let v = ok(&against_with(&out, &input, &[]));
+    assert_eq!(v["outcome"], "within", "{v}");
+    let certified = v["certified_error"].as_f64().unwrap();
+    let sampled = v["max_error"].as_f64().unwrap();
+    assert_eq!(certified, said, "{v}");
+    assert!(sampled <= certified && certified <= t, "{v}");
+    // The input against itself, and the output against itself, bound 0.
+    for f in [&input, &out] {
+        let v = ok(&against_with(f, f, &[]));
+        assert_eq!(v["certified_error"].as_f64().unwrap(), 0.0, "{v}");
+    }
+}
+
+#[test]
 fn a_channel_f32_keys_cannot_re_key_keeps_its_own_and_the_rest_is_re_keyed() {
     // A translation 1e5 from the origin at its first key, where f32 values are 7.8e-3 apart,
     // far beyond the tolerance: no new CUBICSPLINE key can meet it there. Its own keys play it
