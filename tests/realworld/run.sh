@@ -57,4 +57,4 @@ echo "== realworld: baking and checking"
 node "$here/check.mjs" --root "$root" --work "$work" "$@"
 
 echo "== realworld: the deep rigs as the tools wrote them today, through tests/suite/rigs.rs"
-(cd "$root" && RATMOTION_RIGS="$work" cargo test --locked -q --test suite rigs::)
+(cd "$root" && RATMOTION_RIGS="$work" cargo test --locked -q --test suite rigs:: -- --include-ignored)
