@@ -212,8 +212,8 @@ pub struct ReduceArgs {
     /// Whose playback of the new keys the tolerance holds for.
     #[arg(long, value_enum, default_value = "gltf")]
     pub player: PlayerArg,
-    /// How rotation keys are stored: floats, or normalized 16-bit integers (LINEAR only; the
-    /// rounding is part of the bound).
+    /// How rotation keys are stored: floats, or normalized 16-bit integers (with
+    /// `--interpolation cubic` too, where the tangents fit; the rounding is part of the bound).
     #[arg(long, value_enum, default_value = "float")]
     pub rotations: RotationsArg,
     /// Re-key only this animation (by name, `animations[i]` for an unnamed one); may be

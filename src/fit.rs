@@ -224,16 +224,16 @@ pub fn fit(
     loop {
         if !tried_keys && controls >= key_controls {
             tried_keys = true;
-            if let Some(m) = fit_at_keys(&reference, &keys, opts.degree, &sampled_at) {
-                if let Some(ok) = accept(&m, "keys") {
-                    return Ok(ok);
-                }
-            }
-        }
-        if let Some(m) = least_squares(&samples, start, duration, opts.degree, controls) {
-            if let Some(ok) = accept(&m, "uniform") {
+            if let Some(m) = fit_at_keys(&reference, &keys, opts.degree, &sampled_at)
+                && let Some(ok) = accept(&m, "keys")
+            {
                 return Ok(ok);
             }
+        }
+        if let Some(m) = least_squares(&samples, start, duration, opts.degree, controls)
+            && let Some(ok) = accept(&m, "uniform")
+        {
+            return Ok(ok);
         }
         if controls >= MAX_CONTROLS {
             return Err(FitError::NoFit {
@@ -455,10 +455,10 @@ fn samples_at(path: &dyn RigidPath, times: &[f64]) -> Vec<(f64, DualQuat)> {
         let s = path.state(t, Side::After);
         let pose = crate::math::pose::Pose::new(s.rotation, s.translation);
         let mut q = DualQuat::from_pose(&pose);
-        if let Some((_, p)) = out.last() {
-            if p.real.dot(q.real) < 0.0 {
-                q = q * -1.0;
-            }
+        if let Some((_, p)) = out.last()
+            && p.real.dot(q.real) < 0.0
+        {
+            q = q * -1.0;
         }
         out.push((t, q));
     }

@@ -221,10 +221,10 @@ pub fn sample_at(motion: &(impl Motion + ?Sized), times: &[f64]) -> Vec<Frame> {
         .iter()
         .map(|&time| {
             let mut pose = motion.pose(time);
-            if let Some(p) = prev {
-                if p.dot(pose.rotation) < 0.0 {
-                    pose.rotation = -pose.rotation;
-                }
+            if let Some(p) = prev
+                && p.dot(pose.rotation) < 0.0
+            {
+                pose.rotation = -pose.rotation;
             }
             prev = Some(pose.rotation);
             Frame { time, pose }

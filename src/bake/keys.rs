@@ -371,11 +371,11 @@ pub fn make_key(r: &Reference, job: &KeyJob, t: f64, prev: Option<DVec4>) -> Sto
     let after = r.path.state(t, Side::After);
     let mut q = quat_to_vec4(before.rotation);
     let mut sign = 1.0;
-    if let Some(p) = prev {
-        if p.dot(q) < 0.0 {
-            sign = -1.0;
-            q = -q;
-        }
+    if let Some(p) = prev
+        && p.dot(q) < 0.0
+    {
+        sign = -1.0;
+        q = -q;
     }
     let (tin, tout) = match r.tangents {
         Tangents::Derivative => (
@@ -602,15 +602,15 @@ fn greedy_at_candidates(
         // Not even the next candidate (Blender's nlerp over a long piece, 16-bit rounding): a
         // key between, as far as bisection finds one, the next segment starting from it; else
         // the next candidate's key all the same (the final check splits).
-        if good.is_none() {
-            if let Some(k) = into_gap(r, job, &k0, i, limit) {
-                keys.push(k);
-                if keys.len() > job.most.min(MAX_KEYS) {
-                    return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
-                }
-                step = 1;
-                continue;
+        if good.is_none()
+            && let Some(k) = into_gap(r, job, &k0, i, limit)
+        {
+            keys.push(k);
+            if keys.len() > job.most.min(MAX_KEYS) {
+                return Err(KeyError::TooMany(job.most.min(MAX_KEYS)));
             }
+            step = 1;
+            continue;
         }
         let (j, mut k) =
             good.unwrap_or_else(|| (i + 1, make_key(r, job, c[i + 1], Some(k0.rotation))));

@@ -707,14 +707,14 @@ fn apply_node(
             };
             // The node keeps its rest pose (the animation sets it while it plays); a matrix
             // becomes the TRS that glTF animates.
-            if obj.remove("matrix").is_some() {
-                if let crate::scene::Local::Matrix(m) = graph.nodes[n].local {
-                    let (s, r, tr) = m.to_scale_rotation_translation();
-                    obj.insert("translation".into(), json!(tr.to_array()));
-                    obj.insert("rotation".into(), json!(r.to_array()));
-                    if t.scale != glam::DVec3::ONE {
-                        obj.insert("scale".into(), json!(s.to_array()));
-                    }
+            if obj.remove("matrix").is_some()
+                && let crate::scene::Local::Matrix(m) = graph.nodes[n].local
+            {
+                let (s, r, tr) = m.to_scale_rotation_translation();
+                obj.insert("translation".into(), json!(tr.to_array()));
+                obj.insert("rotation".into(), json!(r.to_array()));
+                if t.scale != glam::DVec3::ONE {
+                    obj.insert("scale".into(), json!(s.to_array()));
                 }
             }
             Ok(n)

@@ -237,15 +237,15 @@ fn check_wrappable(graph: &SceneGraph, motion: usize) -> Result<(), TargetError>
         if s == default {
             continue;
         }
-        if let Some(&node) = roots.iter().find(|r| wrapped.contains(r)) {
-            if !wrapped.iter().all(|w| roots.contains(w)) {
-                return Err(TargetError::SharedRoot {
-                    motion,
-                    node,
-                    default,
-                    scene: s,
-                });
-            }
+        if let Some(&node) = roots.iter().find(|r| wrapped.contains(r))
+            && !wrapped.iter().all(|w| roots.contains(w))
+        {
+            return Err(TargetError::SharedRoot {
+                motion,
+                node,
+                default,
+                scene: s,
+            });
         }
     }
     Ok(())
@@ -305,17 +305,17 @@ pub(crate) fn resolve(
         if let Some(a) = driven.iter().position(|&x| x == d) {
             return Err(TargetError::Twice { a, b: i });
         }
-        if let Driven::Node(n) = d {
-            if graph.nodes[n].skinned_mesh {
-                return Err(TargetError::SkinnedMesh {
-                    motion: i,
-                    node: node_label(graph, n),
-                    root: graph.nodes[n].skeleton_root.map_or_else(
-                        || "(the skin has no joints)".into(),
-                        |r| node_label(graph, r),
-                    ),
-                });
-            }
+        if let Driven::Node(n) = d
+            && graph.nodes[n].skinned_mesh
+        {
+            return Err(TargetError::SkinnedMesh {
+                motion: i,
+                node: node_label(graph, n),
+                root: graph.nodes[n].skeleton_root.map_or_else(
+                    || "(the skin has no joints)".into(),
+                    |r| node_label(graph, r),
+                ),
+            });
         }
         if d == Driven::NewRoot {
             check_wrappable(graph, i)?;

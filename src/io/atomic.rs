@@ -81,10 +81,10 @@ pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
 
 /// Refuses a destination that is one of `inputs`.
 pub(crate) fn check_not_input(dest: &Destination, inputs: &[&Path]) -> Result<(), OutputError> {
-    if let Destination::File(path) = dest {
-        if inputs.iter().any(|i| same_file(i, path)) {
-            return Err(OutputError::SameAsInput { path: path.clone() });
-        }
+    if let Destination::File(path) = dest
+        && inputs.iter().any(|i| same_file(i, path))
+    {
+        return Err(OutputError::SameAsInput { path: path.clone() });
     }
     Ok(())
 }

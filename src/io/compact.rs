@@ -313,10 +313,10 @@ fn scan(v: &Value, used: &mut Vec<bool>, top: bool) {
                 if top && (k == "accessors" || k == "images" || k == "bufferViews") {
                     continue;
                 }
-                if k == "bufferView" {
-                    if let Some(i) = index(x).filter(|&i| i < used.len()) {
-                        used[i] = true;
-                    }
+                if k == "bufferView"
+                    && let Some(i) = index(x).filter(|&i| i < used.len())
+                {
+                    used[i] = true;
                 }
                 scan(x, used, false);
             }
@@ -432,14 +432,13 @@ fn repack(doc: &mut Document, keep: &[Keep]) {
         if let Some(e) = v
             .get("extensions")
             .and_then(|e| e.get("EXT_meshopt_compression"))
+            && index(&e["buffer"]) == Some(0)
         {
-            if index(&e["buffer"]) == Some(0) {
-                tail.push((
-                    i,
-                    index(&e["byteOffset"]).unwrap_or(0),
-                    index(&e["byteLength"]).unwrap_or(0),
-                ));
-            }
+            tail.push((
+                i,
+                index(&e["byteOffset"]).unwrap_or(0),
+                index(&e["byteLength"]).unwrap_or(0),
+            ));
         }
     }
     for (i, off, len) in tail {

@@ -78,7 +78,7 @@ impl Document {
 
     /// Appends bytes to the buffer (4-byte aligned) as a new buffer view without `byteStride`.
     pub fn push_view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -146,7 +146,7 @@ impl Document {
 
     /// Sets `buffers` to the one buffer, with `uri` when given.
     pub fn finish_buffers(&mut self, uri: Option<String>) {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut buffer = match self.array("buffers").first() {

@@ -377,12 +377,12 @@ impl GltfView {
                 self.skin_boxes(bin, &node, &skin, &ranges, &mut out);
                 continue;
             }
-            if let (Some(mb), true) = (b, self.instancing.get(i).is_some_and(Option::is_some)) {
-                if let Some((ib, declared)) = self.instanced_box(bin, i, mb) {
-                    b = Some(ib);
-                    bound.instanced = true;
-                    bound.declared |= declared;
-                }
+            if let (Some(mb), true) = (b, self.instancing.get(i).is_some_and(Option::is_some))
+                && let Some((ib, declared)) = self.instanced_box(bin, i, mb)
+            {
+                b = Some(ib);
+                bound.instanced = true;
+                bound.declared |= declared;
             }
             out[i].mesh_box = union(out[i].mesh_box, b);
             out[i].bound = out[i].bound.union(bound);

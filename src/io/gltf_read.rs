@@ -473,10 +473,10 @@ fn consolidate(
                 continue;
             }
             repoint(v, "", i)?;
-            if let Some(m) = v.pointer_mut("/extensions/EXT_meshopt_compression") {
-                if m.is_object() {
-                    repoint(m, ".extensions.EXT_meshopt_compression", i)?;
-                }
+            if let Some(m) = v.pointer_mut("/extensions/EXT_meshopt_compression")
+                && m.is_object()
+            {
+                repoint(m, ".extensions.EXT_meshopt_compression", i)?;
             }
         }
     }

@@ -202,7 +202,7 @@ fn embed_data_uri_images(doc: &mut Document) {
 }
 
 fn pad_json(mut json: Vec<u8>) -> Vec<u8> {
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     json

@@ -243,7 +243,7 @@ fn decode_view(doc: &mut Document, i: usize) -> Result<(), MeshoptError> {
         .to_vec();
     let filter = ext["filter"].as_str().unwrap_or("NONE");
     let bytes = decode(&encoded, (mode, filter), count, stride)?;
-    while doc.bin.len() % 4 != 0 {
+    while !doc.bin.len().is_multiple_of(4) {
         doc.bin.push(0);
     }
     let at = doc.bin.len();
@@ -283,10 +283,8 @@ fn drop_extension(doc: &mut Document) {
         .array("bufferViews")
         .iter()
         .any(|v| index(&v["buffer"]).unwrap_or(0) > 0);
-    if !used_beyond {
-        if let Some(b) = doc.json.get_mut("buffers").and_then(Value::as_array_mut) {
-            b.truncate(1);
-        }
+    if !used_beyond && let Some(b) = doc.json.get_mut("buffers").and_then(Value::as_array_mut) {
+        b.truncate(1);
     }
 }
 

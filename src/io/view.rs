@@ -755,7 +755,7 @@ fn check_count(
     };
     let (ok, needs) = if info.path == Path::Weights {
         (
-            times > 0 && outputs % (per * times) == 0 && outputs > 0,
+            times > 0 && outputs.is_multiple_of(per * times) && outputs > 0,
             format!("a positive multiple of {}", per * times),
         )
     } else {

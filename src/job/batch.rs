@@ -200,10 +200,8 @@ type Ran = (Status, Value, u8, Option<String>);
 fn run_checked(job: &ManifestJob, force: bool) -> Result<Ran, LineFailure> {
     let hash = fingerprint(&job.command, &job.keys, &job.input_paths);
     if let Some(output) = &job.output_path {
-        if !force {
-            if let Some(record) = up_to_date(output, &hash) {
-                return Ok((Status::Skipped, record.summary, 0, None));
-            }
+        if !force && let Some(record) = up_to_date(output, &hash) {
+            return Ok((Status::Skipped, record.summary, 0, None));
         }
         forget(output)?;
         make_folder(output)?;

@@ -45,6 +45,9 @@ pub struct PairBound {
     pub time: f64,
     /// Each animated node's bound (what it moves a point below it by, in scene units).
     pub nodes: Vec<(usize, f64)>,
+    /// Each animated node's largest deviation at the bound's samples (with its scale's gap),
+    /// in scene units: at most its bound.
+    pub sampled: Vec<(usize, f64)>,
 }
 
 /// Whether two tracks play alike: the same interpolation, times and values, or one value held
@@ -126,7 +129,7 @@ fn certified(
     let animated = ranges(graph, &[a, b]);
     let (start, end) = span(a, b);
     // Each node's bound on its own and over time, on all cores.
-    let bounds: Vec<(usize, f64, f64, Profile)> = animated_nodes(graph, a, b)
+    let bounds: Vec<(usize, f64, f64, Profile, f64)> = animated_nodes(graph, a, b)
         .par_iter()
         .map(|&n| {
             let (ta, ra) = tracks(a, n);
@@ -147,7 +150,7 @@ fn certified(
             let stretch = stretch(graph, n, &animated);
             if same_t && same_r {
                 let v = scale * stretch;
-                return (n, v, start, vec![(start, end, v)]);
+                return (n, v, start, vec![(start, end, v)], v);
             }
             // A STEP channel jumps: its deviation is bounded by its largest bound at every time
             // (the jumps of two nodes need not be played on the same side).
@@ -183,6 +186,7 @@ fn certified(
             let (c, profile) =
                 certify_profile(&pa, &pb, (start, end), &corners, (floor, tight), decide);
             let v = (c.bound + scale) * stretch;
+            let sampled = ((c.sampled + scale) * stretch).min(v);
             let profile = if steps {
                 vec![(start, end, v)]
             } else {
@@ -191,13 +195,19 @@ fn certified(
                     .map(|(s, e, b)| (s, e, (b + scale) * stretch))
                     .collect()
             };
-            (n, v, c.bound_time, profile)
+            (n, v, c.bound_time, profile, sampled)
         })
         .collect();
-    let profiles: Vec<NodeProfile> = bounds.iter().map(|(n, _, _, p)| (*n, &p[..])).collect();
+    let profiles: Vec<NodeProfile> = bounds.iter().map(|(n, _, _, p, _)| (*n, &p[..])).collect();
     let (total, time) = chain_total_over_time(graph, &profiles);
-    let nodes: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _, _)| (n, v)).collect();
-    PairBound { total, time, nodes }
+    let nodes: Vec<(usize, f64)> = bounds.iter().map(|&(n, v, _, _, _)| (n, v)).collect();
+    let sampled: Vec<(usize, f64)> = bounds.iter().map(|&(n, _, _, _, s)| (n, s)).collect();
+    PairBound {
+        total,
+        time,
+        nodes,
+        sampled,
+    }
 }
 
 /// The largest deviation between `a` played in `graph_a` (by the glTF rules) and `b` played in

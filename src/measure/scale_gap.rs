@@ -78,10 +78,10 @@ pub fn gap(a: Option<&Track<DVec3>>, b: Option<&Track<DVec3>>, rest: DVec3) -> f
         return 0.0;
     }
     // One value held by both, whatever their keys (interpolating it would round).
-    if let (Some(x), Some(y)) = (a.held(), b.held()) {
-        if x == y {
-            return 0.0;
-        }
+    if let (Some(x), Some(y)) = (a.held(), b.held())
+        && x == y
+    {
+        return 0.0;
     }
     if let Some(g) = piecewise_gap(a, b) {
         return g;

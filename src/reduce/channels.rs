@@ -213,24 +213,11 @@ pub(super) fn nodes_to_rekey(
     rekey
 }
 
-/// Keys over all channels and bytes of sampler data of animation `a` as the input has it.
-pub(super) fn totals_before(view: &GltfView, doc: &Document, a: usize) -> (usize, usize) {
-    let anim_json = &doc.array("animations")[a];
-    let mut seen = std::collections::BTreeSet::new();
-    let mut accessors = std::collections::BTreeSet::new();
-    let (mut keys, mut bytes) = (0, 0);
-    for (c, info) in view.animations[a].channels.iter().enumerate() {
-        let sampler = idx(&anim_json["channels"][c]["sampler"]).unwrap_or(0);
-        if seen.insert(sampler) {
-            for acc in [info.input, info.output] {
-                if accessors.insert(acc) {
-                    bytes += bytes_of(view, acc);
-                }
-            }
-        }
-        keys += view.accessors.get(info.input).map_or(0, |x| x.count);
-    }
-    (keys, bytes)
+/// Keys over all channels and bytes of sampler data of animation `a` as the input has it:
+/// counted as the output's are ([`super::write::sampler_totals`]), `KHR_animation_pointer`
+/// channels included on both sides.
+pub(super) fn totals_before(doc: &Document, a: usize) -> (usize, usize) {
+    super::write::sampler_totals(doc, a)
 }
 
 /// f32's relative precision.

@@ -174,8 +174,8 @@ pub struct NodeReport {
     pub keys_before: usize,
     /// Keys over all of its channels, after.
     pub keys_after: usize,
-    /// The largest deviation of the placed keys sampled, plus the exact deviations of the
-    /// channels held still or thinned, in scene units.
+    /// The largest deviation at the certified bound's samples, of the file as written against
+    /// the input (plus its scale's gap), in scene units: at most `certified_error`.
     pub max_error: f64,
     /// The certified bound, in scene units.
     pub certified_error: f64,
@@ -349,7 +349,7 @@ fn plan_animation(
     let mut kept = Vec::new();
     let (per, animated) = node_channels(view, &doc.bin, a, &mut kept, graph)?;
     let rekey = channels::nodes_to_rekey(&per, graph, &mut kept);
-    let (keys_before, bytes_before) = channels::totals_before(view, doc, a);
+    let (keys_before, bytes_before) = channels::totals_before(doc, a);
     let rests = channels::rests(view, doc, graph, a);
     let own_view = channels::own_views(doc);
     let input = crate::measure::channels::read(view, &doc.bin, a, &mut Vec::new())?;
@@ -872,8 +872,12 @@ fn report(
         kept.extend(choice.kept.iter().cloned());
         if let Some(r) = &choice.rekeyed {
             let mut n = r.report.clone();
+            // The bound and the deviation at its samples of the file as written.
             if let Some(&(_, b)) = bound.nodes.iter().find(|(x, _)| *x == n.node) {
                 n.certified_error = b;
+            }
+            if let Some(&(_, d)) = bound.sampled.iter().find(|(x, _)| *x == n.node) {
+                n.max_error = d;
             }
             // Keys over all of the node's channels.
             n.keys_before = p.node_keys.get(&n.node).copied().unwrap_or(0);

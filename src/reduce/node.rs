@@ -683,10 +683,10 @@ fn take_still_and_scale(n: &Node, taken: &mut Taken, kept: &mut Vec<Kept>) {
         Some(Sampling::Cubic) => kept.push(n.kept(&[Path::Scale], KeptReason::CubicScale)),
         Some(Sampling::Linear) => {
             let share = SCALE_SHARE * (n.tolerance - taken.certified);
-            if let Some(g) = thinned_scale(n, share) {
-                if !taken.offer(g, n) {
-                    kept.push(n.kept(&[Path::Scale], KeptReason::NotSmaller));
-                }
+            if let Some(g) = thinned_scale(n, share)
+                && !taken.offer(g, n)
+            {
+                kept.push(n.kept(&[Path::Scale], KeptReason::NotSmaller));
             }
         }
         _ => {}

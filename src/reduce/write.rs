@@ -97,7 +97,7 @@ impl Writer {
     }
 
     fn push(&mut self, doc: &mut Document, data: &[u8], mut accessor: Value) -> usize {
-        while self.bytes.len() % 4 != 0 {
+        while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         accessor["bufferView"] = json!(self.view);
@@ -141,7 +141,7 @@ impl Writer {
 
     /// Puts the gathered bytes in the buffer, as the writer's view.
     pub(super) fn finish(self, doc: &mut Document) {
-        while doc.bin.len() % 4 != 0 {
+        while !doc.bin.len().is_multiple_of(4) {
             doc.bin.push(0);
         }
         let at = doc.bin.len();
@@ -249,10 +249,8 @@ pub(super) fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)])
     for end in [false, true] {
         let covered = ranges.iter().any(|r| reaches(r, end))
             || kept.iter().any(|&k: &usize| reaches(&going[k], end));
-        if !covered {
-            if let Some(k) = (0..going.len()).find(|&k| reaches(&going[k], end)) {
-                kept.push(k);
-            }
+        if !covered && let Some(k) = (0..going.len()).find(|&k| reaches(&going[k], end)) {
+            kept.push(k);
         }
     }
     if ranges.is_empty() && kept.is_empty() && !goes.is_empty() {

@@ -316,14 +316,14 @@ fn build_motion(raw: RawMotion) -> Result<MotionSpec, FieldError> {
         .map(|(&r, p)| Pose::new(r, p.translation))
         .collect();
     let weights: Vec<Dual> = raw_poses.iter().map(|p| p.weight.0).collect();
-    if kind != Kind::Interpolate {
-        if let Some(i) = raw_poses.iter().position(|p| p.time.is_some()) {
-            return Err(at_pose(
-                i,
-                "time",
-                "`time` belongs to interpolate motions; bezier and bspline use `duration`",
-            ));
-        }
+    if kind != Kind::Interpolate
+        && let Some(i) = raw_poses.iter().position(|p| p.time.is_some())
+    {
+        return Err(at_pose(
+            i,
+            "time",
+            "`time` belongs to interpolate motions; bezier and bspline use `duration`",
+        ));
     }
     if kind != Kind::Bspline && raw.knots.is_some() {
         return Err(at("knots", "`knots` belongs to bspline motions"));

@@ -396,6 +396,78 @@ fn pointer_channels_pass_reduce_and_bake_byte_for_byte_and_info_lists_them() {
     };
     let (json_in, _) = common::gltf_parts(&input);
     assert!(keys(&json) < keys(&json_in), "the translation is re-keyed");
+    // The summary's keys and bytes, before and after, are the files' own, pointer channels
+    // counted on both sides (they were once left out before and counted after): read here
+    // from each file's JSON, every channel's times and each sampler accessor once.
+    let totals = |j: &Value| -> Vec<(u64, u64)> {
+        j["animations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| {
+                let samplers = a["samplers"].as_array().unwrap();
+                let accessor = |i: &Value| &j["accessors"][common::index(i)];
+                let keys = a["channels"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|c| {
+                        let s = &samplers[common::index(&c["sampler"])];
+                        accessor(&s["input"])["count"].as_u64().unwrap()
+                    })
+                    .sum();
+                let mut used = std::collections::BTreeSet::new();
+                for s in samplers {
+                    used.insert(common::index(&s["input"]));
+                    used.insert(common::index(&s["output"]));
+                }
+                let bytes = used
+                    .iter()
+                    .map(|&i| {
+                        let x = &j["accessors"][i];
+                        let width = match x["type"].as_str().unwrap() {
+                            "SCALAR" => 1,
+                            "VEC3" => 3,
+                            _ => 4,
+                        };
+                        let size = match x["componentType"].as_u64().unwrap() {
+                            5120 | 5121 => 1,
+                            5122 | 5123 => 2,
+                            _ => 4,
+                        };
+                        x["count"].as_u64().unwrap() * width * size
+                    })
+                    .sum();
+                (keys, bytes)
+            })
+            .collect()
+    };
+    let r = bin()
+        .arg("reduce")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let report: Value = serde_json::from_slice(&r.stdout).unwrap();
+    let said = |before: bool| -> Vec<(u64, u64)> {
+        let (k, b) = if before {
+            ("keys_before", "bytes_before")
+        } else {
+            ("keys_after", "bytes_after")
+        };
+        report["animations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| (a[k].as_u64().unwrap(), a[b].as_u64().unwrap()))
+            .collect()
+    };
+    let (json, _) = common::glb_parts(&out);
+    assert_eq!(said(true), totals(&json_in), "{report}");
+    assert_eq!(said(false), totals(&json), "{report}");
     // bake (a whole-model motion) keeps them as they are, in .glb and .gltf.
     for name in ["baked.glb", "baked.gltf"] {
         let baked = dir.path().join(name);

@@ -8,11 +8,11 @@ pub use crate::strategies::*;
 /// A GLB file of `json` and the buffer `bin` (both padded as the container requires).
 pub fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut text = serde_json::to_vec(json).unwrap();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let chunk = |n: usize| u32::try_from(n).unwrap().to_le_bytes();

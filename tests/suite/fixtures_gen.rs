@@ -173,7 +173,7 @@ struct Bin {
 
 impl Bin {
     fn view(&mut self, data: &[u8], target: Option<u32>) -> usize {
-        while self.bytes.len() % 4 != 0 {
+        while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len()});
@@ -345,12 +345,12 @@ fn hierarchy() -> (Vec<u8>, Vec<u8>, Vec<u8>, Vec<u8>) {
     doc["images"] = json!([{"name": "checker", "bufferView": img_view, "mimeType": "image/png"}]);
     doc["bufferViews"] = json!(bin.views);
     doc["accessors"] = json!(bin.accessors);
-    while bin.bytes.len() % 4 != 0 {
+    while !bin.bytes.len().is_multiple_of(4) {
         bin.bytes.push(0);
     }
     doc["buffers"] = json!([{"byteLength": bin.bytes.len()}]);
     let mut json_chunk = serde_json::to_vec(&doc).unwrap();
-    while json_chunk.len() % 4 != 0 {
+    while !json_chunk.len().is_multiple_of(4) {
         json_chunk.push(b' ');
     }
     let total = 12 + 8 + json_chunk.len() + 8 + bin.bytes.len();

@@ -55,7 +55,7 @@ impl Doc {
 
     /// An accessor over `bytes` (padded to 4), with the given fields.
     fn accessor(&mut self, bytes: &[u8], fields: Value) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let view = self.push(
@@ -122,7 +122,7 @@ impl Doc {
     }
 
     fn write_glb(&mut self, path: &Path) {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         self.json["buffers"] = json!([{"byteLength": self.bin.len()}]);

@@ -2023,6 +2023,32 @@ fn verify_against_does_not_count_f64_rounding_far_from_the_origin_as_deviation()
 }
 
 #[test]
+fn each_node_s_sampled_deviation_is_at_most_its_certified_bound() {
+    // A node's `max_error` is the deviation at the certificate's own samples of the file as
+    // written (it was the planner's figure, and on this rig came out at 8.3e-7 for a node
+    // certified 0). A sample of a deviation is never above a bound on it.
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/animations/rig.glb");
+    let d = dir("node-sampled");
+    for extra in [
+        &[][..],
+        &["--interpolation", "cubic"],
+        &["--rotations", "short"],
+    ] {
+        let out = d.join("out.glb");
+        let r = reduce(&input, &out, extra);
+        let nodes = r["animations"][0]["nodes"].as_array().unwrap();
+        assert!(!nodes.is_empty(), "{r}");
+        for n in nodes {
+            let (m, c) = (
+                n["max_error"].as_f64().unwrap(),
+                n["certified_error"].as_f64().unwrap(),
+            );
+            assert!((0.0..=c).contains(&m), "{extra:?}: {n}");
+        }
+    }
+}
+
+#[test]
 fn channels_holding_one_value_certify_zero_however_many_keys_hold_it() {
     // Found by the reduce fuzz target (fuzz/seeds/reduce/fuzz_far_child.glb): Blender's
     // three-joint nod with one translation key of the head 3e34 from its parent. The neck's

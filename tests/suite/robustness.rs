@@ -85,10 +85,10 @@ fn scaled(dir: &Path, s: f64) -> (PathBuf, PathBuf) {
                 .collect::<Vec<_>>());
         }
         // The translation a dual weight adds is w0/w times a unit-free factor: a length too.
-        if let Some(Value::Object(w)) = p.get_mut("weight") {
-            if let Some(d) = w.get_mut("dual") {
-                *d = json!(d.as_f64().unwrap() * s);
-            }
+        if let Some(Value::Object(w)) = p.get_mut("weight")
+            && let Some(d) = w.get_mut("dual")
+        {
+            *d = json!(d.as_f64().unwrap() * s);
         }
     }
     let spec_path = dir.join(format!("fig5_{s:e}.json"));
@@ -273,42 +273,91 @@ fn near_zero_q_is_refused_beyond_the_threshold_only() {
 
 #[test]
 fn same_inputs_give_byte_identical_outputs_across_runs_and_threads() {
+    // Every command that writes a file, each run in a folder of its own (a `.gltf` names its
+    // `.bin`), on one thread, on two, and on one again: every file the same, byte for byte.
     let dir = tempfile::tempdir().unwrap();
-    let mut outputs = Vec::new();
+    let rig = fixture("animations/rig.glb");
+    let rig = rig.to_str().unwrap();
+    let fig5 = fixture("paper/fig5.json");
+    let fig5 = fig5.to_str().unwrap();
+    let mut runs: Vec<Vec<(String, Vec<u8>)>> = Vec::new();
     for (k, threads) in ["1", "2", "1"].iter().enumerate() {
-        let out = dir.path().join(format!("o{k}.glb"));
-        let frames = dir.path().join(format!("f{k}.json"));
-        for args in [
+        let d = dir.path().join(format!("run{k}"));
+        std::fs::create_dir_all(&d).unwrap();
+        let hierarchy = fixture("hierarchy.glb");
+        let targets = fixture("hierarchy_targets.json");
+        let fig6 = fixture("paper/fig6.json");
+        let teapot = fixture("teapot.obj");
+        let jobs: Vec<Vec<&str>> = vec![
             vec![
                 "bake",
-                fixture("hierarchy.glb").to_str().unwrap(),
+                hierarchy.to_str().unwrap(),
                 "--motion",
-                fixture("hierarchy_targets.json").to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-                "--quiet",
+                targets.to_str().unwrap(),
             ],
             vec![
-                "frames",
+                "bake",
+                teapot.to_str().unwrap(),
                 "--motion",
-                fixture("paper/fig6.json").to_str().unwrap(),
-                "--fps",
-                "60",
-                "-o",
-                frames.to_str().unwrap(),
+                fig5,
+                "--interpolation",
+                "cubic",
             ],
-        ] {
+            vec!["frames", "--motion", fig6.to_str().unwrap(), "--fps", "60"],
+            vec!["reduce", rig, "--interpolation", "cubic"],
+            vec!["reduce", rig, "--rotations", "short"],
+            vec!["fit", rig, "--node", "Head"],
+            vec!["preview", "--motion", fig5, "--compare", fig5],
+            vec!["plot", "--motion", fig5, "--point", "1", "1", "1"],
+        ];
+        let names = [
+            "hierarchy.glb",
+            "teapot.gltf",
+            "frames.json",
+            "cubic.glb",
+            "short.glb",
+            "head.json",
+            "preview.svg",
+            "speed.svg",
+        ];
+        for (args, name) in jobs.iter().zip(names) {
             let s = Command::new(env!("CARGO_BIN_EXE_ratmotion"))
-                .args(&args)
+                .args(args)
+                .arg("-o")
+                .arg(d.join(name))
                 .env("RAYON_NUM_THREADS", threads)
-                .status()
+                .output()
                 .unwrap();
-            assert!(s.success());
+            assert!(
+                s.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&s.stderr)
+            );
         }
-        outputs.push((
-            std::fs::read(&out).unwrap(),
-            std::fs::read(&frames).unwrap(),
-        ));
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).unwrap(),
+                )
+            })
+            .collect();
+        files.sort();
+        // The eight outputs and the cubic teapot's `.bin`.
+        assert_eq!(
+            files.len(),
+            9,
+            "{:?}",
+            files.iter().map(|f| &f.0).collect::<Vec<_>>()
+        );
+        runs.push(files);
     }
-    assert!(outputs.windows(2).all(|w| w[0] == w[1]));
+    for w in runs.windows(2) {
+        for (a, b) in w[0].iter().zip(&w[1]) {
+            assert_eq!(a.0, b.0);
+            assert!(a.1 == b.1, "{} differs between runs", a.0);
+        }
+    }
 }
