@@ -75,8 +75,11 @@ pub fn rotation(
     let cn = c.normalize();
     let mut angle = 0.0f64;
     for q in values {
-        let d = q.normalize().dot(cn).abs().min(1.0);
-        angle = angle.max(2.0 * d.acos());
+        // The turn from the held value, as twice the angle of `c^-1 q` from its vector part
+        // and its `w` (an `acos` of their dot rounds every turn below about 1e-8 to 0).
+        let r = cn.conjugate() * q.normalize();
+        let half = DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs());
+        angle = angle.max(2.0 * half);
     }
     (angle.is_finite() && angle < std::f64::consts::FRAC_PI_2).then_some((c, angle))
 }
@@ -122,6 +125,26 @@ mod tests {
         assert!((e - 1.0).abs() < 1e-12, "{e}");
         let curve_max = 4.0 / 9.0;
         assert!(e >= curve_max);
+    }
+
+    #[test]
+    fn the_smallest_turns_are_measured_not_rounded_to_zero() {
+        // Found by the reduce fuzz target: a rotation by 1.9e-34 rad beside the identity, under
+        // a child 3e34 from it. The dot of the two is 1 in f64, so its acos said no turn, and
+        // the channel was held still where it moves that child by 5.8.
+        for angle in [1.9e-34, 1e-20, 1e-9, 1e-4, 0.5, 1.5] {
+            let q = DQuat::from_rotation_y(angle);
+            let (_, a) = rotation(Sampling::Linear, &[DQuat::IDENTITY, q], None).expect("still");
+            assert!((a - angle).abs() <= 1e-12 * angle, "{angle}: {a}");
+            // The chord at the child matches the points' own move.
+            let p = DVec3::new(3e34, 0.0, 0.0);
+            let moved = (q * p - p).length();
+            let said = turn_distance(a, p.length());
+            assert!(
+                (moved - said).abs() <= 1e-9 * said,
+                "{angle}: {moved} {said}"
+            );
+        }
     }
 
     #[test]

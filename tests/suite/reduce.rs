@@ -2050,29 +2050,37 @@ fn each_node_s_sampled_deviation_is_at_most_its_certified_bound() {
 
 #[test]
 fn channels_holding_one_value_certify_zero_however_many_keys_hold_it() {
-    // Found by the reduce fuzz target (fuzz/seeds/reduce/fuzz_far_child.glb): Blender's
-    // three-joint nod with one translation key of the head 3e34 from its parent. The neck's
-    // channels hold one value; reduce wrote them as 2 keys where the input has 24. Compared
-    // key by key, the f64 rounding of interpolating that one value, times the 3e34 reach, was
-    // certified as 3.3e18: reduce said beyond and `verify --against` NOT PROVEN. One value held
-    // by both plays alike and bounds 0, however many keys hold it.
-    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/reduce/fuzz_far_child.glb");
-    let d = dir("held-values");
-    let out = d.join("out.glb");
-    let r = reduce(&input, &out, &[]);
-    assert_eq!(r["within_tolerance"], true, "{r}");
-    let t = r["tolerance"].as_f64().unwrap();
-    let said = r["animations"][0]["certified_error"].as_f64().unwrap();
-    let v = ok(&against_with(&out, &input, &[]));
-    assert_eq!(v["outcome"], "within", "{v}");
-    let certified = v["certified_error"].as_f64().unwrap();
-    let sampled = v["max_error"].as_f64().unwrap();
-    assert_eq!(certified, said, "{v}");
-    assert!(sampled <= certified && certified <= t, "{v}");
-    // The input against itself, and the output against itself, bound 0.
-    for f in [&input, &out] {
-        let v = ok(&against_with(f, f, &[]));
-        assert_eq!(v["certified_error"].as_f64().unwrap(), 0.0, "{v}");
+    // Found by the reduce fuzz target: Blender's three-joint nod with one translation key of
+    // the head 3e34 from its parent (fuzz/seeds/reduce/fuzz_far_child.glb).
+    // - The neck's channels hold one value; reduce wrote them as 2 keys where the input has 24.
+    //   Compared key by key, the f64 rounding of interpolating that one value, times the 3e34
+    //   reach, was certified as 3.3e18. One value held by both plays alike and bounds 0,
+    //   however many keys hold it.
+    // - In `fuzz_far_child_turn.glb` the spine also turns by 1.9e-34 rad at some keys, which
+    //   moves the far head by 5.8. The acos of a dot of 1 in f64 said no turn, so the channel
+    //   was held still, certified 7.0 and every round of re-keying tried the same. The turn is
+    //   now measured from the vector part, and the spine keeps its keys.
+    for name in ["fuzz_far_child.glb", "fuzz_far_child_turn.glb"] {
+        let input = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fuzz/seeds/reduce")
+            .join(name);
+        let d = dir("held-values");
+        let out = d.join(name);
+        let r = reduce(&input, &out, &[]);
+        assert_eq!(r["within_tolerance"], true, "{name}: {r}");
+        let t = r["tolerance"].as_f64().unwrap();
+        let said = r["animations"][0]["certified_error"].as_f64().unwrap();
+        let v = ok(&against_with(&out, &input, &[]));
+        assert_eq!(v["outcome"], "within", "{name}: {v}");
+        let certified = v["certified_error"].as_f64().unwrap();
+        let sampled = v["max_error"].as_f64().unwrap();
+        assert_eq!(certified, said, "{name}: {v}");
+        assert!(sampled <= certified && certified <= t, "{name}: {v}");
+        // The input against itself, and the output against itself, bound 0.
+        for f in [&input, &out] {
+            let v = ok(&against_with(f, f, &[]));
+            assert_eq!(v["certified_error"].as_f64().unwrap(), 0.0, "{name}: {v}");
+        }
     }
 }
 
