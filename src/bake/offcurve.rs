@@ -496,6 +496,96 @@ mod tests {
         poses
     }
 
+    /// A LINEAR animation (glTF's slerp) of `poses` at the times `gaps` apart, placed off the
+    /// curve and checked ([`check`]), with its key times as candidates where `at_keys`.
+    fn sampled_input(
+        poses: Vec<Pose>,
+        gaps: &[f64],
+        how: (Player, Rotations),
+        at_keys: bool,
+    ) -> Result<usize, TestCaseError> {
+        // A LINEAR animation (glTF's slerp) of random nearby poses at uneven times.
+        let poses = short_way(poses);
+        let mut times = vec![0.0];
+        for g in &gaps[..poses.len() - 1] {
+            times.push(times[times.len() - 1] + g);
+        }
+        let key = |i: usize| {
+            (
+                times[i],
+                poses[i].translation,
+                DVec4::from(poses[i].rotation),
+            )
+        };
+        let pieces = (0..poses.len() - 1)
+            .map(|i| {
+                let (t0, t1) = (times[i], times[i + 1]);
+                let (q0, q1) = (poses[i].rotation, poses[i + 1].rotation);
+                let (p0, p1) = (poses[i].translation, poses[i + 1].translation);
+                (
+                    t0,
+                    TranslationSegment::Linear { t0, t1, p0, p1 },
+                    RotationSegment::Slerp { t0, t1, q0, q1 },
+                )
+            })
+            .collect();
+        let end = times[times.len() - 1];
+        let input = PlayedPath::new(pieces, end);
+        let reference = |t: f64| {
+            let i = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
+            spec_play(key(i), key(i + 1), t, Player::Gltf)
+        };
+        let candidates: &[f64] = if at_keys { &times } else { &[] };
+        check((&input, candidates), (0.0, end), &reference, how)
+    }
+
+    #[test]
+    #[ignore = "a known miss, not yet mended: the certified bound of one short segment is 8.7e-13 below the deviation there"]
+    fn off_curve_keys_of_a_sampled_input_found_by_the_property_test() {
+        // A case the property test below drew (Blender's nlerp, float rotations, the key
+        // times as candidates). On the placed segment [0.63428646, 0.63439900] (1.1e-4 s,
+        // nlerp, against the input's slerp), `certify_deciding` bounds the deviation by
+        // 4.86103e-8, while the same two paths, evaluated at t = 0.63439336, deviate by
+        // 4.86111e-8 (and the playback written from the spec by 4.86117e-8). The bound's own
+        // functions thus find a point above it, by 1.8e-5 of it: a fault in the segment bound
+        // (`sampled_bound`) or in the derivative bounds it is given, not in the placement.
+        let q =
+            |x: f64, y: f64, z: f64, w: f64| Pose::new(DQuat::from_xyzw(x, y, z, w), DVec3::ZERO);
+        let poses = vec![
+            q(0.0, 0.0, 0.0, 1.0),
+            q(0.0, 0.0, 0.0, 1.0),
+            q(0.0, 0.0, -0.0, 1.0),
+            q(0.0, 0.0, 0.20733440488070312, 0.9782701286213152),
+            q(-0.0, -0.0, -0.281311977309599, 0.9596163667956917),
+            q(
+                0.14180834892723618,
+                -0.15737419552502407,
+                0.18526040590248297,
+                0.959584460463085,
+            ),
+            q(
+                -0.06760684528036928,
+                0.1191522776566564,
+                0.17124943391653671,
+                0.9756565382263027,
+            ),
+        ];
+        let gaps = [
+            0.02,
+            0.2507832469542236,
+            0.2084019802239624,
+            0.02,
+            0.02,
+            0.11521375685838268,
+            0.02,
+            0.02,
+            0.02,
+            0.02,
+            0.02,
+        ];
+        sampled_input(poses, &gaps, (Player::Blender, Rotations::Float), true).unwrap();
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -522,35 +612,7 @@ mod tests {
             how in how(),
             at_keys in any::<bool>(),
         ) {
-            // A LINEAR animation (glTF's slerp) of random nearby poses at uneven times.
-            let poses = short_way(poses);
-            let mut times = vec![0.0];
-            for g in &gaps[..poses.len() - 1] {
-                times.push(times[times.len() - 1] + g);
-            }
-            let key = |i: usize| {
-                (times[i], poses[i].translation, DVec4::from(poses[i].rotation))
-            };
-            let pieces = (0..poses.len() - 1)
-                .map(|i| {
-                    let (t0, t1) = (times[i], times[i + 1]);
-                    let (q0, q1) = (poses[i].rotation, poses[i + 1].rotation);
-                    let (p0, p1) = (poses[i].translation, poses[i + 1].translation);
-                    (
-                        t0,
-                        TranslationSegment::Linear { t0, t1, p0, p1 },
-                        RotationSegment::Slerp { t0, t1, q0, q1 },
-                    )
-                })
-                .collect();
-            let end = times[times.len() - 1];
-            let input = PlayedPath::new(pieces, end);
-            let reference = |t: f64| {
-                let i = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1) - 1;
-                spec_play(key(i), key(i + 1), t, Player::Gltf)
-            };
-            let candidates: &[f64] = if at_keys { &times } else { &[] };
-            check((&input, candidates), (0.0, end), &reference, how)?;
+            sampled_input(poses, &gaps, how, at_keys)?;
         }
     }
 }
