@@ -59,6 +59,27 @@ impl<T: PartialEq + Copy + std::ops::Sub<Output = T>> Track<'_, T> {
     }
 }
 
+/// Whether two plays of a channel play alike (`None`: the channel absent, holding `rest`):
+/// the same interpolation, times and values, or one value held at every time by both,
+/// whatever their keys ([`Track::held`]).
+pub fn alike<T: PartialEq + Copy + std::ops::Sub<Output = T>>(
+    a: Option<&Track<T>>,
+    b: Option<&Track<T>>,
+    rest: T,
+) -> bool {
+    match (a, b) {
+        (None, None) => return true,
+        (Some(a), Some(b))
+            if a.sampling == b.sampling && a.times == b.times && a.values == b.values =>
+        {
+            return true;
+        }
+        _ => {}
+    }
+    let held = |t: Option<&Track<T>>| t.map_or(Some(rest), Track::held);
+    matches!((held(a), held(b)), (Some(x), Some(y)) if x == y)
+}
+
 impl<T: Copy> Track<'_, T> {
     fn value(&self, k: usize) -> T {
         if self.sampling == Sampling::Cubic {

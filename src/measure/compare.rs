@@ -12,7 +12,6 @@
 //! off unit length included).
 
 use std::collections::BTreeSet;
-use std::ops::Sub;
 
 use rayon::prelude::*;
 
@@ -24,7 +23,7 @@ use super::geometry::{
 use super::playback::{played_worlds, sample_times, Worst};
 use super::scale_gap::gap;
 use crate::bake::Player;
-use crate::bound::channels::{channel_path, LinearRotation, Sampling, Track};
+use crate::bound::channels::{alike, channel_path, LinearRotation, Sampling};
 use crate::bound::{certify_profile, Profile};
 use crate::io::ChannelValues;
 use crate::scene::SceneGraph;
@@ -48,27 +47,6 @@ pub struct PairBound {
     /// Each animated node's largest deviation at the bound's samples (with its scale's gap),
     /// in scene units: at most its bound.
     pub sampled: Vec<(usize, f64)>,
-}
-
-/// Whether two tracks play alike: the same interpolation, times and values, or one value held
-/// at every time by both, whatever their keys ([`Track::held`]; a track absent holds the
-/// node's `rest`).
-fn same<T: PartialEq + Copy + Sub<Output = T>>(
-    a: Option<&Track<T>>,
-    b: Option<&Track<T>>,
-    rest: T,
-) -> bool {
-    match (a, b) {
-        (None, None) => return true,
-        (Some(a), Some(b))
-            if a.sampling == b.sampling && a.times == b.times && a.values == b.values =>
-        {
-            return true;
-        }
-        _ => {}
-    }
-    let held = |t: Option<&Track<T>>| t.map_or(Some(rest), Track::held);
-    matches!((held(a), held(b)), (Some(x), Some(y)) if x == y)
 }
 
 /// The certified bound between `a` (played by the glTF rules) and `b` (played as `player`
@@ -136,10 +114,10 @@ fn certified(
             let (tb, rb) = tracks(b, n);
             // Channels that play alike cancel: left out of both paths.
             let rest = rest(graph, n);
-            let same_t = same(ta.as_ref(), tb.as_ref(), rest.0);
+            let same_t = alike(ta.as_ref(), tb.as_ref(), rest.0);
             let rotation_alike = player == Player::Gltf
                 || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
-            let same_r = rotation_alike && same(ra.as_ref(), rb.as_ref(), rest.1);
+            let same_r = rotation_alike && alike(ra.as_ref(), rb.as_ref(), rest.1);
             // A point p below the node moves by its scale's change times |p| as well.
             let reach = unscaled_reach(graph, n, &animated);
             let scale = gap(

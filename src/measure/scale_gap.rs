@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use crate::bound::channels::{Sampling, Track};
+use crate::bound::channels::{alike, Sampling, Track};
 
 /// The value at each piece of the union of both tracks' key times, for tracks that hold
 /// still or move linearly: `None` when either is CUBICSPLINE.
@@ -67,6 +67,10 @@ pub(crate) fn value_at(c: &Track<DVec3>, t: f64, before: bool) -> DVec3 {
 /// LINEAR tracks (0 where both hold one value), and for CUBICSPLINE the spread of the hulls of
 /// both.
 pub fn gap(a: Option<&Track<DVec3>>, b: Option<&Track<DVec3>>, rest: DVec3) -> f64 {
+    // Alike, one value held by both among them (interpolating it would round).
+    if alike(a, b, rest) {
+        return 0.0;
+    }
     let rest = [rest];
     let held = Track {
         sampling: Sampling::Step,
@@ -74,15 +78,6 @@ pub fn gap(a: Option<&Track<DVec3>>, b: Option<&Track<DVec3>>, rest: DVec3) -> f
         values: &rest,
     };
     let (a, b) = (a.unwrap_or(&held), b.unwrap_or(&held));
-    if a.sampling == b.sampling && a.times == b.times && a.values == b.values {
-        return 0.0;
-    }
-    // One value held by both, whatever their keys (interpolating it would round).
-    if let (Some(x), Some(y)) = (a.held(), b.held())
-        && x == y
-    {
-        return 0.0;
-    }
     if let Some(g) = piecewise_gap(a, b) {
         return g;
     }

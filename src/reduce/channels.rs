@@ -213,13 +213,6 @@ pub(super) fn nodes_to_rekey(
     rekey
 }
 
-/// Keys over all channels and bytes of sampler data of animation `a` as the input has it:
-/// counted as the output's are ([`super::write::sampler_totals`]), `KHR_animation_pointer`
-/// channels included on both sides.
-pub(super) fn totals_before(doc: &Document, a: usize) -> (usize, usize) {
-    super::write::sampler_totals(doc, a)
-}
-
 /// f32's relative precision.
 const REST_NORM: f64 = f32::EPSILON as f64;
 

@@ -349,7 +349,8 @@ fn plan_animation(
     let mut kept = Vec::new();
     let (per, animated) = node_channels(view, &doc.bin, a, &mut kept, graph)?;
     let rekey = channels::nodes_to_rekey(&per, graph, &mut kept);
-    let (keys_before, bytes_before) = channels::totals_before(doc, a);
+    // Counted as the output's are, KHR_animation_pointer channels on both sides.
+    let (keys_before, bytes_before) = write::sampler_totals(doc, a);
     let rests = channels::rests(view, doc, graph, a);
     let own_view = channels::own_views(doc);
     let input = crate::measure::channels::read(view, &doc.bin, a, &mut Vec::new())?;
