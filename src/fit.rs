@@ -423,6 +423,10 @@ impl RigidPath for Shifted<'_> {
     fn state(&self, t: f64, side: Side) -> crate::bound::RigidState {
         self.path.state(t + self.start, side)
     }
+    fn domain(&self) -> (f64, f64) {
+        let (a, b) = self.path.domain();
+        (a - self.start, b - self.start)
+    }
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
         self.path
             .breaks(a + self.start, b + self.start)

@@ -540,15 +540,14 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "a known miss, not yet mended: the certified bound of one short segment is 8.7e-13 below the deviation there"]
     fn off_curve_keys_of_a_sampled_input_found_by_the_property_test() {
         // A case the property test below drew (Blender's nlerp, float rotations, the key
-        // times as candidates). On the placed segment [0.63428646, 0.63439900] (1.1e-4 s,
-        // nlerp, against the input's slerp), `certify_deciding` bounds the deviation by
-        // 4.86103e-8, while the same two paths, evaluated at t = 0.63439336, deviate by
-        // 4.86111e-8 (and the playback written from the spec by 4.86117e-8). The bound's own
-        // functions thus find a point above it, by 1.8e-5 of it: a fault in the segment bound
-        // (`sampled_bound`) or in the derivative bounds it is given, not in the placement.
+        // times as candidates). The input ends at 0.634398984, its last key stored at the f32
+        // time 0.634398997 just after. Over that last 1.3e-8 s the input holds its end pose
+        // while its path's state still carried the end's rate, and no break was cut there: the
+        // placed segment [0.63428646, 0.63439900] was certified 4.86103e-8, below the
+        // deviation 4.86117e-8 at t = 0.63439336. The bound now cuts at each path's ends and
+        // holds it still past them (`RigidPath::domain`).
         let q =
             |x: f64, y: f64, z: f64, w: f64| Pose::new(DQuat::from_xyzw(x, y, z, w), DVec3::ZERO);
         let poses = vec![

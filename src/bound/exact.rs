@@ -53,6 +53,10 @@ impl RigidPath for ExactPath<'_> {
         (pose.rotation, pose.translation)
     }
 
+    fn domain(&self) -> (f64, f64) {
+        self.motion.curve().domain()
+    }
+
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
         // The pieces are in time order: the starts strictly inside `(a, b)` by bisection (a
         // spline of 10,000 spans is certified at some 60,000 segments).

@@ -71,6 +71,13 @@ pub trait RigidPath {
     }
     /// Times strictly inside `(a, b)` where the motion is not smooth (pieces start).
     fn breaks(&self, a: f64, b: f64) -> Vec<f64>;
+    /// The times over which the motion moves. Before and after them it holds its first and
+    /// last pose, as a glTF player holds an animation's first and last keys: a bound over an
+    /// interval that reaches past an end (a key stored at the f32 rounding of the end time)
+    /// must see the path stop there.
+    fn domain(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
     /// An upper bound on `|d^2/dt^2 (R(t) y + d(t))|` over `[a, b]`, an interval without
     /// breaks; `+inf` when none can be given.
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64;
@@ -195,6 +202,9 @@ pub fn certify_profile(
 ) -> (Certified, Profile) {
     let mut cuts = a.breaks(t0, t1);
     cuts.extend(b.breaks(t0, t1));
+    // Where either path stops, it is not smooth: it holds its end pose from there on.
+    let (da, db) = (a.domain(), b.domain());
+    cuts.extend([da.0, da.1, db.0, db.1]);
     cuts.retain(|&c| c > t0 && c < t1);
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
@@ -253,7 +263,7 @@ fn seed_max(
     for i in 0..=seeds {
         let t = s + (e - s) * i as f64 / seeds as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
-        let ((ra, da), (rb, db)) = (a.pose(t, side), b.pose(t, side));
+        let ((ra, da), (rb, db)) = (held_pose(a, t, side), held_pose(b, t, side));
         // The deviation of `p` is `(R_a - R_b) p + (d_a - d_b)`.
         let (m, d) = (DMat3::from_quat(ra) - DMat3::from_quat(rb), da - db);
         for &p in points {
@@ -281,9 +291,19 @@ fn refine(
     halvings: u32,
     (seen, profile): (&mut f64, &mut Profile),
 ) -> Certified {
+    // A path held still over the whole interval (past an end of its domain) accelerates
+    // nowhere in it.
+    let accel_of = |p: &dyn RigidPath, y: DVec3| {
+        let (d0, d1) = p.domain();
+        if e <= d0 || s >= d1 {
+            0.0
+        } else {
+            p.accel_bound(s, e, y)
+        }
+    };
     let accel: Vec<f64> = points
         .iter()
-        .map(|&y| nan_to_inf(a.accel_bound(s, e, y) + b.accel_bound(s, e, y)))
+        .map(|&y| nan_to_inf(accel_of(a, y) + accel_of(b, y)))
         .collect();
     let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
@@ -316,6 +336,40 @@ fn refine(
     left.max(right)
 }
 
+/// Where `path` is held at `t` on `side`, past an end of its domain: that end, and the side
+/// of it the path moves on. `None` inside the domain.
+fn held_end(path: &dyn RigidPath, t: f64, side: Side) -> Option<(f64, Side)> {
+    let (d0, d1) = path.domain();
+    if t > d1 || (t == d1 && side == Side::After) {
+        Some((d1, Side::Before))
+    } else if t < d0 || (t == d0 && side == Side::Before) {
+        Some((d0, Side::After))
+    } else {
+        None
+    }
+}
+
+/// [`RigidPath::state`], held still past the ends of the path's domain: the end's pose, no
+/// velocity (what a player draws there; the path's own state may still carry the end's rate).
+fn held_state(path: &dyn RigidPath, t: f64, side: Side) -> RigidState {
+    match held_end(path, t, side) {
+        None => path.state(t, side),
+        Some((end, inward)) => RigidState {
+            angular_velocity: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            ..path.state(end, inward)
+        },
+    }
+}
+
+/// [`RigidPath::pose`], held past the ends of the domain as [`held_state`] holds it.
+fn held_pose(path: &dyn RigidPath, t: f64, side: Side) -> (DQuat, DVec3) {
+    match held_end(path, t, side) {
+        None => path.pose(t, side),
+        Some((end, inward)) => path.pose(end, inward),
+    }
+}
+
 /// The matrix of `w x`.
 fn cross_matrix(w: DVec3) -> DMat3 {
     DMat3::from_cols(
@@ -346,7 +400,7 @@ fn sampled_bound(
     for i in 0..=n {
         let t = if i == n { e } else { s + h * i as f64 };
         let side = if i == 0 { Side::After } else { Side::Before };
-        let (x, y) = (a.state(t, side), b.state(t, side));
+        let (x, y) = (held_state(a, t, side), held_state(b, t, side));
         // The deviation of `p` is `M p + d`, its rate `N p + v`, with `M = R_x - R_y`,
         // `N = [w_x]x R_x - [w_y]x R_y` (what [`RigidState::point`] and
         // [`RigidState::point_velocity`] give, once per sample rather than per point).

@@ -452,6 +452,10 @@ impl RigidPath for PlayedPath {
         (rot.rotation_at(self.arcs[k].as_ref(), t), tr.value_at(t))
     }
 
+    fn domain(&self) -> (f64, f64) {
+        (self.starts[0], self.end)
+    }
+
     fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
         // The starts are in time order: those inside, found by bisection (a long animation's
         // path has thousands, and short intervals of it are certified many times).

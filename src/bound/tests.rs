@@ -261,3 +261,83 @@ fn two_played_paths_are_bounded_too() {
         decided.bound
     );
 }
+
+#[test]
+fn a_path_that_stops_inside_the_interval_is_bounded_as_held_there() {
+    // The input's last key at 1.0, a re-keyed segment to the same end pose at the f32 time
+    // just after it (as a key time rounds): past 1.0 the input holds its end pose, as a glTF
+    // player holds it, while its own state there still carries the end's rate. Checked
+    // against a slerp written here, held past its ends, at dense times.
+    let (q0, q1) = (
+        q(DVec3::new(1.0, 2.0, 0.5), 20.0),
+        q(DVec3::new(0.0, 1.0, 1.0), 60.0),
+    );
+    let (p0, p1) = (DVec3::new(0.0, 1.0, 2.0), DVec3::new(0.5, 0.8, 2.1));
+    let stop = 1.0;
+    let late = stop + 1e-4;
+    let held_slerp = |t0: f64, t1: f64, t: f64| {
+        let u = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        (q0.slerp(q1, u), p0.lerp(p1, u))
+    };
+    let input = PlayedPath::new(
+        vec![(
+            0.0,
+            TranslationSegment::Linear {
+                t0: 0.0,
+                t1: stop,
+                p0,
+                p1,
+            },
+            RotationSegment::Slerp {
+                t0: 0.0,
+                t1: stop,
+                q0,
+                q1,
+            },
+        )],
+        stop,
+    );
+    let played = PlayedPath::new(
+        vec![(
+            0.0,
+            TranslationSegment::Linear {
+                t0: 0.0,
+                t1: late,
+                p0,
+                p1,
+            },
+            RotationSegment::Slerp {
+                t0: 0.0,
+                t1: late,
+                q0,
+                q1,
+            },
+        )],
+        late,
+    );
+    assert_eq!(input.domain(), (0.0, stop));
+    let span = (stop - 1e-3, late);
+    let c = certify(&input, &played, span.0, span.1, &points(), 0.0);
+    let mut worst = 0.0f64;
+    for j in 0..=20_000 {
+        let t = span.0 + (span.1 - span.0) * f64::from(j) / 20_000.0;
+        let ((ra, da), (rb, db)) = (held_slerp(0.0, stop, t), held_slerp(0.0, late, t));
+        for y in points() {
+            worst = worst.max(((ra * y + da) - (rb * y + db)).length());
+        }
+    }
+    assert!(worst > 0.0);
+    assert!(
+        worst <= c.bound,
+        "dense {worst:e} above the bound {:e}",
+        c.bound
+    );
+    assert!(
+        c.bound <= TIGHT * worst * 1.01,
+        "bound {:e}, dense {worst:e}",
+        c.bound
+    );
+    // Past both ends, the two hold the same pose: nothing to bound.
+    let after = certify(&input, &played, late, late + 1.0, &points(), 0.0);
+    assert!(after.bound <= 1e-12, "{after:?}");
+}
