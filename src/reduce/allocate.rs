@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use super::channels::NodeChannels;
 use super::kept::{Kept, KeptReason, Path};
 use super::node::{rekey_node, NodeJob, Rekeyed};
+use super::write::Data;
 use super::ReduceOptions;
 use crate::bake::Rotations;
 use crate::scene::SceneGraph;
@@ -52,6 +53,45 @@ impl Choice {
 pub(super) struct Menu {
     pub(super) node: usize,
     pub(super) choices: Vec<Choice>,
+    /// Keys of this node written and certified beyond the tolerance, with their bound.
+    pub(super) beyond: Vec<(Vec<Data>, f64)>,
+}
+
+impl Menu {
+    /// Choice `c`, written, certified `bound`: its error becomes that where it is larger.
+    /// Keys certified beyond `tolerance` on their own can be in no file within it (a chain's
+    /// total is at least each of its nodes' bounds), and a node's certificate is of its keys
+    /// alone: every choice that wrote the same keys (made at another share) takes the bound
+    /// too, now and once made again ([`Menu::carry`]), so that the allocation made again does
+    /// not pick them for a planned bound the file has not borne out. Below the tolerance the
+    /// other choices keep their planned bounds: the chains' total over time can be within
+    /// where the nodes' largest bounds add up beyond it.
+    pub(super) fn certified(&mut self, c: usize, bound: f64, tolerance: f64) {
+        let choice = &mut self.choices[c];
+        choice.error = choice.error.max(bound);
+        if bound <= tolerance {
+            return;
+        }
+        let Some(keys) = choice.rekeyed.as_ref().map(|r| r.samplers.clone()) else {
+            return;
+        };
+        match self.beyond.iter_mut().find(|s| s.0 == keys) {
+            Some(seen) => seen.1 = seen.1.max(bound),
+            None => self.beyond.push((keys, bound)),
+        }
+        self.carry();
+    }
+
+    /// Every choice that wrote keys certified beyond the tolerance takes their bound.
+    pub(super) fn carry(&mut self) {
+        for (keys, bound) in &self.beyond {
+            for choice in &mut self.choices {
+                if choice.rekeyed.as_ref().is_some_and(|r| r.samplers == *keys) {
+                    choice.error = choice.error.max(*bound);
+                }
+            }
+        }
+    }
 }
 
 /// The most moving nodes along a chain through each of `rekey` (above and below it).
@@ -149,6 +189,7 @@ pub(super) fn menus(
         .map(|&node| Menu {
             node,
             choices: Vec::new(),
+            beyond: Vec::new(),
         })
         .collect();
     tried.reverse();
@@ -374,7 +415,11 @@ mod tests {
                         let error = (1 + next(600)) as f64 / 600.0;
                         choices.push(choice(node, error, 1 + next(1000) as usize));
                     }
-                    Menu { node, choices }
+                    Menu {
+                        node,
+                        choices,
+                        beyond: Vec::new(),
+                    }
                 })
                 .collect();
             let chosen = allocate(&graph, &menus, 1.0);
@@ -396,6 +441,53 @@ mod tests {
             }
             assert_eq!(saved, brute_force(&graph, &menus, 1.0), "{parents:?}");
         }
+    }
+
+    #[test]
+    fn a_certified_bound_holds_for_every_choice_that_wrote_the_same_keys() {
+        let keys = |n: usize| Data::Linear {
+            channel: 0,
+            times: (0..n).map(|i| i as f64).collect(),
+            values: vec![0.5; n],
+            kind: "VEC3",
+        };
+        let with = |c: Choice, n: usize| Choice {
+            rekeyed: c.rekeyed.map(|r| Rekeyed {
+                samplers: vec![keys(n)],
+                ..r
+            }),
+            ..c
+        };
+        let mut menu = Menu {
+            node: 0,
+            beyond: Vec::new(),
+            choices: vec![
+                choice(0, 0.0, 0),
+                with(choice(0, 0.0, 40), 2),
+                with(choice(0, 0.0, 40), 2),
+                with(choice(0, 0.3, 30), 3),
+                with(choice(0, 0.5, 40), 2),
+            ],
+        };
+        menu.choices[0].rekeyed = None;
+        let errors = |m: &Menu| m.choices.iter().map(|c| c.error).collect::<Vec<f64>>();
+        // Within the tolerance 1: the choice alone takes its bound.
+        menu.certified(1, 0.7, 1.0);
+        assert_eq!(errors(&menu), vec![0.0, 0.7, 0.0, 0.3, 0.5]);
+        // Beyond it: every choice that wrote the same keys, not the own keys nor other keys.
+        menu.certified(2, 1.5, 1.0);
+        assert_eq!(errors(&menu), vec![0.0, 1.5, 1.5, 0.3, 1.5]);
+        // A bound below the planned one leaves it.
+        menu.certified(3, 0.1, 1.0);
+        assert_eq!(menu.choices[3].error, 0.3);
+        // The own keys certified: no other choice has them.
+        menu.certified(0, 2.0, 1.0);
+        assert_eq!(errors(&menu), vec![2.0, 1.5, 1.5, 0.3, 1.5]);
+        // The same keys made again (as `tighter` makes them) take their bound beyond.
+        menu.choices.push(with(choice(0, 0.0, 40), 2));
+        menu.choices.push(with(choice(0, 0.0, 40), 3));
+        menu.carry();
+        assert_eq!(errors(&menu)[5..], [1.5, 0.0]);
     }
 
     #[test]

@@ -746,8 +746,7 @@ fn settle(
     }
     for (m, &c) in p.menus.iter_mut().zip(&p.chosen) {
         if let Some(&(_, b)) = bound.nodes.iter().find(|(n, _)| *n == m.node) {
-            let e = &mut m.choices[c].error;
-            *e = e.max(b);
+            m.certified(c, b, tolerance);
         }
     }
     let over = |n: usize| {
@@ -756,6 +755,10 @@ fn settle(
             - tolerance
     };
     tighter(p, (view, graph), opts, &over);
+    // Keys made again that a file has certified beyond the tolerance take that bound.
+    for m in &mut p.menus {
+        m.carry();
+    }
     let chosen = allocate(graph, &p.menus, tolerance);
     if chosen != p.chosen {
         p.chosen = chosen;

@@ -13,7 +13,7 @@ use crate::bake::{rotation_values, translation_values, Interpolation, Rotations,
 use crate::io::{min_max, Document, GltfView};
 
 /// New keys to write.
-#[derive(Clone)]
+#[derive(Clone, Debug, PartialEq)]
 pub(super) enum Data {
     /// A LINEAR sampler for channel `channel`: `values` (`kind` wide) at `times`.
     Linear {
