@@ -450,8 +450,9 @@ fn write_plans(
     (doc, written)
 }
 
-/// How many times a file is written and certified at most, each after the nodes' bounds as
-/// certified replace the planned ones.
+/// How many times a file is written and certified and its plans settled at most, each after
+/// the nodes' bounds as certified replace the planned ones (one more write, unsettled, leaves
+/// an animation that is not smaller as it is).
 const ROUNDS: usize = 6;
 
 /// Writes the plans' choices and certifies the file against the input within `tolerance`,
@@ -478,11 +479,15 @@ fn settled(
         }
         round += 1;
         let mut changed = false;
+        // Past the last round the plans are settled no more (the reports below say what the
+        // file holds); an animation that is not smaller is still left as it is, and written.
         for (p, (b, _)) in plans.iter_mut().zip(&bounds) {
-            changed |= settle(p, b, (view, graph), opts, planned);
+            if round < ROUNDS {
+                changed |= settle(p, b, (view, graph), opts, planned);
+            }
             changed |= smaller(p, &out);
         }
-        if !changed || round == ROUNDS {
+        if !changed {
             let files = Files {
                 view,
                 graph,

@@ -2060,7 +2060,15 @@ fn channels_holding_one_value_certify_zero_however_many_keys_hold_it() {
     //   moves the far head by 5.8. The acos of a dot of 1 in f64 said no turn, so the channel
     //   was held still, certified 7.0 and every round of re-keying tried the same. The turn is
     //   now measured from the vector part, and the spine keeps its keys.
-    for name in ["fuzz_far_child.glb", "fuzz_far_child_turn.glb"] {
+    // - In `fuzz_far_child_rounds.glb` (a longer fuzz run) keys of the neck certified 2.7e27,
+    //   and each round of settling chose the same keys made at another share for their
+    //   planned bound, until the rounds ran out: beyond. Keys certified beyond the tolerance on
+    //   their own now take that bound in every choice that wrote them.
+    for name in [
+        "fuzz_far_child.glb",
+        "fuzz_far_child_turn.glb",
+        "fuzz_far_child_rounds.glb",
+    ] {
         let input = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("fuzz/seeds/reduce")
             .join(name);
