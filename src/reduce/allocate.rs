@@ -23,6 +23,7 @@ use super::node::{rekey_node, NodeJob, Rekeyed};
 use super::write::Data;
 use super::ReduceOptions;
 use crate::bake::Rotations;
+use crate::measure::geometry::chain_others;
 use crate::scene::SceneGraph;
 
 /// Steps of the tolerance in the allocation.
@@ -92,6 +93,34 @@ impl Menu {
             }
         }
     }
+}
+
+/// The last resort where settling has run out of rounds with chains beyond `tolerance`: every
+/// node of `menus` on such a chain (its bound in `bounds` and the others' along one of its
+/// chains adding up beyond) keeps its own keys where it may (the first choice, where it is
+/// its own keys). Under the glTF rules its own keys certify 0 (channels that play alike bound
+/// 0), and the other nodes' bounds do not change: a chain that was beyond then adds up to 0,
+/// and one that was within to at most what it did. Returns whether any choice changed.
+pub(super) fn keep_beyond(
+    graph: &SceneGraph,
+    menus: &[Menu],
+    chosen: &mut [usize],
+    bounds: &[(usize, f64)],
+    tolerance: f64,
+) -> bool {
+    let own = |n: usize| bounds.iter().find(|x| x.0 == n).map_or(0.0, |x| x.1);
+    let beyond: Vec<bool> = menus
+        .iter()
+        .map(|m| own(m.node) + chain_others(graph, bounds, m.node) > tolerance)
+        .collect();
+    let mut changed = false;
+    for (i, m) in menus.iter().enumerate() {
+        if beyond[i] && chosen[i] != 0 && m.choices[0].rekeyed.is_none() {
+            chosen[i] = 0;
+            changed = true;
+        }
+    }
+    changed
 }
 
 /// The most moving nodes along a chain through each of `rekey` (above and below it).
@@ -488,6 +517,62 @@ mod tests {
         menu.choices.push(with(choice(0, 0.0, 40), 3));
         menu.carry();
         assert_eq!(errors(&menu)[5..], [1.5, 0.0]);
+    }
+
+    #[test]
+    #[allow(clippy::cast_possible_truncation)]
+    fn keeping_the_nodes_of_chains_beyond_leaves_every_chain_within() {
+        // Random forests with random certified bounds, some chains beyond the tolerance 1:
+        // the nodes kept (bound 0 once their own keys are written) leave every root-to-leaf
+        // chain within, and no node of a chain within was kept.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        for _ in 0..300 {
+            let n = 1 + next(8) as usize;
+            let parents: Vec<Option<usize>> = (0..n)
+                .map(|i| (i > 0 && next(4) > 0).then(|| next(i as u64) as usize))
+                .collect();
+            let graph = forest(&parents);
+            let mut menus: Vec<Menu> = (0..n)
+                .map(|node| Menu {
+                    node,
+                    choices: vec![choice(node, 0.0, 0), choice(node, 0.5, 10)],
+                    beyond: Vec::new(),
+                })
+                .collect();
+            for m in &mut menus {
+                m.choices[0].rekeyed = None;
+            }
+            let bounds: Vec<(usize, f64)> =
+                (0..n).map(|i| (i, next(700) as f64 / 1000.0)).collect();
+            let mut chosen = vec![1; n];
+            keep_beyond(&graph, &menus, &mut chosen, &bounds, 1.0);
+            let after = |i: usize| if chosen[i] == 0 { 0.0 } else { bounds[i].1 };
+            let chain = |leaf: usize, v: &dyn Fn(usize) -> f64| -> f64 {
+                (0..n)
+                    .filter(|&i| graph.is_ancestor_or_self(i, leaf))
+                    .map(v)
+                    .sum()
+            };
+            for leaf in 0..n {
+                assert!(
+                    chain(leaf, &after) <= 1.0,
+                    "{parents:?} {bounds:?} {chosen:?}"
+                );
+            }
+            // A node is kept only where some chain through it was beyond.
+            for i in (0..n).filter(|&i| chosen[i] == 0) {
+                let through_beyond = (0..n)
+                    .filter(|&l| graph.is_ancestor_or_self(i, l))
+                    .any(|l| chain(l, &|j| bounds[j].1) > 1.0);
+                assert!(through_beyond, "{parents:?} {bounds:?}: node {i} kept");
+            }
+        }
     }
 
     #[test]
