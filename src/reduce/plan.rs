@@ -77,11 +77,6 @@ fn worth(freed: usize, beat: usize) -> usize {
     (freed.saturating_sub(beat).saturating_mul(10) / 9).min(freed)
 }
 
-/// Of `groups`, the one that saves most beside `taken`.
-fn best_of(groups: impl IntoIterator<Item = Group>, n: &Node, taken: &Taken) -> Option<Group> {
-    groups.into_iter().max_by_key(|g| taken.saves(g, n))
-}
-
 /// The offers for the node's `moving` channels within `budget`: keys for both, the rotation
 /// rounded, each alone; with what keys for both said where none could be placed.
 fn offers(
@@ -154,18 +149,24 @@ fn alone(n: &Node, p: Path, (budget, taken): (f64, &Taken), so_far: &[Offered]) 
     if w == 0 {
         return None;
     }
-    let mut said = Vec::new();
-    let groups: Vec<Group> = interpolations(n)
+    // Each interpolation's keys with what its own placement said (what the other one said of
+    // the channel does not hold where this one is taken).
+    let placements: Vec<(Group, Vec<Kept>)> = interpolations(n)
         .into_iter()
         .filter_map(|interp| {
+            let mut said = Vec::new();
             placed(n, &[p], (budget, w, interp), &mut said)
                 .ok()
                 .flatten()
+                .map(|g| (g, said))
         })
         .collect();
-    let g = best_of(groups, n, taken).filter(|g| taken.saves(g, n) > beat)?;
+    let (group, said) = placements
+        .into_iter()
+        .max_by_key(|(g, _)| taken.saves(g, n))
+        .filter(|(g, _)| taken.saves(g, n) > beat)?;
     Some(Offered {
-        group: g,
+        group,
         offer: Offer::Alone(p),
         said,
     })

@@ -2340,3 +2340,68 @@ fn on_independent_chains_no_node_is_starved_where_its_certificate_comes_out_a_li
         );
     }
 }
+
+/// Every channel that `r` (reduce's `--json`) says stays as it is, exactly, is the input's:
+/// the same interpolation, key times and values, each file read by the gltf crate. Returns
+/// how many channels were compared.
+fn kept_channels_are_the_input_s(input: &Path, out: &Path, r: &Value) -> usize {
+    let doc = gltf::Gltf::from_slice(&std::fs::read(input).unwrap()).unwrap();
+    let names: Vec<Option<String>> = doc.nodes().map(|n| n.name().map(str::to_owned)).collect();
+    let (a, b) = (read(input), read(out));
+    let mut compared = 0;
+    for anim in r["animations"].as_array().unwrap() {
+        for k in anim["kept"].as_array().unwrap() {
+            let k = k.as_str().unwrap();
+            if !k.contains("kept, exactly") {
+                continue;
+            }
+            let (node, paths) = k.split(" (").next().unwrap().rsplit_once('.').unwrap();
+            let n = names
+                .iter()
+                .position(|x| x.as_deref() == Some(node))
+                .unwrap_or_else(|| panic!("{k}: no node `{node}`"));
+            for p in paths.split('+') {
+                let path = format!("{}{}", p[..1].to_uppercase(), &p[1..]);
+                let of = |s: &Scene| -> Vec<(String, Vec<f64>, Vec<Vec<f64>>)> {
+                    s.channels
+                        .iter()
+                        .filter(|c| c.node == n && c.path == path)
+                        .map(|c| (c.interp.clone(), c.times.clone(), c.values.clone()))
+                        .collect()
+                };
+                assert_eq!(of(&a), of(&b), "{}: {k}", out.display());
+                compared += of(&a).len();
+            }
+        }
+    }
+    compared
+}
+
+#[test]
+fn channels_said_to_be_kept_exactly_are_the_input_s() {
+    // Found by trying the tool on its own cubic bake: with `--interpolation cubic`, the rotation
+    // re-keyed alone as CUBICSPLINE was also listed as kept ("new keys would not be smaller"),
+    // what its LINEAR placement had said.
+    let d = dir("kept-exactly");
+    let teapot = fixture("teapot.obj");
+    let spec = fixture("paper/fig5.json");
+    let cubic = d.join("cubic.glb");
+    bake(&teapot, &spec, &cubic, &["--interpolation", "cubic"]);
+    let dense = d.join("dense.glb");
+    bake(&teapot, &spec, &dense, &["--dense", "--fps", "60"]);
+    let rig = fixture("animations/rig.glb");
+    let mut compared = 0;
+    for input in [&cubic, &dense, &rig] {
+        for extra in [
+            &["--interpolation", "cubic"][..],
+            &["--interpolation", "linear"],
+            &["--rotations", "short"],
+            &["--interpolation", "cubic", "--rotations", "short"],
+        ] {
+            let out = d.join("out.glb");
+            let r = reduce(input, &out, extra);
+            compared += kept_channels_are_the_input_s(input, &out, &r);
+        }
+    }
+    assert!(compared >= 4, "{compared} channels said kept");
+}
