@@ -39,6 +39,34 @@ fn resource_files(root: &Map<String, Value>, path: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
+/// How many images a glTF or GLB file that loads refers to by a URI outside it (which a
+/// document loaded from it carries in its buffer); 0 where it cannot be read again.
+pub(crate) fn external_images(file: &Path) -> usize {
+    let Ok(bytes) = std::fs::read(file) else {
+        return 0;
+    };
+    let json = if bytes.starts_with(b"glTF") {
+        match split_glb(&bytes, file) {
+            Ok((json, _)) => json,
+            Err(_) => return 0,
+        }
+    } else {
+        &bytes[..]
+    };
+    let Ok(Value::Object(root)) = serde_json::from_slice::<Value>(json) else {
+        return 0;
+    };
+    root.get("images")
+        .and_then(Value::as_array)
+        .map_or(0, |images| {
+            images
+                .iter()
+                .filter_map(|v| v.get("uri").and_then(Value::as_str))
+                .filter(|u| !u.starts_with("data:"))
+                .count()
+        })
+}
+
 /// Splits a GLB file into its JSON and BIN chunks, checking every length against the data.
 pub(crate) fn split_glb<'a>(
     bytes: &'a [u8],

@@ -7,7 +7,7 @@ mod compact;
 mod document;
 pub mod extensions;
 mod geometry;
-mod gltf_read;
+pub(crate) mod gltf_read;
 mod gltf_write;
 pub mod meshopt;
 mod obj;

@@ -79,6 +79,8 @@ pub struct ReduceOutcome {
 pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
     let mut loaded = io::load_gltf(&job.input)?;
     let undecoded = loaded.document.clone();
+    // Images the input refers to by URI, which the output carries in its buffer.
+    let images = io::gltf_read::external_images(&job.input);
     let decoded = loaded.decode_animations(&job.input)?;
     loaded.check_animations(&job.input)?;
     let graph = loaded.scene_graph(&job.input)?;
@@ -122,11 +124,50 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
         .sum();
     let refs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
     let written = write(doc, &job.output, job.container, &refs)?;
+    let total: u64 = written.files.iter().map(|f| f.1).sum();
+    let rekeyed = report.animations.iter().any(|a| !a.nodes.is_empty());
+    let forced = report.animations.iter().any(|a| {
+        a.kept
+            .iter()
+            .any(|k| matches!(k.reason, crate::reduce::KeptReason::BlenderForced { .. }))
+    });
+    let why = [
+        (decoded > 0 && rekeyed, "its keys are no longer compressed"),
+        (
+            forced,
+            "rotations that Blender plays too far off were re-keyed whatever the bytes",
+        ),
+        (
+            images > 0,
+            "the images the input refers to are written into the output's buffer",
+        ),
+    ];
+    if let Some(note) = larger_note((total, input_bytes), &why) {
+        report.notes.push(note);
+    }
     Ok(ReduceOutcome {
         report,
         files: written.files,
         input_bytes,
     })
+}
+
+/// Where the files written (`total` bytes) are larger than the input (`input` bytes, with the
+/// files it refers to), a note that says so and why: the reasons `why` that hold, else the
+/// JSON of the accessors written.
+fn larger_note((total, input): (u64, u64), why: &[(bool, &str)]) -> Option<String> {
+    if total <= input {
+        return None;
+    }
+    let mut reasons: Vec<&str> = why.iter().filter(|w| w.0).map(|w| w.1).collect();
+    if reasons.is_empty() {
+        reasons.push("the JSON of the accessors written outweighs the bytes of keys they free");
+    }
+    Some(format!(
+        "the output is {} bytes larger than the input ({total} against {input}): {}",
+        total - input,
+        reasons.join("; ")
+    ))
 }
 
 /// The summary: per animation, keys and bytes before and after, the samplers by what became

@@ -53,7 +53,35 @@ fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
         .args(extra)
         .output()
         .unwrap();
-    ok(&o)
+    let r = ok(&o);
+    larger_says_why(&r);
+    r
+}
+
+/// An output larger than its input says so, and why, in a note: the files as written, each
+/// measured here, against the input's bytes.
+fn larger_says_why(r: &Value) {
+    let written: u64 = r["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let (path, size) = (f[0].as_str().unwrap(), f[1].as_u64().unwrap());
+            assert_eq!(std::fs::metadata(path).unwrap().len(), size, "{r}");
+            size
+        })
+        .sum();
+    let input = r["input_bytes"].as_u64().unwrap();
+    let said = r["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|n| n.as_str().unwrap().contains("bytes larger than the input"));
+    assert_eq!(
+        written > input,
+        said,
+        "{written} bytes against {input}: {r}"
+    );
 }
 
 /// `verify OUT --against IN --json --tolerance T`, as it exits.
@@ -2195,6 +2223,13 @@ fn with_blender_s_player_rotation_keys_it_plays_too_far_off_are_re_keyed() {
             .contains("spin.rotation re-keyed whatever the bytes"),
         "{r}"
     );
+    // More keys than the input's, so a larger file: the note says why.
+    assert!(
+        r["notes"]
+            .to_string()
+            .contains("re-keyed whatever the bytes"),
+        "{r}"
+    );
     let (code, v) = blender(&out);
     assert_eq!(code, Some(0), "{v}");
     let certified = v["certified_error"].as_f64().unwrap();
@@ -2404,4 +2439,23 @@ fn channels_said_to_be_kept_exactly_are_the_input_s() {
         }
     }
     assert!(compared >= 4, "{compared} channels said kept");
+}
+
+#[test]
+fn an_output_that_carries_the_input_s_images_says_why_it_is_larger() {
+    // Found by trying the tool: a .gltf whose texture is a file beside it, nothing to re-key.
+    // The output's buffer carries the image, whose buffer view's JSON makes the output 101
+    // bytes larger than the input with its files; a note says so (`larger_says_why`, in
+    // `reduce`, checks every output of this suite).
+    let d = dir("images-larger");
+    for f in ["hierarchy.gltf", "hierarchy.bin", "hierarchy.png"] {
+        std::fs::copy(fixture(f), d.join(f)).unwrap();
+    }
+    let input = d.join("hierarchy.gltf");
+    let r = reduce(&input, &d.join("out.gltf"), &[]);
+    let notes = r["notes"].to_string();
+    assert!(notes.contains("images the input refers to"), "{r}");
+    // As a GLB it is smaller: no note.
+    let r = reduce(&input, &d.join("out.glb"), &[]);
+    assert_eq!(r["notes"], json!([]), "{r}");
 }
