@@ -437,6 +437,8 @@ impl RigidPath for Shifted<'_> {
     fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
         self.path.accel_bound(a + self.start, b + self.start, y)
     }
+    // No `norm_excess`: what is fitted is the node's poses as unit rotations (the keys
+    // normalized), not what a player that slerps off-unit keys as stored draws.
 }
 
 /// Dense times of `[start, end]` (2000 even steps) and the `keys` within it, sorted, each once.

@@ -340,4 +340,48 @@ fn a_path_that_stops_inside_the_interval_is_bounded_as_held_there() {
     // Past both ends, the two hold the same pose: nothing to bound.
     let after = certify(&input, &played, late, late + 1.0, &points(), 0.0);
     assert!(after.bound <= 1e-12, "{after:?}");
+    // And at the start: a played path from a key 1e-4 before the input's first, to the same
+    // end, over an interval that begins before both (held at their first poses).
+    let early = -1e-4;
+    let played = PlayedPath::new(
+        vec![(
+            early,
+            TranslationSegment::Linear {
+                t0: early,
+                t1: stop,
+                p0,
+                p1,
+            },
+            RotationSegment::Slerp {
+                t0: early,
+                t1: stop,
+                q0,
+                q1,
+            },
+        )],
+        stop,
+    );
+    let span = (2.0 * early, 1e-3);
+    let c = certify(&input, &played, span.0, span.1, &points(), 0.0);
+    let mut worst = 0.0f64;
+    for j in 0..=20_000 {
+        let t = span.0 + (span.1 - span.0) * f64::from(j) / 20_000.0;
+        let ((ra, da), (rb, db)) = (held_slerp(0.0, stop, t), held_slerp(early, stop, t));
+        for y in points() {
+            worst = worst.max(((ra * y + da) - (rb * y + db)).length());
+        }
+    }
+    assert!(worst > 0.0);
+    assert!(
+        worst <= c.bound,
+        "dense {worst:e} above the bound {:e}",
+        c.bound
+    );
+    assert!(
+        c.bound <= TIGHT * worst * 1.01,
+        "bound {:e}, dense {worst:e}",
+        c.bound
+    );
+    let before = certify(&input, &played, 3.0 * early, 2.0 * early, &points(), 0.0);
+    assert!(before.bound <= 1e-12, "{before:?}");
 }

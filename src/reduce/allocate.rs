@@ -62,9 +62,10 @@ impl Menu {
     /// Choice `c`, written, certified `bound`: its error becomes that where it is larger.
     /// Keys certified beyond `tolerance` on their own can be in no file within it (a chain's
     /// total is at least each of its nodes' bounds), and a node's certificate is of its keys
-    /// alone: every choice that wrote the same keys (made at another share) takes the bound
-    /// too, now and once made again ([`Menu::carry`]), so that the allocation made again does
-    /// not pick them for a planned bound the file has not borne out. Below the tolerance the
+    /// (and, through the corners it is measured at, of what moves below it): every choice that
+    /// wrote the same keys (made at another share) takes the bound too, now and once made
+    /// again ([`Menu::carry`]), so that the allocation made again does not pick them for a
+    /// planned bound the file has not borne out. Below the tolerance the
     /// other choices keep their planned bounds: the chains' total over time can be within
     /// where the nodes' largest bounds add up beyond it.
     pub(super) fn certified(&mut self, c: usize, bound: f64, tolerance: f64) {
@@ -96,14 +97,15 @@ impl Menu {
 }
 
 /// The last resort where settling has run out of rounds with chains beyond `tolerance`: every
-/// node of `menus` on such a chain (its bound in `bounds` and the others' along one of its
-/// chains adding up beyond) keeps its own keys where it may (the first choice, where it is
-/// its own keys). Under the glTF rules its own keys certify 0 (channels that play alike bound
-/// 0), and the other nodes' bounds do not change: a chain that was beyond then adds up to 0,
-/// and one that was within to at most what it did. Returns whether any choice changed.
+/// node of `menus` on a chain whose nodes' largest bounds in `bounds` add up beyond it keeps its
+/// own keys where it may (the first choice, where it is its own keys), said so
+/// ([`KeptReason::Settled`]). Under the glTF rules its own keys certify 0 (channels that play
+/// alike bound 0). The others are certified again on the file written (their bounds can move a
+/// little with what moves below them); where chains are still beyond, this is done again, and
+/// every node's own keys at last certify 0. Returns whether any choice changed.
 pub(super) fn keep_beyond(
     graph: &SceneGraph,
-    menus: &[Menu],
+    menus: &mut [Menu],
     chosen: &mut [usize],
     bounds: &[(usize, f64)],
     tolerance: f64,
@@ -114,9 +116,14 @@ pub(super) fn keep_beyond(
         .map(|m| own(m.node) + chain_others(graph, bounds, m.node) > tolerance)
         .collect();
     let mut changed = false;
-    for (i, m) in menus.iter().enumerate() {
+    for (i, m) in menus.iter_mut().enumerate() {
         if beyond[i] && chosen[i] != 0 && m.choices[0].rekeyed.is_none() {
             chosen[i] = 0;
+            for k in &mut m.choices[0].kept {
+                if k.reason == KeptReason::Allocated {
+                    k.reason = KeptReason::Settled;
+                }
+            }
             changed = true;
         }
     }
@@ -522,9 +529,11 @@ mod tests {
     #[test]
     #[allow(clippy::cast_possible_truncation)]
     fn keeping_the_nodes_of_chains_beyond_leaves_every_chain_within() {
-        // Random forests with random certified bounds, some chains beyond the tolerance 1:
-        // the nodes kept (bound 0 once their own keys are written) leave every root-to-leaf
-        // chain within, and no node of a chain within was kept.
+        // Random forests with random certified bounds, some chains beyond the tolerance 1: with
+        // those bounds held (the nodes kept at 0, as their own keys certify), every
+        // root-to-leaf chain is within, and no node kept was on chains all within. (The file
+        // written is certified again: that a node's bound holds when the others change is the
+        // certificate's, not this choice's.)
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
         let mut next = |m: u64| {
             seed ^= seed << 13;
@@ -551,7 +560,7 @@ mod tests {
             let bounds: Vec<(usize, f64)> =
                 (0..n).map(|i| (i, next(700) as f64 / 1000.0)).collect();
             let mut chosen = vec![1; n];
-            keep_beyond(&graph, &menus, &mut chosen, &bounds, 1.0);
+            keep_beyond(&graph, &mut menus, &mut chosen, &bounds, 1.0);
             let after = |i: usize| if chosen[i] == 0 { 0.0 } else { bounds[i].1 };
             let chain = |leaf: usize, v: &dyn Fn(usize) -> f64| -> f64 {
                 (0..n)

@@ -26,6 +26,9 @@ pub enum KeptReason {
     AnimationNotSmaller,
     /// The tolerance went to other nodes of its chains, which save more bytes with it.
     Allocated,
+    /// Its new keys were certified on chains beyond the tolerance in every round of settling:
+    /// its own keys, which certify 0, were written instead.
+    Settled,
     /// Rotation keys off unit length: played as stored, they move points farther than new keys
     /// could follow.
     OffUnit {
@@ -86,6 +89,7 @@ impl Kept {
                 | KeptReason::Unplaceable(_)
                 | KeptReason::OtherTookTolerance(_)
                 | KeptReason::Allocated
+                | KeptReason::Settled
                 | KeptReason::OffUnit { .. }
         )
     }
@@ -133,6 +137,11 @@ impl std::fmt::Display for Kept {
                 f,
                 "{node}.{paths} (its own keys kept, exactly: the tolerance went to the nodes of \
                  its chains that save more with it)"
+            ),
+            KeptReason::Settled => write!(
+                f,
+                "{node}.{paths} (its own keys kept, exactly: its new keys were certified on \
+                 chains beyond the tolerance in every round of settling)"
             ),
             KeptReason::OffUnit { excess, tolerance } => write!(
                 f,

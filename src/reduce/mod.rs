@@ -450,10 +450,11 @@ fn write_plans(
     (doc, written)
 }
 
-/// How many times a file is written and certified and its plans settled at most, each after
-/// the nodes' bounds as certified replace the planned ones. Then the nodes of chains still
-/// beyond keep their own keys ([`allocate::keep_beyond`], under the glTF rules) and an
-/// animation that is not smaller is left as it is, each written once more.
+/// How many times a file is written and certified before its plans stop being settled: in
+/// the rounds before the last, the nodes' bounds as certified replace the planned ones and the
+/// plans are settled. From the last on, the nodes of chains still beyond keep their own keys
+/// ([`allocate::keep_beyond`], under the glTF rules) and an animation that is not smaller is
+/// left as it is, the file written again while either changes something.
 const ROUNDS: usize = 6;
 
 /// Writes the plans' choices and certifies the file against the input within `tolerance`,
@@ -480,16 +481,17 @@ fn settled(
         }
         round += 1;
         let mut changed = false;
-        // Past the last round the plans are settled no more (the reports below say what the
-        // file holds): under the glTF rules, the nodes on chains still beyond keep their own
-        // keys, which certify 0, and the file is written once more; an animation that is not
-        // smaller is still left as it is, and written.
+        // From the last round on the plans are settled no more (the reports below say what
+        // the file holds): under the glTF rules, the nodes on chains still beyond keep their
+        // own keys, which certify 0, and the file is written again, until no chain is beyond
+        // or no node is left to keep (each time at least one more keeps its keys); an
+        // animation that is not smaller is still left as it is, and written.
         for (p, (b, _)) in plans.iter_mut().zip(&bounds) {
             if round < ROUNDS {
                 changed |= settle(p, b, (view, graph), opts, planned);
-            } else if round == ROUNDS && opts.player == Player::Gltf && !p.left && b.total > planned
-            {
-                changed |= allocate::keep_beyond(graph, &p.menus, &mut p.chosen, &b.nodes, planned);
+            } else if opts.player == Player::Gltf && !p.left && b.total > planned {
+                changed |=
+                    allocate::keep_beyond(graph, &mut p.menus, &mut p.chosen, &b.nodes, planned);
             }
             changed |= smaller(p, &out);
         }

@@ -54,12 +54,34 @@ fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
         .output()
         .unwrap();
     let r = ok(&o);
+    assert_eq!(r["input_bytes"].as_u64(), Some(on_disk(input)), "{r}");
     larger_says_why(&r);
     r
 }
 
+/// The bytes of a glTF or GLB file with the files its buffers and images refer to.
+fn on_disk(path: &Path) -> u64 {
+    let bytes = std::fs::read(path).unwrap();
+    let json: Value = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+    } else {
+        serde_json::from_slice(&bytes).unwrap()
+    };
+    let dir = path.parent().unwrap();
+    let referred: u64 = ["buffers", "images"]
+        .iter()
+        .filter_map(|k| json[*k].as_array())
+        .flatten()
+        .filter_map(|x| x["uri"].as_str())
+        .filter(|u| !u.starts_with("data:"))
+        .map(|u| std::fs::metadata(dir.join(u)).unwrap().len())
+        .sum();
+    bytes.len() as u64 + referred
+}
+
 /// An output larger than its input says so, and why, in a note: the files as written, each
-/// measured here, against the input's bytes.
+/// measured here, against the input's bytes (measured here too, by `reduce`).
 fn larger_says_why(r: &Value) {
     let written: u64 = r["files"]
         .as_array()
