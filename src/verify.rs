@@ -338,7 +338,7 @@ pub fn verify(
     for &t in &times {
         let expected = expected_worlds(input, &targets, placements, t);
         let actual = played_worlds(&out_graph, &played, t, player);
-        worst.compare((input, None), &meshes, &expected, &actual, t);
+        worst.compare((input, None), &meshes, (&expected, &actual), t, None);
     }
     let (certified_error, certified_error_time) = certified::certified_error(
         input,

@@ -260,10 +260,11 @@ fn seed_max(
     points: &[DVec3],
 ) -> f64 {
     let mut seen = 0.0f64;
+    let (along_a, along_b) = (Along::of(a, (s, e)), Along::of(b, (s, e)));
     for i in 0..=seeds {
         let t = s + (e - s) * i as f64 / seeds as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
-        let ((ra, da), (rb, db)) = (held_pose(a, t, side), held_pose(b, t, side));
+        let ((ra, da), (rb, db)) = (along_a.pose(a, t, side), along_b.pose(b, t, side));
         // The deviation of `p` is `(R_a - R_b) p + (d_a - d_b)`.
         let (m, d) = (DMat3::from_quat(ra) - DMat3::from_quat(rb), da - db);
         for &p in points {
@@ -293,9 +294,9 @@ fn refine(
 ) -> Certified {
     // A path held still over the whole interval (past an end of its domain) accelerates
     // nowhere in it.
-    let accel_of = |p: &dyn RigidPath, y: DVec3| {
-        let (d0, d1) = p.domain();
-        if e <= d0 || s >= d1 {
+    let along = (Along::of(a, (s, e)), Along::of(b, (s, e)));
+    let accel_of = |p: &dyn RigidPath, held: bool, y: DVec3| {
+        if held {
             0.0
         } else {
             p.accel_bound(s, e, y)
@@ -303,9 +304,9 @@ fn refine(
     };
     let accel: Vec<f64> = points
         .iter()
-        .map(|&y| nan_to_inf(accel_of(a, y) + accel_of(b, y)))
+        .map(|&y| nan_to_inf(accel_of(a, along.0.is_held(), y) + accel_of(b, along.1.is_held(), y)))
         .collect();
-    let mut c = sampled_bound(a, b, s, e, points, &accel, SAMPLES);
+    let mut c = sampled_bound(a, b, (s, e), along, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
     // Keys off unit norm: the same on any sub-interval, added to each once refined (the
     // samples do not see it, so refinement decides against what it leaves of `decide`).
@@ -336,37 +337,55 @@ fn refine(
     left.max(right)
 }
 
-/// Where `path` is held at `t` on `side`, past an end of its domain: that end, and the side
-/// of it the path moves on. `None` inside the domain.
-fn held_end(path: &dyn RigidPath, t: f64, side: Side) -> Option<(f64, Side)> {
-    let (d0, d1) = path.domain();
-    if t > d1 || (t == d1 && side == Side::After) {
-        Some((d1, Side::Before))
-    } else if t < d0 || (t == d0 && side == Side::Before) {
-        Some((d0, Side::After))
-    } else {
-        None
-    }
+/// How a path plays over an interval that the certificate has cut at its domain's ends (so
+/// that the interval lies inside the domain or wholly past one end): moving, or held still at
+/// an end, whose state (pose, no velocity) is the same at every time of it.
+#[derive(Clone, Copy)]
+enum Along {
+    Moving,
+    Held(RigidState),
 }
 
-/// [`RigidPath::state`], held still past the ends of the path's domain: the end's pose, no
-/// velocity (what a player draws there; the path's own state may still carry the end's rate).
-fn held_state(path: &dyn RigidPath, t: f64, side: Side) -> RigidState {
-    match held_end(path, t, side) {
-        None => path.state(t, side),
-        Some((end, inward)) => RigidState {
-            angular_velocity: DVec3::ZERO,
-            velocity: DVec3::ZERO,
-            ..path.state(end, inward)
-        },
+impl Along {
+    /// How `path` plays over `[s, e]`: held past the end of its domain at or before `s`, or
+    /// before its start at or after `e` (the end's pose, as the path reaches it from inside,
+    /// with no velocity: the path's own state there may still carry the end's rate).
+    fn of(path: &dyn RigidPath, (s, e): (f64, f64)) -> Along {
+        let (d0, d1) = path.domain();
+        let held = |end: f64, inward: Side| {
+            Along::Held(RigidState {
+                angular_velocity: DVec3::ZERO,
+                velocity: DVec3::ZERO,
+                ..path.state(end, inward)
+            })
+        };
+        if s >= d1 {
+            held(d1, Side::Before)
+        } else if e <= d0 {
+            held(d0, Side::After)
+        } else {
+            Along::Moving
+        }
     }
-}
 
-/// [`RigidPath::pose`], held past the ends of the domain as [`held_state`] holds it.
-fn held_pose(path: &dyn RigidPath, t: f64, side: Side) -> (DQuat, DVec3) {
-    match held_end(path, t, side) {
-        None => path.pose(t, side),
-        Some((end, inward)) => path.pose(end, inward),
+    fn is_held(self) -> bool {
+        matches!(self, Along::Held(_))
+    }
+
+    /// The state at `t` on `side`.
+    fn state(self, path: &dyn RigidPath, t: f64, side: Side) -> RigidState {
+        match self {
+            Along::Moving => path.state(t, side),
+            Along::Held(state) => state,
+        }
+    }
+
+    /// The pose at `t` on `side`.
+    fn pose(self, path: &dyn RigidPath, t: f64, side: Side) -> (DQuat, DVec3) {
+        match self {
+            Along::Moving => path.pose(t, side),
+            Along::Held(state) => (state.rotation, state.translation),
+        }
     }
 }
 
@@ -382,8 +401,8 @@ fn cross_matrix(w: DVec3) -> DMat3 {
 fn sampled_bound(
     a: &dyn RigidPath,
     b: &dyn RigidPath,
-    s: f64,
-    e: f64,
+    (s, e): (f64, f64),
+    (along_a, along_b): (Along, Along),
     points: &[DVec3],
     accel: &[f64],
     n: usize,
@@ -400,7 +419,7 @@ fn sampled_bound(
     for i in 0..=n {
         let t = if i == n { e } else { s + h * i as f64 };
         let side = if i == 0 { Side::After } else { Side::Before };
-        let (x, y) = (held_state(a, t, side), held_state(b, t, side));
+        let (x, y) = (along_a.state(a, t, side), along_b.state(b, t, side));
         // The deviation of `p` is `M p + d`, its rate `N p + v`, with `M = R_x - R_y`,
         // `N = [w_x]x R_x - [w_y]x R_y` (what [`RigidState::point`] and
         // [`RigidState::point_velocity`] give, once per sample rather than per point).

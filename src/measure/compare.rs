@@ -20,7 +20,9 @@ use super::geometry::{
     chain_others, chain_total_over_time, measured_corners, rotation_points, stretch,
     unscaled_reach, NodeProfile,
 };
-use super::playback::{played_worlds, sample_times, Worst};
+use super::playback::{
+    played_magnitudes, played_worlds, sample_times, term_bounds, Magnitudes, Worst,
+};
 use super::scale_gap::gap;
 use crate::bake::Player;
 use crate::bound::channels::{alike, channel_path, LinearRotation, Sampling};
@@ -201,6 +203,7 @@ pub fn sample_pair(
     all.extend(b.iter().cloned());
     let times = sample_times(&all);
     let meshes = super::playback::mesh_nodes(graph_a);
+    let bounds = (term_bounds(graph_a, a), term_bounds(graph_b, b));
     // On all cores, in runs of times whose worst are taken in order (as one pass would).
     let runs: Vec<Worst> = times
         .par_chunks(256)
@@ -209,7 +212,23 @@ pub fn sample_pair(
             for &t in run {
                 let expected = played_worlds(graph_a, a, t, Player::Gltf);
                 let actual = played_worlds(graph_b, b, t, player);
-                w.compare((graph_a, Some(graph_b)), &meshes, &expected, &actual, t);
+                let exact = || {
+                    (
+                        played_magnitudes(graph_a, a, t, Player::Gltf),
+                        played_magnitudes(graph_b, b, t, player),
+                    )
+                };
+                let magnitudes = Magnitudes {
+                    bounds: (&bounds.0, &bounds.1),
+                    exact: &exact,
+                };
+                w.compare(
+                    (graph_a, Some(graph_b)),
+                    &meshes,
+                    (&expected, &actual),
+                    t,
+                    Some(&magnitudes),
+                );
             }
             w
         })

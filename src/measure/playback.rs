@@ -18,6 +18,124 @@ pub const DENSE_SAMPLES: usize = 2000;
 /// its distance from the origin: 8 units in the last place.
 const ROUNDING: f64 = 8.0 * f64::EPSILON;
 
+/// The rounding of a position computed in f64 through a chain of `depth` transforms below the
+/// node's own, as a fraction of the sizes of the terms that add up to it (the transforms'
+/// entries taken as their magnitudes, [`played_magnitudes`], times the point's): where they
+/// cancel, the position is far smaller than they are, and so is [`ROUNDING`] of it.
+fn term_rounding(depth: usize) -> f64 {
+    (8.0 + 4.0 * depth as f64) * f64::EPSILON
+}
+
+/// `|m| |p|`, entry by entry (the point homogeneous): the sizes of the terms of `m p` added up.
+fn magnitude(m: &DMat4, p: DVec3) -> f64 {
+    let p = p.abs();
+    let c = |i: usize| m.col(i).abs();
+    (c(0) * p.x + c(1) * p.y + c(2) * p.z + c(3))
+        .truncate()
+        .length()
+}
+
+/// The largest of `|p|`'s components and 1 (the point homogeneous).
+fn norm_inf(p: DVec3) -> f64 {
+    p.abs().max_element().max(1.0)
+}
+
+/// What [`Worst::compare`] measures f64 rounding against where a position's terms cancel: per
+/// node of each side, an upper bound at every time on the largest row sum of its world
+/// transform's entries as magnitudes (`bounds`, [`term_bounds`]), and those magnitudes at the
+/// time compared (`exact`, [`played_magnitudes`] of both sides), made only where a deviation
+/// is within what the bounds allow.
+pub struct Magnitudes<'a> {
+    /// Per node, the expected side's and the actual side's bound.
+    pub bounds: (&'a [f64], &'a [f64]),
+    /// The magnitudes of both sides at the time compared.
+    pub exact: &'a dyn Fn() -> (Vec<DMat4>, Vec<DMat4>),
+}
+
+/// Per node, an upper bound at every time on the largest row sum of the entries, as
+/// magnitudes, of its world transform with `channels` played: the product along its chain of
+/// each local transform's (its rotation's entries at most 1 times the scale, plus the
+/// translation and the homogeneous 1), from the largest values its channels reach
+/// (CUBICSPLINE: its Bézier control points).
+pub fn term_bounds(graph: &SceneGraph, channels: &[Channel]) -> Vec<f64> {
+    let row = |m: &DMat4| {
+        (0..4)
+            .map(|i| (0..4).map(|j| m.col(j)[i].abs()).sum::<f64>())
+            .fold(0.0f64, f64::max)
+    };
+    let mut locals: Vec<(f64, f64, Option<f64>)> = graph
+        .nodes
+        .iter()
+        .map(|n| match n.local {
+            crate::scene::Local::Trs { t, s, .. } => {
+                (t.abs().max_element(), s.abs().max_element(), None)
+            }
+            crate::scene::Local::Matrix(m) => (0.0, 0.0, Some(row(&m))),
+        })
+        .collect();
+    for c in channels {
+        let Some(e) = locals.get_mut(c.node) else {
+            continue;
+        };
+        let extent = |v: &[DVec3]| {
+            let most = |k: usize| v.get(k).map_or(0.0, |x| x.abs().max_element());
+            match c.interpolation {
+                SamplerInterpolation::CubicSpline => {
+                    let span = c.times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+                    let values = (0..v.len())
+                        .filter(|k| k % 3 == 1)
+                        .map(most)
+                        .fold(0.0, f64::max);
+                    let tangents = (0..v.len())
+                        .filter(|k| k % 3 != 1)
+                        .map(most)
+                        .fold(0.0, f64::max);
+                    values + tangents * span / 3.0
+                }
+                _ => (0..v.len()).map(most).fold(0.0, f64::max),
+            }
+        };
+        match &c.values {
+            ChannelValues::Translation(v) => {
+                e.0 = e.0.max(extent(v));
+                e.2 = None;
+            }
+            ChannelValues::Scale(v) => {
+                e.1 = e.1.max(extent(v));
+                e.2 = None;
+            }
+            ChannelValues::Rotation(_) => e.2 = None,
+            ChannelValues::Weights(_) => {}
+        }
+    }
+    let own: Vec<f64> = locals
+        .iter()
+        .map(|&(t, s, m)| m.unwrap_or(3.0 * s + 3.0 * t + 1.0))
+        .collect();
+    (0..graph.nodes.len())
+        .map(|n| {
+            let mut b = own[n];
+            let mut p = graph.nodes[n].parent;
+            while let Some(q) = p {
+                b *= own[q];
+                p = graph.nodes[q].parent;
+            }
+            b
+        })
+        .collect()
+}
+
+/// How many ancestors a node has.
+fn depth(graph: &SceneGraph, n: usize) -> usize {
+    let mut d = 0;
+    let mut p = graph.nodes[n].parent;
+    while let Some(q) = p {
+        d += 1;
+        p = graph.nodes[q].parent;
+    }
+    d
+}
+
 /// The nodes of a graph's scenes that draw.
 pub fn mesh_nodes(graph: &SceneGraph) -> Vec<usize> {
     graph
@@ -49,14 +167,21 @@ impl Worst {
     /// transforms; with `other`, the actual side uses that graph's own box of the node, corner
     /// for corner (a tool that quantized the mesh into a new node transform draws the same
     /// vertices from other numbers).
+    ///
+    /// A difference within what f64 rounding of either position can make counts as none: a
+    /// few units in the last place of each position, or, where that is exceeded, of the sizes
+    /// of the terms that add up to it (`magnitudes` gives the transforms' entries as
+    /// magnitudes, [`played_magnitudes`], of the expected and the actual side; without it, the
+    /// world transforms' own entries are taken).
     pub fn compare(
         &mut self,
         (graph, other): (&SceneGraph, Option<&SceneGraph>),
         meshes: &[usize],
-        expected: &[DMat4],
-        actual: &[DMat4],
+        (expected, actual): (&[DMat4], &[DMat4]),
         t: f64,
+        magnitudes: Option<&Magnitudes>,
     ) {
+        let mut sizes: Option<(Vec<DMat4>, Vec<DMat4>)> = None;
         for &n in meshes {
             let Some(bx) = graph.nodes[n].mesh_box else {
                 continue;
@@ -65,6 +190,7 @@ impl Worst {
                 .and_then(|o| o.nodes.get(n))
                 .and_then(|x| x.mesh_box)
                 .unwrap_or(bx);
+            let rounding = term_rounding(depth(graph, n));
             for (c, d) in bx.corners().into_iter().zip(ox.corners()) {
                 let (x, y) = (
                     expected[n].transform_point3(c),
@@ -72,8 +198,28 @@ impl Worst {
                 );
                 // What f64 rounding cannot tell apart at positions this far from the origin
                 // (a few units in the last place of each) counts as no deviation.
-                let far = ROUNDING * (x.length() + y.length());
+                let mut far = ROUNDING * (x.length() + y.length());
                 let e = x.distance(y);
+                // At most what the terms' rounding can be at any time (their sizes bounded
+                // by the channels' largest values): beyond it, a deviation is one.
+                let possible = |rounding: f64| {
+                    magnitudes.is_none_or(|m| {
+                        let most = m.bounds.0[n] * norm_inf(c) + m.bounds.1[n] * norm_inf(d);
+                        e <= rounding * 2.0 * most
+                    })
+                };
+                if e > far && e.is_finite() && possible(rounding) {
+                    // Nor what it cannot tell apart of the terms that add up to them.
+                    let (ma, mb) = match magnitudes {
+                        Some(m) => {
+                            let s = sizes.get_or_insert_with(|| (m.exact)());
+                            (s.0[n], s.1[n])
+                        }
+                        None => (expected[n], actual[n]),
+                    };
+                    let terms = magnitude(&ma, c) + magnitude(&mb, d);
+                    far = far.max(rounding * terms);
+                }
                 let e = if e.is_finite() && far.is_finite() {
                     (e - far).max(0.0)
                 } else {
@@ -200,6 +346,34 @@ pub fn played_worlds(
     t: f64,
     player: Player,
 ) -> Vec<DMat4> {
+    graph.worlds(&played_locals(graph, channels, t, player), DMat4::IDENTITY)
+}
+
+/// [`played_worlds`] with every local transform's entries taken as their magnitudes: each
+/// world entry the sum of the sizes of the terms whose sum it is in [`played_worlds`] (what
+/// f64's rounding of it is relative to).
+pub fn played_magnitudes(
+    graph: &SceneGraph,
+    channels: &[Channel],
+    t: f64,
+    player: Player,
+) -> Vec<DMat4> {
+    let abs: Vec<DMat4> = played_locals(graph, channels, t, player)
+        .iter()
+        .map(|m| {
+            DMat4::from_cols(
+                m.x_axis.abs(),
+                m.y_axis.abs(),
+                m.z_axis.abs(),
+                m.w_axis.abs(),
+            )
+        })
+        .collect();
+    graph.worlds(&abs, DMat4::IDENTITY)
+}
+
+/// Local transforms of every node with the channels played at `t`.
+fn played_locals(graph: &SceneGraph, channels: &[Channel], t: f64, player: Player) -> Vec<DMat4> {
     let mut trs: Vec<(DVec3, DQuat, DVec3, Option<DMat4>)> = graph
         .nodes
         .iter()
@@ -218,9 +392,57 @@ pub fn played_worlds(
             ChannelValues::Weights(_) => {}
         }
     }
-    let locals: Vec<DMat4> = trs
-        .iter()
+    trs.iter()
         .map(|&(t, r, s, m)| m.unwrap_or_else(|| DMat4::from_scale_rotation_translation(s, r, t)))
-        .collect();
-    graph.worlds(&locals, DMat4::IDENTITY)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{forest, Aabb};
+    use glam::DVec4;
+
+    #[test]
+    fn rounding_of_terms_that_cancel_is_no_deviation_and_a_real_one_is() {
+        // One mesh node whose world transform adds a column of 1e30 to a translation of
+        // -1e30: at the corners with x = 1 the position is near the origin, its terms 1e30.
+        let mut graph = forest(&[None]);
+        graph.nodes[0].mesh_box = Some(Aabb {
+            min: DVec3::splat(-1.0),
+            max: DVec3::ONE,
+        });
+        let world = |shift: f64| {
+            DMat4::from_cols(
+                DVec4::new(1e30, 0.0, 0.0, 0.0),
+                DVec4::Y,
+                DVec4::Z,
+                DVec4::new(-1e30 + shift, 0.0, 0.0, 1.0),
+            )
+        };
+        let ulp = 1.4e14; // one unit in the last place of 1e30, nearly
+        let compare = |shift: f64| {
+            let mut w = Worst::default();
+            let (a, b) = ([world(0.0)], [world(shift)]);
+            w.compare((&graph, None), &[0], (&a, &b), 0.0, None);
+            w.0
+        };
+        // Rounding of the terms: the position's own few units in the last place (near the
+        // origin, a fraction of 1) would call it a deviation of 1.4e14.
+        assert_eq!(compare(ulp), 0.0);
+        // A deviation well above the terms' rounding (8e-16 of 2e30, some 2e15) is one.
+        let e = compare(1e20);
+        assert!(e > 0.99e20 && e <= 1e20, "{e:e}");
+        // Without cancelling terms nothing changes: 1 unit near 1 apart.
+        let unit = |shift: f64| DMat4::from_translation(DVec3::new(shift, 0.0, 0.0));
+        let mut w = Worst::default();
+        w.compare(
+            (&graph, None),
+            &[0],
+            (&[unit(0.0)], &[unit(1e-3)]),
+            0.0,
+            None,
+        );
+        assert!((w.0 - 1e-3).abs() < 1e-12, "{}", w.0);
+    }
 }

@@ -2114,10 +2114,17 @@ fn channels_holding_one_value_certify_zero_however_many_keys_hold_it() {
     //   and each round of settling chose the same keys made at another share for their
     //   planned bound, until the rounds ran out: beyond. Keys certified beyond the tolerance on
     //   their own now take that bound in every choice that wrote them.
+    // - In `fuzz_far_scale_rounding.glb` the spine's scale reaches 2.1e37 and the neck's
+    //   translation 1.5e37. The neck's rotation holds one value (certified 0, rightly), but
+    //   slerped over 2 keys instead of 24 it rounds 1 unit in the last place apart, which the
+    //   world transforms' entries of 1e32 made a sampled deviation of 7.2e16: verify --against
+    //   said FAILED at a certified 0. Where the terms of a position cancel, f64 rounding is
+    //   now measured against their sizes, not against the position's.
     for name in [
         "fuzz_far_child.glb",
         "fuzz_far_child_turn.glb",
         "fuzz_far_child_rounds.glb",
+        "fuzz_far_scale_rounding.glb",
     ] {
         let input = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("fuzz/seeds/reduce")
