@@ -373,6 +373,11 @@ impl SceneGraph {
         self.roots.iter().flat_map(|&r| self.subtree(r)).collect()
     }
 
+    /// The ancestors of node `i`, its parent first.
+    pub fn ancestors(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        std::iter::successors(self.nodes[i].parent, |&q| self.nodes[q].parent)
+    }
+
     /// Whether `a` is `b` or one of its ancestors.
     pub fn is_ancestor_or_self(&self, a: usize, b: usize) -> bool {
         let mut p = Some(b);

@@ -262,126 +262,106 @@ fn two_played_paths_are_bounded_too() {
     );
 }
 
+/// One LINEAR segment (slerp, lerp) between two fixed poses over `[t0, t1]`, the path's whole
+/// domain: as a [`PlayedPath`], and as written here from glTF's rules, held past its ends.
+#[derive(Clone, Copy)]
+struct Held {
+    t0: f64,
+    t1: f64,
+}
+
+impl Held {
+    const Q: [(f64, f64, f64, f64); 2] = [(1.0, 2.0, 0.5, 20.0), (0.0, 1.0, 1.0, 60.0)];
+    const P: [[f64; 3]; 2] = [[0.0, 1.0, 2.0], [0.5, 0.8, 2.1]];
+
+    fn ends() -> ((DQuat, DQuat), (DVec3, DVec3)) {
+        let q_of = |(x, y, z, deg): (f64, f64, f64, f64)| q(DVec3::new(x, y, z), deg);
+        let (q0, q1) = (q_of(Self::Q[0]), q_of(Self::Q[1]));
+        ((q0, q1), (DVec3::from(Self::P[0]), DVec3::from(Self::P[1])))
+    }
+
+    fn path(self) -> PlayedPath {
+        let ((q0, q1), (p0, p1)) = Self::ends();
+        let Held { t0, t1 } = self;
+        PlayedPath::new(
+            vec![(
+                t0,
+                TranslationSegment::Linear { t0, t1, p0, p1 },
+                RotationSegment::Slerp { t0, t1, q0, q1 },
+            )],
+            t1,
+        )
+    }
+
+    fn pose(self, t: f64) -> (DQuat, DVec3) {
+        let ((q0, q1), (p0, p1)) = Self::ends();
+        let u = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0);
+        (q0.slerp(q1, u), p0.lerp(p1, u))
+    }
+}
+
+/// The bound between `a` and `b` over `span` holds their deviation at 20,000 times, each
+/// played as written here, within 10% of it (and 1%).
+fn bounded_as_held(a: Held, b: Held, span: (f64, f64)) {
+    let c = certify(&a.path(), &b.path(), span.0, span.1, &points(), 0.0);
+    let mut worst = 0.0f64;
+    for j in 0..=20_000 {
+        let t = span.0 + (span.1 - span.0) * f64::from(j) / 20_000.0;
+        let ((ra, da), (rb, db)) = (a.pose(t), b.pose(t));
+        for y in points() {
+            worst = worst.max(((ra * y + da) - (rb * y + db)).length());
+        }
+    }
+    assert!(worst > 0.0);
+    assert!(
+        worst <= c.bound,
+        "dense {worst:e} above the bound {:e}",
+        c.bound
+    );
+    assert!(
+        c.bound <= TIGHT * worst * 1.01,
+        "bound {:e}, dense {worst:e}",
+        c.bound
+    );
+}
+
 #[test]
 fn a_path_that_stops_inside_the_interval_is_bounded_as_held_there() {
     // The input's last key at 1.0, a re-keyed segment to the same end pose at the f32 time
     // just after it (as a key time rounds): past 1.0 the input holds its end pose, as a glTF
     // player holds it, while its own state there still carries the end's rate. Checked
     // against a slerp written here, held past its ends, at dense times.
-    let (q0, q1) = (
-        q(DVec3::new(1.0, 2.0, 0.5), 20.0),
-        q(DVec3::new(0.0, 1.0, 1.0), 60.0),
-    );
-    let (p0, p1) = (DVec3::new(0.0, 1.0, 2.0), DVec3::new(0.5, 0.8, 2.1));
     let stop = 1.0;
     let late = stop + 1e-4;
-    let held_slerp = |t0: f64, t1: f64, t: f64| {
-        let u = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
-        (q0.slerp(q1, u), p0.lerp(p1, u))
-    };
-    let input = PlayedPath::new(
-        vec![(
-            0.0,
-            TranslationSegment::Linear {
-                t0: 0.0,
-                t1: stop,
-                p0,
-                p1,
-            },
-            RotationSegment::Slerp {
-                t0: 0.0,
-                t1: stop,
-                q0,
-                q1,
-            },
-        )],
-        stop,
-    );
-    let played = PlayedPath::new(
-        vec![(
-            0.0,
-            TranslationSegment::Linear {
-                t0: 0.0,
-                t1: late,
-                p0,
-                p1,
-            },
-            RotationSegment::Slerp {
-                t0: 0.0,
-                t1: late,
-                q0,
-                q1,
-            },
-        )],
-        late,
-    );
-    assert_eq!(input.domain(), (0.0, stop));
-    let span = (stop - 1e-3, late);
-    let c = certify(&input, &played, span.0, span.1, &points(), 0.0);
-    let mut worst = 0.0f64;
-    for j in 0..=20_000 {
-        let t = span.0 + (span.1 - span.0) * f64::from(j) / 20_000.0;
-        let ((ra, da), (rb, db)) = (held_slerp(0.0, stop, t), held_slerp(0.0, late, t));
-        for y in points() {
-            worst = worst.max(((ra * y + da) - (rb * y + db)).length());
-        }
-    }
-    assert!(worst > 0.0);
-    assert!(
-        worst <= c.bound,
-        "dense {worst:e} above the bound {:e}",
-        c.bound
-    );
-    assert!(
-        c.bound <= TIGHT * worst * 1.01,
-        "bound {:e}, dense {worst:e}",
-        c.bound
-    );
+    let input = Held { t0: 0.0, t1: stop };
+    assert_eq!(input.path().domain(), (0.0, stop));
+    let played = Held { t0: 0.0, t1: late };
+    bounded_as_held(input, played, (stop - 1e-3, late));
     // Past both ends, the two hold the same pose: nothing to bound.
-    let after = certify(&input, &played, late, late + 1.0, &points(), 0.0);
+    let after = certify(
+        &input.path(),
+        &played.path(),
+        late,
+        late + 1.0,
+        &points(),
+        0.0,
+    );
     assert!(after.bound <= 1e-12, "{after:?}");
     // And at the start: a played path from a key 1e-4 before the input's first, to the same
     // end, over an interval that begins before both (held at their first poses).
     let early = -1e-4;
-    let played = PlayedPath::new(
-        vec![(
-            early,
-            TranslationSegment::Linear {
-                t0: early,
-                t1: stop,
-                p0,
-                p1,
-            },
-            RotationSegment::Slerp {
-                t0: early,
-                t1: stop,
-                q0,
-                q1,
-            },
-        )],
-        stop,
+    let played = Held {
+        t0: early,
+        t1: stop,
+    };
+    bounded_as_held(input, played, (2.0 * early, 1e-3));
+    let before = certify(
+        &input.path(),
+        &played.path(),
+        3.0 * early,
+        2.0 * early,
+        &points(),
+        0.0,
     );
-    let span = (2.0 * early, 1e-3);
-    let c = certify(&input, &played, span.0, span.1, &points(), 0.0);
-    let mut worst = 0.0f64;
-    for j in 0..=20_000 {
-        let t = span.0 + (span.1 - span.0) * f64::from(j) / 20_000.0;
-        let ((ra, da), (rb, db)) = (held_slerp(0.0, stop, t), held_slerp(early, stop, t));
-        for y in points() {
-            worst = worst.max(((ra * y + da) - (rb * y + db)).length());
-        }
-    }
-    assert!(worst > 0.0);
-    assert!(
-        worst <= c.bound,
-        "dense {worst:e} above the bound {:e}",
-        c.bound
-    );
-    assert!(
-        c.bound <= TIGHT * worst * 1.01,
-        "bound {:e}, dense {worst:e}",
-        c.bound
-    );
-    let before = certify(&input, &played, 3.0 * early, 2.0 * early, &points(), 0.0);
     assert!(before.bound <= 1e-12, "{before:?}");
 }

@@ -31,12 +31,19 @@ fn resource_files(root: &Map<String, Value>, path: &Path) -> Vec<PathBuf> {
     let base = path.parent().unwrap_or(Path::new("."));
     ["buffers", "images"]
         .iter()
-        .filter_map(|k| root.get(*k).and_then(Value::as_array))
+        .flat_map(|k| external_uris(root, k))
+        .map(|u| base.join(percent_decode(u)))
+        .collect()
+}
+
+/// The URIs of `root[key]` (buffers or images) that name files outside the document.
+fn external_uris<'a>(root: &'a Map<String, Value>, key: &str) -> impl Iterator<Item = &'a str> {
+    root.get(key)
+        .and_then(Value::as_array)
+        .into_iter()
         .flatten()
         .filter_map(|v| v.get("uri").and_then(Value::as_str))
         .filter(|u| !u.starts_with("data:"))
-        .map(|u| base.join(percent_decode(u)))
-        .collect()
 }
 
 /// How many images a glTF or GLB file that loads refers to by a URI outside it (which a
@@ -56,15 +63,7 @@ pub(crate) fn external_images(file: &Path) -> usize {
     let Ok(Value::Object(root)) = serde_json::from_slice::<Value>(json) else {
         return 0;
     };
-    root.get("images")
-        .and_then(Value::as_array)
-        .map_or(0, |images| {
-            images
-                .iter()
-                .filter_map(|v| v.get("uri").and_then(Value::as_str))
-                .filter(|u| !u.starts_with("data:"))
-                .count()
-        })
+    external_uris(&root, "images").count()
 }
 
 /// Splits a GLB file into its JSON and BIN chunks, checking every length against the data.

@@ -113,27 +113,8 @@ pub fn term_bounds(graph: &SceneGraph, channels: &[Channel]) -> Vec<f64> {
         .map(|&(t, s, m)| m.unwrap_or(3.0 * s + 3.0 * t + 1.0))
         .collect();
     (0..graph.nodes.len())
-        .map(|n| {
-            let mut b = own[n];
-            let mut p = graph.nodes[n].parent;
-            while let Some(q) = p {
-                b *= own[q];
-                p = graph.nodes[q].parent;
-            }
-            b
-        })
+        .map(|n| own[n] * graph.ancestors(n).map(|q| own[q]).product::<f64>())
         .collect()
-}
-
-/// How many ancestors a node has.
-fn depth(graph: &SceneGraph, n: usize) -> usize {
-    let mut d = 0;
-    let mut p = graph.nodes[n].parent;
-    while let Some(q) = p {
-        d += 1;
-        p = graph.nodes[q].parent;
-    }
-    d
 }
 
 /// The nodes of a graph's scenes that draw.
@@ -190,7 +171,7 @@ impl Worst {
                 .and_then(|o| o.nodes.get(n))
                 .and_then(|x| x.mesh_box)
                 .unwrap_or(bx);
-            let rounding = term_rounding(depth(graph, n));
+            let rounding = term_rounding(graph.ancestors(n).count());
             for (c, d) in bx.corners().into_iter().zip(ox.corners()) {
                 let (x, y) = (
                     expected[n].transform_point3(c),

@@ -427,23 +427,43 @@ mod tests {
         }
     }
 
+    /// A xorshift generator: the tests' random forests and menus from a fixed seed.
+    struct Xorshift(u64);
+
+    impl Xorshift {
+        /// The next number, below `m`.
+        fn next(&mut self, m: u64) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0 % m
+        }
+    }
+
+    /// A random forest of 1 to `most` nodes, each but the first a root or the child of one
+    /// before it: its parents and its graph.
+    #[allow(clippy::cast_possible_truncation)]
+    fn random_forest(
+        most: u64,
+        next: &mut impl FnMut(u64) -> u64,
+    ) -> (Vec<Option<usize>>, SceneGraph) {
+        let n = 1 + next(most) as usize;
+        let parents: Vec<Option<usize>> = (0..n)
+            .map(|i| (i > 0 && next(4) > 0).then(|| next(i as u64) as usize))
+            .collect();
+        let graph = forest(&parents);
+        (parents, graph)
+    }
+
     #[test]
     #[allow(clippy::cast_possible_truncation)]
     fn the_allocation_saves_what_the_best_of_every_combination_saves() {
         // Random forests of up to 7 nodes and menus of up to 4 choices, from a fixed seed.
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut rng = Xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut next = |m: u64| rng.next(m);
         for _ in 0..300 {
-            let n = 1 + next(7) as usize;
-            let parents: Vec<Option<usize>> = (0..n)
-                .map(|i| (i > 0 && next(4) > 0).then(|| next(i as u64) as usize))
-                .collect();
-            let graph = forest(&parents);
+            let (parents, graph) = random_forest(7, &mut next);
+            let n = parents.len();
             let menus: Vec<Menu> = (0..n)
                 .map(|node| {
                     let mut choices = vec![choice(node, 0.0, 0)];
@@ -534,19 +554,11 @@ mod tests {
         // root-to-leaf chain is within, and no node kept was on chains all within. (The file
         // written is certified again: that a node's bound holds when the others change is the
         // certificate's, not this choice's.)
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut rng = Xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = |m: u64| rng.next(m);
         for _ in 0..300 {
-            let n = 1 + next(8) as usize;
-            let parents: Vec<Option<usize>> = (0..n)
-                .map(|i| (i > 0 && next(4) > 0).then(|| next(i as u64) as usize))
-                .collect();
-            let graph = forest(&parents);
+            let (parents, graph) = random_forest(8, &mut next);
+            let n = parents.len();
             let mut menus: Vec<Menu> = (0..n)
                 .map(|node| Menu {
                     node,
