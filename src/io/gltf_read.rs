@@ -610,6 +610,13 @@ fn check_ranges(doc: &Document, file: &Path) -> Result<(), InputError> {
         let elem = comp * width;
         let count = a.get("count").and_then(Value::as_u64).unwrap_or(0);
         let stride = v.get("byteStride").and_then(Value::as_u64).unwrap_or(elem);
+        if stride < elem {
+            // Elements that overlap: no reader takes them (the validator refuses the file).
+            return Err(err(format!(
+                "accessors[{i}]: its elements are {elem} bytes, but bufferViews[{view}].byteStride \
+                 is {stride}: they would overlap"
+            )));
+        }
         let off = a.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
         let len = v.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
         let need = if count == 0 {

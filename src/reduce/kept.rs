@@ -7,8 +7,10 @@ use crate::bake::keys::KeyError;
 
 pub use crate::io::ChannelPath as Path;
 
-/// Why channels stay (or are stored as they are).
+/// Why channels stay (or are stored as they are). New reasons may be added (so a `match` on
+/// it needs a wildcard arm outside this crate).
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum KeptReason {
     /// Morph weights are not re-keyed.
     MorphWeights,

@@ -54,7 +54,7 @@ fn every_bad_input_is_refused_with_its_place() {
         check(&args, &expect, dir.path());
         count += 1;
     }
-    assert_eq!(count, 35);
+    assert_eq!(count, 36);
 }
 
 #[test]

@@ -2275,14 +2275,17 @@ fn with_blender_s_player_rotation_keys_it_plays_too_far_off_are_re_keyed() {
 }
 
 #[test]
-fn a_vertex_view_whose_stride_is_shorter_than_its_elements_is_no_panic() {
+fn a_vertex_view_whose_stride_is_shorter_than_its_elements_is_refused() {
     // Found by fuzzing reduce: gltfpack's quantized teapot with a POSITION view's byteStride
-    // cut to 4 (its elements are 6 bytes), on which the gltf crate's reader panicked. Such
-    // positions are unreadable (the bound takes the declared bounds), never a panic.
+    // cut to 4 (its elements are 6 bytes), on which the gltf crate's reader panicked. Elements
+    // that overlap are no data any reader takes (the validator refuses the file): every
+    // command refuses it, naming the accessor and the view, and writes nothing.
     let d = dir("short-stride");
     let input =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad/short_stride_positions.glb");
     let out = d.join("out.glb");
+    let copy = d.join("copy.glb");
+    std::fs::copy(&input, &copy).unwrap();
     for args in [
         vec!["info".to_string(), input.display().to_string()],
         vec![
@@ -2291,14 +2294,24 @@ fn a_vertex_view_whose_stride_is_shorter_than_its_elements_is_no_panic() {
             "-o".into(),
             out.display().to_string(),
         ],
+        vec![
+            "verify".into(),
+            copy.display().to_string(),
+            "--against".into(),
+            input.display().to_string(),
+        ],
     ] {
         let o = bin().args(&args).output().unwrap();
         let e = String::from_utf8_lossy(&o.stderr);
-        assert!(matches!(o.status.code(), Some(0 | 2)), "{args:?}: {e}");
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
         assert!(!e.contains("panicked"), "{args:?}: {e}");
+        assert!(e.contains("short_stride_positions.glb"), "{args:?}: {e}");
+        assert!(
+            e.contains("accessors[5]") && e.contains("bufferViews[1].byteStride is 4"),
+            "{args:?}: {e}"
+        );
     }
-    let v = against(&out, &input);
-    assert_eq!(v["outcome"], "within", "{v}");
+    assert!(!out.exists());
 }
 
 /// A scene like bench/reduce.py's long input: `nodes` boxes under one still root, each with
