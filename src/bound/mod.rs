@@ -16,6 +16,7 @@
 //! slerp, nlerp and the normalized cubic Hermite). Intervals are halved until the bound is
 //! within 10% of the largest deviation sampled.
 
+pub(crate) mod chain;
 pub mod channels;
 mod exact;
 mod played;
@@ -200,6 +201,92 @@ pub fn certify_profile(
     (floor, tight): (f64, f64),
     decide: f64,
 ) -> (Certified, Profile) {
+    certify_frames(
+        &Rigid(a),
+        &Rigid(b),
+        (t0, t1),
+        points,
+        (floor, tight),
+        decide,
+    )
+}
+
+/// What the certificate samples of a motion of points: at each time the affine map
+/// `p -> M p + d` that places them and its rate `p -> N p + v`, with a bound on their
+/// accelerations over an interval. A [`RigidPath`] is one (`M` its rotation); so is a chain of
+/// a scene's nodes, each a rigid motion with a scale ([`chain::ChainPath`]).
+pub(crate) trait MovingFrame {
+    /// `(M, d, N, v)` at `t`; at a time where the motion is not smooth, `side` says which
+    /// limit.
+    fn frame(&self, t: f64, side: Side) -> Frame;
+    /// `(M, d)` at `t`: [`Self::frame`] without the rates.
+    fn placement(&self, t: f64, side: Side) -> (DMat3, DVec3);
+    /// As [`RigidPath::breaks`].
+    fn breaks(&self, a: f64, b: f64) -> Vec<f64>;
+    /// As [`RigidPath::domain`].
+    fn domain(&self) -> (f64, f64);
+    /// An upper bound on `|d^2/dt^2 (M(t) y + d(t))|` over `[a, b]`, an interval without
+    /// breaks.
+    fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64;
+    /// [`Self::accel_bound`] at each of `points`.
+    fn accel_bounds(&self, a: f64, b: f64, points: &[DVec3]) -> Vec<f64> {
+        points.iter().map(|&y| self.accel_bound(a, b, y)).collect()
+    }
+    /// How much farther than the motion a player may put points within `far` of the origin
+    /// on `[a, b]` (keys off unit norm), as a fraction of `far`.
+    fn norm_excess(&self, a: f64, b: f64, far: f64) -> f64;
+}
+
+/// An affine map of points and its rate: `p -> M p + d`, `p -> N p + v`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frame {
+    pub(crate) m: DMat3,
+    pub(crate) d: DVec3,
+    pub(crate) n: DMat3,
+    pub(crate) v: DVec3,
+}
+
+/// A rigid path as a moving frame: `M = R`, `N = [w]x R`.
+struct Rigid<'a>(&'a dyn RigidPath);
+
+impl MovingFrame for Rigid<'_> {
+    fn frame(&self, t: f64, side: Side) -> Frame {
+        let x = self.0.state(t, side);
+        let m = DMat3::from_quat(x.rotation);
+        Frame {
+            m,
+            d: x.translation,
+            n: cross_matrix(x.angular_velocity) * m,
+            v: x.velocity,
+        }
+    }
+    fn placement(&self, t: f64, side: Side) -> (DMat3, DVec3) {
+        let (r, d) = self.0.pose(t, side);
+        (DMat3::from_quat(r), d)
+    }
+    fn breaks(&self, a: f64, b: f64) -> Vec<f64> {
+        self.0.breaks(a, b)
+    }
+    fn domain(&self) -> (f64, f64) {
+        self.0.domain()
+    }
+    fn accel_bound(&self, a: f64, b: f64, y: DVec3) -> f64 {
+        self.0.accel_bound(a, b, y)
+    }
+    fn norm_excess(&self, a: f64, b: f64, _far: f64) -> f64 {
+        self.0.norm_excess(a, b)
+    }
+}
+
+/// [`certify_profile`] of two moving frames.
+pub(crate) fn certify_frames(
+    a: &dyn MovingFrame,
+    b: &dyn MovingFrame,
+    (t0, t1): (f64, f64),
+    points: &[DVec3],
+    (floor, tight): (f64, f64),
+    decide: f64,
+) -> (Certified, Profile) {
     let mut cuts = a.breaks(t0, t1);
     cuts.extend(b.breaks(t0, t1));
     // Where either path stops, it is not smooth: it holds its end pose from there on.
@@ -253,8 +340,8 @@ pub fn certify_profile(
 /// The largest deviation between `a` and `b` at `points`, sampled at `seeds + 1` times over
 /// `[s, e]`, an interval where both are smooth.
 fn seed_max(
-    a: &dyn RigidPath,
-    b: &dyn RigidPath,
+    a: &dyn MovingFrame,
+    b: &dyn MovingFrame,
     (s, e): (f64, f64),
     seeds: usize,
     points: &[DVec3],
@@ -264,9 +351,9 @@ fn seed_max(
     for i in 0..=seeds {
         let t = s + (e - s) * i as f64 / seeds as f64;
         let side = if i == 0 { Side::After } else { Side::Before };
-        let ((ra, da), (rb, db)) = (along_a.pose(a, t, side), along_b.pose(b, t, side));
-        // The deviation of `p` is `(R_a - R_b) p + (d_a - d_b)`.
-        let (m, d) = (DMat3::from_quat(ra) - DMat3::from_quat(rb), da - db);
+        let ((ma, da), (mb, db)) = (along_a.pose(a, t, side), along_b.pose(b, t, side));
+        // The deviation of `p` is `(M_a - M_b) p + (d_a - d_b)`.
+        let (m, d) = (ma - mb, da - db);
         for &p in points {
             seen = seen.max(nan_to_inf((m * p + d).length()));
         }
@@ -284,8 +371,8 @@ const MAX_HALVINGS: u32 = 10;
 /// The bound over `[s, e]`, halved until it is tight enough; each interval it ends on joins
 /// `profile` with its bound, in order.
 fn refine(
-    a: &dyn RigidPath,
-    b: &dyn RigidPath,
+    a: &dyn MovingFrame,
+    b: &dyn MovingFrame,
     (s, e): (f64, f64),
     points: &[DVec3],
     (floor, tight, decide): (f64, f64, f64),
@@ -295,23 +382,24 @@ fn refine(
     // A path held still over the whole interval (past an end of its domain) accelerates
     // nowhere in it.
     let along = (Along::of(a, (s, e)), Along::of(b, (s, e)));
-    let accel_of = |p: &dyn RigidPath, held: bool, y: DVec3| {
+    let accel_of = |p: &dyn MovingFrame, held: bool| {
         if held {
-            0.0
+            vec![0.0; points.len()]
         } else {
-            p.accel_bound(s, e, y)
+            p.accel_bounds(s, e, points)
         }
     };
-    let accel: Vec<f64> = points
-        .iter()
-        .map(|&y| nan_to_inf(accel_of(a, along.0.is_held(), y) + accel_of(b, along.1.is_held(), y)))
-        .collect();
+    let (aa, ab) = (
+        accel_of(a, along.0.is_held()),
+        accel_of(b, along.1.is_held()),
+    );
+    let accel: Vec<f64> = aa.iter().zip(&ab).map(|(x, y)| nan_to_inf(x + y)).collect();
     let mut c = sampled_bound(a, b, (s, e), along, points, &accel, SAMPLES);
     *seen = seen.max(c.sampled);
     // Keys off unit norm: the same on any sub-interval, added to each once refined (the
     // samples do not see it, so refinement decides against what it leaves of `decide`).
-    let excess = a.norm_excess(s, e) + b.norm_excess(s, e);
     let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
+    let excess = a.norm_excess(s, e, far) + b.norm_excess(s, e, far);
     let excess = if excess > 0.0 { excess * far } else { 0.0 };
     let room = decide - excess;
     // Undecided: the bound beyond what `decide` leaves, every sample within it.
@@ -343,20 +431,20 @@ fn refine(
 #[derive(Clone, Copy)]
 enum Along {
     Moving,
-    Held(RigidState),
+    Held(Frame),
 }
 
 impl Along {
     /// How `path` plays over `[s, e]`: held past the end of its domain at or before `s`, or
-    /// before its start at or after `e` (the end's pose, as the path reaches it from inside,
-    /// with no velocity: the path's own state there may still carry the end's rate).
-    fn of(path: &dyn RigidPath, (s, e): (f64, f64)) -> Along {
+    /// before its start at or after `e` (the end's placement, as the path reaches it from
+    /// inside, with no rate: the path's own rate there may still carry the end's).
+    fn of(path: &dyn MovingFrame, (s, e): (f64, f64)) -> Along {
         let (d0, d1) = path.domain();
         let held = |end: f64, inward: Side| {
-            Along::Held(RigidState {
-                angular_velocity: DVec3::ZERO,
-                velocity: DVec3::ZERO,
-                ..path.state(end, inward)
+            Along::Held(Frame {
+                n: DMat3::ZERO,
+                v: DVec3::ZERO,
+                ..path.frame(end, inward)
             })
         };
         if s >= d1 {
@@ -372,19 +460,19 @@ impl Along {
         matches!(self, Along::Held(_))
     }
 
-    /// The state at `t` on `side`.
-    fn state(self, path: &dyn RigidPath, t: f64, side: Side) -> RigidState {
+    /// The frame at `t` on `side`.
+    fn frame(self, path: &dyn MovingFrame, t: f64, side: Side) -> Frame {
         match self {
-            Along::Moving => path.state(t, side),
-            Along::Held(state) => state,
+            Along::Moving => path.frame(t, side),
+            Along::Held(frame) => frame,
         }
     }
 
-    /// The pose at `t` on `side`.
-    fn pose(self, path: &dyn RigidPath, t: f64, side: Side) -> (DQuat, DVec3) {
+    /// The placement at `t` on `side`.
+    fn pose(self, path: &dyn MovingFrame, t: f64, side: Side) -> (DMat3, DVec3) {
         match self {
-            Along::Moving => path.pose(t, side),
-            Along::Held(state) => (state.rotation, state.translation),
+            Along::Moving => path.placement(t, side),
+            Along::Held(frame) => (frame.m, frame.d),
         }
     }
 }
@@ -399,8 +487,8 @@ fn cross_matrix(w: DVec3) -> DMat3 {
 }
 
 fn sampled_bound(
-    a: &dyn RigidPath,
-    b: &dyn RigidPath,
+    a: &dyn MovingFrame,
+    b: &dyn MovingFrame,
     (s, e): (f64, f64),
     (along_a, along_b): (Along, Along),
     points: &[DVec3],
@@ -419,14 +507,13 @@ fn sampled_bound(
     for i in 0..=n {
         let t = if i == n { e } else { s + h * i as f64 };
         let side = if i == 0 { Side::After } else { Side::Before };
-        let (x, y) = (along_a.state(a, t, side), along_b.state(b, t, side));
-        // The deviation of `p` is `M p + d`, its rate `N p + v`, with `M = R_x - R_y`,
-        // `N = [w_x]x R_x - [w_y]x R_y` (what [`RigidState::point`] and
+        let (x, y) = (along_a.frame(a, t, side), along_b.frame(b, t, side));
+        // The deviation of `p` is `M p + d`, its rate `N p + v`, with `M = M_x - M_y`,
+        // `N = N_x - N_y` (for rigid paths `N = [w]x R`, what [`RigidState::point`] and
         // [`RigidState::point_velocity`] give, once per sample rather than per point).
-        let (rx, ry) = (DMat3::from_quat(x.rotation), DMat3::from_quat(y.rotation));
-        let m = rx - ry;
-        let n_rate = cross_matrix(x.angular_velocity) * rx - cross_matrix(y.angular_velocity) * ry;
-        let (d, v) = (x.translation - y.translation, x.velocity - y.velocity);
+        let m = x.m - y.m;
+        let n_rate = x.n - y.n;
+        let (d, v) = (x.d - y.d, x.v - y.v);
         for (k, &p) in points.iter().enumerate() {
             let err = nan_to_inf((m * p + d).length());
             let vel = nan_to_inf((n_rate * p + v).length());

@@ -147,6 +147,63 @@ impl TranslationSegment {
     }
 }
 
+/// Per component, bounds over `[a, b]` of a segment's values, first and second derivatives
+/// (per second), as magnitudes: what a chain of nodes needs of a translation or a scale
+/// ([`super::chain`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct ComponentBounds {
+    pub(crate) value: DVec3,
+    pub(crate) rate: DVec3,
+    pub(crate) accel: DVec3,
+}
+
+impl TranslationSegment {
+    /// [`ComponentBounds`] over `[a, b]`, inside the segment's piece.
+    fn component_bounds(&self, a: f64, b: f64) -> ComponentBounds {
+        let most = |v: &[DVec3]| v.iter().fold(DVec3::ZERO, |m, x| m.max(x.abs()));
+        match *self {
+            TranslationSegment::Constant(p) => ComponentBounds {
+                value: p.abs(),
+                ..ComponentBounds::default()
+            },
+            TranslationSegment::Linear { t0, t1, p0, p1 } => ComponentBounds {
+                value: p0.abs().max(p1.abs()),
+                rate: ((p1 - p0) / (t1 - t0)).abs(),
+                accel: DVec3::ZERO,
+            },
+            TranslationSegment::Cubic { t0, t1, controls } => {
+                let (ua, ub) = (param(t0, t1, a), param(t0, t1, b));
+                let r = restrict(&controls, ua, ub);
+                let d1 = bernstein::hodograph(&r);
+                let d2 = bernstein::hodograph(&d1);
+                let dt = b - a;
+                if dt <= 0.0 {
+                    return ComponentBounds {
+                        value: most(&r),
+                        ..ComponentBounds::default()
+                    };
+                }
+                ComponentBounds {
+                    value: most(&r),
+                    rate: most(&d1) / dt,
+                    accel: most(&d2) / (dt * dt),
+                }
+            }
+        }
+    }
+}
+
+/// Bounds over `[a, b]`, an interval inside one piece, of a played path's parts, for a chain
+/// of such paths ([`super::chain`]): the rotation's `|R'|` and `|R''|` as operator norms (the
+/// angular velocity's length, and `2 (|q''| + |q'|^2)`, [`PlayedPath::accel_bound`]'s), and the
+/// translation's components.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PieceBounds {
+    pub(crate) turn_rate: f64,
+    pub(crate) turn_accel: f64,
+    pub(crate) translation: ComponentBounds,
+}
+
 /// The short-arc, normalized pair.
 fn short_arc(q0: DQuat, q1: DQuat) -> (DQuat, DQuat) {
     let (a, b) = (q0.normalize(), q1.normalize());
@@ -418,6 +475,26 @@ impl PlayedPath {
 
     fn piece(&self, t: f64, side: Side) -> &Piece {
         &self.pieces[self.index(t, side)]
+    }
+
+    /// The rotation a piece over `[a, b]` holds, as written (not normalized), where it holds one.
+    pub(crate) fn held_rotation(&self, a: f64, b: f64) -> Option<DQuat> {
+        match self.piece(0.5 * (a + b), Side::After).2 {
+            RotationSegment::Constant(q) => Some(q),
+            _ => None,
+        }
+    }
+
+    /// [`PieceBounds`] over `[a, b]`, an interval without breaks.
+    pub(crate) fn piece_bounds(&self, a: f64, b: f64) -> PieceBounds {
+        let k = self.index(0.5 * (a + b), Side::After);
+        let (_, tr, rot) = &self.pieces[k];
+        let (q1, q2) = rot.derivative_bounds(self.arcs[k].as_ref(), a, b);
+        PieceBounds {
+            turn_rate: 2.0 * q1,
+            turn_accel: 2.0 * (q2 + q1 * q1),
+            translation: tr.component_bounds(a, b),
+        }
     }
 }
 
