@@ -24,6 +24,7 @@ use super::playback::{
     played_magnitudes, played_worlds, sample_times, term_bounds, Magnitudes, Worst,
 };
 use super::scale_gap::gap;
+use super::world::world_bound;
 use crate::bake::Player;
 use crate::bound::channels::{alike, channel_path, LinearRotation, Sampling};
 use crate::bound::{certify_profile, Profile};
@@ -39,8 +40,10 @@ const FLOOR: f64 = 1e-3;
 /// The certified bound between two plays of one animation.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PairBound {
-    /// The largest sum along a chain of the nodes' bounds at one time, in scene units (at
-    /// most the sum of their largest bounds, `nodes`).
+    /// The certified bound of the whole animation, in scene units: the largest sum along a
+    /// chain of the nodes' bounds at one time (at most the sum of their largest bounds,
+    /// `nodes`), or where smaller, the largest bound of a drawn node's world positions along
+    /// its chain ([`super::world`]).
     pub total: f64,
     /// Near when the largest sum along a chain is.
     pub time: f64,
@@ -64,11 +67,29 @@ pub fn certify_pair(
     let floor = FLOOR * tolerance;
     let none = |_: usize| f64::INFINITY;
     let first = certified(graph, (a, b), player, (floor, TIGHT), &none);
-    if first.total <= tolerance {
-        return first;
+    // Along chains of nodes that play differently, the world positions bounded as such
+    // (errors added as vectors): the total is the smaller of the two bounds.
+    let ranges = ranges(graph, &[a, b]);
+    let world = world_bound(
+        graph,
+        (a, b),
+        player,
+        (floor, tolerance),
+        span(a, b),
+        (&ranges, &first.nodes),
+    );
+    let least = |mut p: PairBound| {
+        if let Some((w, time)) = world.filter(|w| w.0 < p.total) {
+            p.total = w;
+            p.time = time;
+        }
+        p
+    };
+    if first.total <= tolerance || world.is_some_and(|w| w.0 <= tolerance) {
+        return least(first);
     }
     let room = |n: usize| tolerance - chain_others(graph, &first.nodes, n);
-    certified(graph, (a, b), player, (floor, CLOSE), &room)
+    least(certified(graph, (a, b), player, (floor, CLOSE), &room))
 }
 
 /// The nodes whose translation, rotation or scale either play animates.

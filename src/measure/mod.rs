@@ -9,6 +9,7 @@ pub mod compare;
 pub mod geometry;
 pub mod playback;
 pub mod scale_gap;
+pub mod world;
 
 pub use compare::{certify_pair, sample_pair, PairBound};
 pub use geometry::scene_tolerance;
