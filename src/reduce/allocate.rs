@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::channels::NodeChannels;
 use super::kept::{Kept, KeptReason, Path};
-use super::node::{rekey_node, NodeJob, Rekeyed};
+use super::node::{rekey_node, rounded_rotation, NodeJob, Rekeyed};
 use super::write::Data;
 use super::ReduceOptions;
 use crate::bake::Rotations;
@@ -40,11 +40,11 @@ pub(super) struct Choice {
 }
 
 impl Choice {
-    fn saved(&self) -> usize {
+    pub(super) fn saved(&self) -> usize {
         self.rekeyed.as_ref().map_or(0, |r| r.saved)
     }
 
-    fn forced(&self) -> bool {
+    pub(super) fn forced(&self) -> bool {
         self.rekeyed.as_ref().is_some_and(|r| r.forced)
     }
 }
@@ -237,6 +237,35 @@ pub(super) fn menus(
         // A share that gains nothing: smaller ones gain nothing either.
         if c.saved() > 0 || c.forced() {
             m.choices.push(c);
+        }
+    }
+    // With 16-bit rotations, a node on a chain of several moving nodes is offered its own keys
+    // with the rotation rounded too: its per-node bound, at the farthest points it moves,
+    // rarely fits a share of the chain, but the certificate along chains may allow it
+    // ([`super::polish`] tries it).
+    let rounded: Vec<(usize, Choice)> = rekey
+        .par_iter()
+        .enumerate()
+        .filter(|&(i, _)| short && depth[i] > 1)
+        .filter_map(|(i, &node)| {
+            let ch = per[node].as_ref().expect("re-keyed nodes have channels");
+            let mut kept = Vec::new();
+            let r = rounded_rotation(job, (node, ch), tolerance, &mut kept)?;
+            let error = r.report.certified_error;
+            Some((
+                i,
+                Choice {
+                    rekeyed: Some(r),
+                    kept,
+                    error,
+                    share: tolerance,
+                },
+            ))
+        })
+        .collect();
+    for (i, c) in rounded {
+        if !menus[i].choices.is_empty() && c.saved() > 0 {
+            menus[i].choices.push(c);
         }
     }
     menus

@@ -31,6 +31,9 @@ pub enum KeptReason {
     /// Its new keys were certified on chains beyond the tolerance in every round of settling:
     /// its own keys, which certify 0, were written instead.
     Settled,
+    /// The node's rotation alone was rounded to 16 bits (its own keys), the rest of its channels
+    /// kept: what the certificate along its chains allows.
+    BesideRounded,
     /// Rotation keys off unit length: played as stored, they move points farther than new keys
     /// could follow.
     OffUnit {
@@ -92,6 +95,7 @@ impl Kept {
                 | KeptReason::OtherTookTolerance(_)
                 | KeptReason::Allocated
                 | KeptReason::Settled
+                | KeptReason::BesideRounded
                 | KeptReason::OffUnit { .. }
         )
     }
@@ -144,6 +148,11 @@ impl std::fmt::Display for Kept {
                 f,
                 "{node}.{paths} (its own keys kept, exactly: its new keys were certified on \
                  chains beyond the tolerance in every round of settling)"
+            ),
+            KeptReason::BesideRounded => write!(
+                f,
+                "{node}.{paths} (its own keys kept, exactly: the node's rotation alone is its own \
+                 keys rounded to 16 bits, which the certificate along its chains allows)"
             ),
             KeptReason::OffUnit { excess, tolerance } => write!(
                 f,

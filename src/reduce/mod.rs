@@ -23,6 +23,7 @@ mod channels;
 pub mod kept;
 mod node;
 mod plan;
+mod polish;
 pub mod scale;
 pub mod still;
 mod write;
@@ -641,6 +642,7 @@ fn planned_run(
         })
     };
     let run = inflated(|planned| plan(opts, planned), tolerance)?;
+    let run = polished(doc, (view, graph), run, tolerance, opts)?;
     if opts.interpolation != Interpolation::Cubic {
         return Ok(run);
     }
@@ -649,6 +651,7 @@ fn planned_run(
         ..opts.clone()
     };
     let other = inflated(|planned| plan(&linear, planned), tolerance)?;
+    let other = polished(doc, (view, graph), other, tolerance, &linear)?;
     let size = |r: &Run| (file_size(&r.out), r.bytes());
     let (a, b) = (size(&run), size(&other));
     Ok(
@@ -658,6 +661,53 @@ fn planned_run(
             run
         },
     )
+}
+
+/// `run` with the choices [`polish::polish`] finds within `tolerance` on the file as written,
+/// where that makes it smaller.
+fn polished(
+    doc: &Document,
+    (view, graph): (&GltfView, &SceneGraph),
+    run: Run,
+    tolerance: f64,
+    opts: &ReduceOptions,
+) -> Result<Run, ReduceError> {
+    if run.certified() > tolerance {
+        return Ok(run);
+    }
+    let Run {
+        mut plans,
+        out,
+        reports,
+    } = run;
+    let before: Vec<(Vec<usize>, bool)> =
+        plans.iter().map(|p| (p.chosen.clone(), p.left)).collect();
+    if polish::polish(doc, (view, graph), &mut plans, tolerance, opts)? {
+        let (new_out, new_reports) =
+            settled(doc, (view, graph), &mut plans, (tolerance, tolerance), opts)?;
+        let better = Run {
+            plans,
+            out: new_out,
+            reports: new_reports,
+        };
+        if better.certified() <= tolerance
+            && better.bytes() < reports.iter().map(|r| r.bytes_after).sum()
+            && file_size(&better.out) <= file_size(&out)
+        {
+            return Ok(better);
+        }
+        // Not smaller as a whole after all: the plans as they were, with their file.
+        plans = better.plans;
+        for (p, (chosen, left)) in plans.iter_mut().zip(before) {
+            p.chosen = chosen;
+            p.left = left;
+        }
+    }
+    Ok(Run {
+        plans,
+        out,
+        reports,
+    })
 }
 
 /// Where CUBICSPLINE keys were asked for and the file has none but LINEAR ones, why.

@@ -693,6 +693,58 @@ fn take_still_and_scale(n: &Node, taken: &mut Taken, kept: &mut Vec<Kept>) {
     }
 }
 
+impl<'a> Node<'a> {
+    /// Node `node` of `job` with its channels `ch`, re-keyed within `share` of the tolerance
+    /// (in scene units).
+    fn new(job: NodeJob<'a>, (node, ch): (usize, &'a NodeChannels), share: f64) -> Node<'a> {
+        let graph = job.graph;
+        let stretch = geometry::stretch(graph, node, job.animated);
+        Node {
+            job,
+            node,
+            ch,
+            label: graph.label(node),
+            corners: geometry::measured_corners(graph, node, job.animated),
+            rotation_points: geometry::rotation_points(graph, node, job.animated),
+            reach_unscaled: geometry::unscaled_reach(graph, node, job.animated),
+            stretch,
+            tolerance: share / stretch.max(1e-300),
+        }
+    }
+}
+
+/// One node's own keys with its LINEAR rotation's rounded to 16 bits ([`requantized`]) and its
+/// still channels taken as [`rekey_node`] takes them within `share`, every other channel kept
+/// as it is; `None` where that does not gain (or there is no such rotation). The per-node
+/// bound of the rounding, taken at the farthest points the node moves, is no share of a long
+/// chain: the certificate along chains, which adds the nodes' errors as vectors, is what may
+/// allow it ([`crate::measure::world`]).
+pub(super) fn rounded_rotation(
+    job: NodeJob,
+    (node, ch): (usize, &NodeChannels),
+    share: f64,
+    kept: &mut Vec<Kept>,
+) -> Option<Rekeyed> {
+    let n = Node::new(job, (node, ch), share);
+    let mut taken = Taken::default();
+    take_still_and_scale(&n, &mut taken, kept);
+    if taken.paths.contains(&Path::Rotation) {
+        return None;
+    }
+    let g = requantized(&n, f64::INFINITY)?;
+    if !taken.offer(g, &n) {
+        return None;
+    }
+    let rest: Vec<Path> = [Path::Translation, Path::Scale]
+        .into_iter()
+        .filter(|&p| ch.channel(p).is_some() && !taken.paths.contains(&p))
+        .collect();
+    if !rest.is_empty() {
+        kept.push(n.kept(&rest, KeptReason::BesideRounded));
+    }
+    taken.rekeyed(&n)
+}
+
 /// Re-keys one node within `share` of the tolerance (in scene units): returns its new keys,
 /// `None` when no group of its channels would gain (the input's own keys are then kept: they
 /// play exactly as they do). What stays goes into `kept` with the reason.
@@ -702,19 +754,7 @@ pub(super) fn rekey_node(
     share: f64,
     kept: &mut Vec<Kept>,
 ) -> Option<Rekeyed> {
-    let graph = job.graph;
-    let stretch = geometry::stretch(graph, node, job.animated);
-    let n = Node {
-        job,
-        node,
-        ch,
-        label: graph.label(node),
-        corners: geometry::measured_corners(graph, node, job.animated),
-        rotation_points: geometry::rotation_points(graph, node, job.animated),
-        reach_unscaled: geometry::unscaled_reach(graph, node, job.animated),
-        stretch,
-        tolerance: share / stretch.max(1e-300),
-    };
+    let n = Node::new(job, (node, ch), share);
     let mut taken = Taken::default();
     take_still_and_scale(&n, &mut taken, kept);
     let mut moving: Vec<Path> = [Path::Translation, Path::Rotation]

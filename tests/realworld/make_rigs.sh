@@ -6,7 +6,10 @@
 #   walk24_gltfpack.glb          gltfpack's default output of walk24.glb (quantized mesh, keys
 #                                resampled, 16-bit rotations, shared key times);
 #   walk24_gltf_transform.glb    `gltf-transform copy` of walk24.glb (every animation accessor
-#                                packed into one buffer view).
+#                                packed into one buffer view);
+#   walk24_gltfpack_af0.glb,     `gltfpack -af 0 -noq -kn -km` of walk24.glb and walk60.glb (every
+#   walk60_gltfpack_af0.glb      key kept, 16-bit rotations, shared key times): the bytes that
+#                                `reduce --rotations short` is measured against.
 # tests/suite/rigs.rs derives the rest (rotations with 3 decimals, int8 and int16 rotations) following
 # the glTF specification. Expects `npm ci` to have run in tests/realworld.
 #
@@ -26,4 +29,7 @@ done
 rm -f "$out/.blender_rig.log"
 "$bin/gltfpack" -i "$out/walk24.glb" -o "$out/walk24_gltfpack.glb" >/dev/null
 "$bin/gltf-transform" copy "$out/walk24.glb" "$out/walk24_gltf_transform.glb" >/dev/null
+for fps in 24 60; do
+  "$bin/gltfpack" -i "$out/walk$fps.glb" -o "$out/walk${fps}_gltfpack_af0.glb" -af 0 -noq -kn -km >/dev/null
+done
 ls -l "$out"

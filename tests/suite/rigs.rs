@@ -324,6 +324,51 @@ fn deep_rigs_other_tools_wrote_are_smaller_certified_and_compact() {
     }
 }
 
+/// The bytes of animation data a GLB holds, read here from its JSON: every accessor that an
+/// animation sampler reads (input or output), each once, at its element size times its count.
+fn sampler_bytes(path: &Path) -> usize {
+    let (j, _) = glb_parts(path);
+    let mut read: Vec<usize> = j["animations"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .flat_map(|a| a["samplers"].as_array().cloned().unwrap_or_default())
+        .flat_map(|s| [at(&s, "input"), at(&s, "output")])
+        .collect();
+    read.sort_unstable();
+    read.dedup();
+    read.iter()
+        .map(|&i| {
+            let a = &j["accessors"][i];
+            element(a) * at(a, "count")
+        })
+        .sum()
+}
+
+#[test]
+#[ignore = "heavy (about 15 s): `cargo test -- --ignored` runs it, as CI does"]
+fn sixteen_bit_rotations_of_the_rigs_are_no_more_bytes_than_gltfpack_s() {
+    // gltfpack -af 0 -noq -kn -km keeps every key, stores rotations in 16 bits and shares one
+    // times accessor per set of times (verify --against does not prove it within the
+    // tolerance on these rigs); reduce --rotations short, certified within it, writes at most
+    // its bytes of animation data (issue #24), as counted by one reader here from both files.
+    let d = temp_dir("rigs", "gltfpack");
+    for (walk, packed) in [
+        ("walk24.glb", "walk24_gltfpack_af0.glb"),
+        ("walk60.glb", "walk60_gltfpack_af0.glb"),
+    ] {
+        let (input, theirs) = (rigs().join(walk), rigs().join(packed));
+        let out = d.join(walk);
+        let (r, _) = checked_reduce(&input, &out, &["--rotations", "short"]);
+        let (ours, gltfpack) = (sampler_bytes(&out), sampler_bytes(&theirs));
+        assert_eq!(ours as u64, animation_bytes(&r), "{walk}: {r}");
+        assert!(
+            ours <= gltfpack,
+            "{walk}: {ours} bytes against gltfpack's {gltfpack}"
+        );
+    }
+}
+
 #[test]
 fn a_copy_of_every_rig_certifies_zero() {
     let d = temp_dir("rigs", "copies");
