@@ -30,9 +30,9 @@ use crate::scene::max_stretch;
 
 /// One node of a chain.
 pub(crate) enum Link {
-    /// A node no channel moves: its local matrix, and the fraction of a point's distance that
-    /// a player may put it elsewhere where its rotation is written off unit length
-    /// ([`super::slerp_excess`] of it; 0 for a matrix).
+    /// A node no channel moves: its local matrix, and the fraction of a point's distance (in
+    /// the node's frame) that a player may put it elsewhere where its rotation is written off
+    /// unit length ([`super::slerp_excess`] of it times its largest scale; 0 for a matrix).
     Fixed(DMat4, f64),
     /// A node played: its translation and rotation, and its scale.
     Moving { path: PlayedPath, scale: Scale },
@@ -67,7 +67,8 @@ fn cross_matrix(w: DVec3) -> DMat3 {
 }
 
 /// Bounds over an interval of a link's `|L|`, `|L'|`, `|L''|`, `|t|`, `|t'|`, `|t''|`, and the
-/// fraction of `|S y|` its keys' norm may move a point by.
+/// fraction of `|y|` (the point in its frame) its rotation's norm may move the point by: of
+/// `|S y|`, times the largest scale.
 struct LinkBounds {
     n: [f64; 3],
     t: [f64; 3],
@@ -142,11 +143,12 @@ impl Link {
                     n: [s0, w * s0 + s1, q * s0 + 2.0 * w * s1 + s2],
                     t: [t.value.length(), t.rate.length(), t.accel.length()],
                     // A rotation held off unit length is drawn as written, too.
-                    excess: path.norm_excess(a, b)
-                        + path.held_rotation(a, b).map_or(0.0, |q| {
-                            let q = glam::DVec4::from(q);
-                            slerp_excess(q, q)
-                        }),
+                    excess: s0
+                        * (path.norm_excess(a, b)
+                            + path.held_rotation(a, b).map_or(0.0, |q| {
+                                let q = glam::DVec4::from(q);
+                                slerp_excess(q, q)
+                            })),
                 }
             }
         }
@@ -167,7 +169,8 @@ impl Link {
 }
 
 impl ChainPath {
-    /// The chain of `links`, root first, at least one of them moving.
+    /// The chain of `links`, root first, at least one of them moving, all played over one span
+    /// (their domains are intersected: a link that stopped early would hold the whole chain).
     pub(crate) fn new(links: Vec<Link>) -> ChainPath {
         let domain = links
             .iter()
@@ -246,8 +249,9 @@ impl MovingFrame for ChainPath {
     fn norm_excess(&self, a: f64, b: f64, far: f64) -> f64 {
         let (mut r, mut e) = (far, 0.0);
         for link in self.links.iter().rev() {
+            // The player's matrix stretches by up to `|L|` and the excess more.
             let LinkBounds { n, t, excess } = link.bounds(a, b);
-            e = n[0] * e + excess * n[0] * r;
+            e = (n[0] + excess) * e + excess * r;
             r = n[0] * r + t[0];
         }
         if e == 0.0 {
@@ -443,7 +447,10 @@ mod tests {
             let i = piece.min(cuts.len() - 2);
             let (a, b) = (cuts[i], cuts[i + 1]);
             let bound = c.accel_bound(a, b, y);
-            let h = 1e-4 * (b - a);
+            // A second difference over a step far below the interval's rounding is noise: the
+            // breaks of two nodes can be a hair apart.
+            prop_assume!(b - a > 1e-3);
+            let h = 1e-5;
             let t = a + (b - a) * u;
             let at = |t: f64| world(&keys, &fixed, span, t).transform_point3(y);
             let second = (at(t + h) - 2.0 * at(t) + at(t - h)) / (h * h);

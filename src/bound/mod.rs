@@ -400,7 +400,13 @@ fn refine(
     // samples do not see it, so refinement decides against what it leaves of `decide`).
     let far = points.iter().map(|p| p.length()).fold(0.0, f64::max);
     let excess = a.norm_excess(s, e, far) + b.norm_excess(s, e, far);
-    let excess = if excess > 0.0 { excess * far } else { 0.0 };
+    let excess = if excess.is_nan() {
+        f64::INFINITY
+    } else if excess > 0.0 {
+        excess * far
+    } else {
+        0.0
+    };
     let room = decide - excess;
     // Undecided: the bound beyond what `decide` leaves, every sample within it.
     let undecided = c.bound > room && *seen <= room;

@@ -68,7 +68,9 @@ fn chain(
             if !animated[k] {
                 let local = graph.nodes[k].local;
                 let excess = match local {
-                    Local::Trs { r, .. } => slerp_excess(DVec4::from(r), DVec4::from(r)),
+                    Local::Trs { r, s, .. } => {
+                        slerp_excess(DVec4::from(r), DVec4::from(r)) * s.abs().max_element()
+                    }
                     Local::Matrix(_) => 0.0,
                 };
                 return Link::Fixed(local.matrix(), excess);
@@ -159,8 +161,15 @@ pub fn world_bound(
     // and the rest are refined only while above the largest so far.
     let own = |k: usize| nodes.iter().find(|x| x.0 == k).map_or(0.0, |x| x.1);
     let sum = |m: usize| on_chain(m).filter(|&k| differs[k]).map(own).sum::<f64>();
-    let mut order: Vec<(f64, (usize, [DVec3; 8]))> =
-        measured.into_iter().map(|x| (sum(x.0), x)).collect();
+    // (A node measured at the unit box around its origin lies in no content its chain's own
+    // bounds were measured at: it is never skipped.)
+    let mut order: Vec<(f64, (usize, [DVec3; 8]))> = measured
+        .into_iter()
+        .map(|x| {
+            let drawn = graph.nodes[x.0].mesh_box.is_some();
+            (if drawn { sum(x.0) } else { f64::INFINITY }, x)
+        })
+        .collect();
     order.sort_by(|x, y| y.0.total_cmp(&x.0));
     let mut worst = (0.0f64, span.0);
     for run in order.chunks(2) {

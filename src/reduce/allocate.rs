@@ -60,8 +60,10 @@ pub(super) struct Menu {
 
 impl Menu {
     /// Choice `c`, written, certified `bound`: its error becomes that where it is larger.
-    /// Keys certified beyond `tolerance` on their own can be in no file within it (a chain's
-    /// total is at least each of its nodes' bounds), and a node's certificate is of its keys
+    /// Keys certified beyond `tolerance` on their own are taken to be in no file within it (a
+    /// chain's total added up is at least each of its nodes' bounds; the bound of the world
+    /// positions along chains can be less, so this only ever keeps such keys out of the plans
+    /// made again, which settle files beyond the tolerance), and a node's certificate is of its keys
     /// (and, through the corners it is measured at, of what moves below it): every choice that
     /// wrote the same keys (made at another share) takes the bound too, now and once made
     /// again ([`Menu::carry`]), so that the allocation made again does not pick them for a

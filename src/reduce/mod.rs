@@ -162,7 +162,7 @@ pub enum ReduceError {
 /// let names: Vec<_> = nodes.iter().map(|n| n.name.as_deref().unwrap()).collect();
 /// assert_eq!(names, ["Head", "Neck", "Spine"]);
 /// assert!(nodes.iter().all(|n| n.keys_after < n.keys_before));
-/// assert!(nodes.iter().all(|n| n.certified_error <= report.tolerance));
+/// assert!(nodes.iter().all(|n| n.max_error <= n.certified_error));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -178,7 +178,10 @@ pub struct NodeReport {
     /// The largest deviation at the certified bound's samples, of the file as written against
     /// the input (plus its scale's gap), in scene units: at most `certified_error`.
     pub max_error: f64,
-    /// The certified bound, in scene units.
+    /// The certified bound, in scene units: what the node's change alone moves any point below
+    /// it by. Where the animation's bound is that of the world positions along chains, a node's
+    /// own can exceed it (measured at the farthest points the node moves, its errors pointing
+    /// every way at once).
     pub certified_error: f64,
 }
 
@@ -214,7 +217,8 @@ pub struct AnimationReport {
     pub bytes_after: usize,
     /// The largest sampled deviation of any vertex, in scene units.
     pub max_error: f64,
-    /// The certified bound on any vertex at any time (added along chains), in scene units.
+    /// The certified bound on any vertex at any time, in scene units: the nodes' bounds added
+    /// along chains, or where smaller, the bound of the world positions along them.
     pub certified_error: f64,
     /// The nodes re-keyed.
     pub nodes: Vec<NodeReport>,

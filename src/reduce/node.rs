@@ -731,13 +731,16 @@ pub(super) fn rounded_rotation(
     if taken.paths.contains(&Path::Rotation) {
         return None;
     }
-    let g = requantized(&n, f64::INFINITY)?;
+    // Certified within 4 times the node's tolerance at most (a share of a long chain it need
+    // not fit), refined to a quarter of that.
+    let g = requantized(&n, 4.0 * n.tolerance)?;
     if !taken.offer(g, &n) {
         return None;
     }
+    let said = |p: Path| kept.iter().any(|k| k.paths.contains(&p));
     let rest: Vec<Path> = [Path::Translation, Path::Scale]
         .into_iter()
-        .filter(|&p| ch.channel(p).is_some() && !taken.paths.contains(&p))
+        .filter(|&p| ch.channel(p).is_some() && !taken.paths.contains(&p) && !said(p))
         .collect();
     if !rest.is_empty() {
         kept.push(n.kept(&rest, KeptReason::BesideRounded));

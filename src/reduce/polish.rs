@@ -7,7 +7,7 @@
 //! cannot fit are within all the same: 16-bit rotations of the nodes near the root, above all
 //! (issue #24).
 
-use super::{write_plans, AnimationPlan, ReduceError, ReduceOptions};
+use super::{write, write_plans, AnimationPlan, ReduceError, ReduceOptions};
 use crate::io::{Document, GltfView};
 use crate::measure::certify_pair;
 use crate::scene::SceneGraph;
@@ -17,8 +17,8 @@ const TRIES: usize = 8;
 
 /// Tries, animation by animation, the menus' choices that save more bytes than those taken
 /// (the most bytes per unit of the bound they add first), keeping each whose file certifies
-/// within `tolerance`; only where some re-keyed node is below another (a chain the allocation
-/// shared). Returns whether any choice changed.
+/// within `tolerance` with fewer bytes of the animation's data; only where some re-keyed node
+/// is below another (a chain the allocation shared). Returns whether any choice changed.
 pub(super) fn polish(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
@@ -45,6 +45,10 @@ pub(super) fn polish(
             }
         }
         candidates.sort_by(|x, y| y.2.total_cmp(&x.2));
+        // The animation's bytes as written now: a try is kept only where they drop.
+        let Some(mut bytes) = within(doc, (view, graph), plans, a, (f64::INFINITY, opts))? else {
+            continue;
+        };
         for &(i, k, _) in candidates.iter().take(TRIES) {
             let before = plans[a].chosen[i];
             // A node whose choice changed since this list was made is tried no more.
@@ -52,10 +56,12 @@ pub(super) fn polish(
                 continue;
             }
             plans[a].chosen[i] = k;
-            if within(doc, (view, graph), plans, a, (tolerance, opts))? {
-                changed = true;
-            } else {
-                plans[a].chosen[i] = before;
+            match within(doc, (view, graph), plans, a, (tolerance, opts))? {
+                Some(b) if b < bytes => {
+                    bytes = b;
+                    changed = true;
+                }
+                _ => plans[a].chosen[i] = before,
             }
         }
     }
@@ -71,18 +77,23 @@ fn chained(graph: &SceneGraph, p: &AnimationPlan) -> bool {
     })
 }
 
-/// Whether animation `a` of the plans, written, certifies within `tolerance`.
+/// The bytes of animation `a` of the plans, written, where it certifies within `tolerance`
+/// (an infinite one: not certified).
 fn within(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
     plans: &[AnimationPlan],
     a: usize,
     (tolerance, opts): (f64, &ReduceOptions),
-) -> Result<bool, ReduceError> {
+) -> Result<Option<usize>, ReduceError> {
     let (out, _) = write_plans(doc.clone(), view, plans);
-    let out_view = GltfView::new(&out).map_err(|e| ReduceError::Written(e.to_string()))?;
     let p = &plans[a];
+    let (_, bytes) = write::sampler_totals(&out, p.index);
+    if tolerance.is_infinite() {
+        return Ok(Some(bytes));
+    }
+    let out_view = GltfView::new(&out).map_err(|e| ReduceError::Written(e.to_string()))?;
     let b = crate::measure::channels::read(&out_view, &out.bin, p.index, &mut Vec::new())?;
     let bound = certify_pair(graph, (&p.input, &b), opts.player, tolerance);
-    Ok(bound.total <= tolerance)
+    Ok((bound.total <= tolerance).then_some(bytes))
 }
