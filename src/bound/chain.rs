@@ -28,6 +28,13 @@ use super::{slerp_excess, Frame, MovingFrame, PlayedPath, RigidPath};
 use crate::motion::Side;
 use crate::scene::max_stretch;
 
+/// How often an interval of a chain is halved at most. Its intervals lie between the breaks of
+/// every node on it, and its acceleration bound adds both plays' whole accelerations: where two
+/// plays deviate far less than they move, halving on toward the samples would go on and on
+/// (a fuzzed rig took 4 times as long as with the per-node bounds alone), for a bound that the
+/// per-node one, already far below the tolerance there, does not need.
+const CHAIN_HALVINGS: u32 = 4;
+
 /// One node of a chain.
 pub(crate) enum Link {
     /// A node no channel moves: its local matrix, and the fraction of a point's distance (in
@@ -244,6 +251,10 @@ impl MovingFrame for ChainPath {
                 acc
             })
             .collect()
+    }
+
+    fn halvings(&self) -> u32 {
+        CHAIN_HALVINGS
     }
 
     fn norm_excess(&self, a: f64, b: f64, far: f64) -> f64 {

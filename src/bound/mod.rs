@@ -235,6 +235,11 @@ pub(crate) trait MovingFrame {
     /// How much farther than the motion a player may put points within `far` of the origin
     /// on `[a, b]` (keys off unit norm), as a fraction of `far`.
     fn norm_excess(&self, a: f64, b: f64, far: f64) -> f64;
+    /// How often an interval between breaks is halved at most (of two motions compared, the
+    /// fewer).
+    fn halvings(&self) -> u32 {
+        MAX_HALVINGS
+    }
 }
 
 /// An affine map of points and its rate: `p -> M p + d`, `p -> N p + v`.
@@ -330,7 +335,7 @@ pub(crate) fn certify_frames(
             (w[0], w[1]),
             points,
             (floor, tight, decide),
-            MAX_HALVINGS,
+            a.halvings().min(b.halvings()),
             (&mut seen, &mut profile),
         ));
     }
