@@ -24,7 +24,7 @@
 
 use glam::{DMat3, DMat4, DVec3};
 
-use super::{slerp_excess, Frame, MovingFrame, PlayedPath, RigidPath};
+use super::{cross_matrix, slerp_excess, Frame, MovingFrame, PlayedPath, RigidPath};
 use crate::motion::Side;
 use crate::scene::max_stretch;
 
@@ -62,15 +62,6 @@ pub(crate) struct ChainPath {
 /// `m` times the diagonal matrix of `s`.
 fn scaled(m: DMat3, s: DVec3) -> DMat3 {
     DMat3::from_cols(m.x_axis * s.x, m.y_axis * s.y, m.z_axis * s.z)
-}
-
-/// The matrix of `w x`.
-fn cross_matrix(w: DVec3) -> DMat3 {
-    DMat3::from_cols(
-        DVec3::new(0.0, w.z, -w.y),
-        DVec3::new(-w.z, 0.0, w.x),
-        DVec3::new(w.y, -w.x, 0.0),
-    )
 }
 
 /// Bounds over an interval of a link's `|L|`, `|L'|`, `|L''|`, `|t|`, `|t'|`, `|t''|`, and the

@@ -489,7 +489,7 @@ impl Along {
 }
 
 /// The matrix of `w x`.
-fn cross_matrix(w: DVec3) -> DMat3 {
+pub(crate) fn cross_matrix(w: DVec3) -> DMat3 {
     DMat3::from_cols(
         DVec3::new(0.0, w.z, -w.y),
         DVec3::new(-w.z, 0.0, w.x),

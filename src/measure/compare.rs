@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use super::channels::{linear_rotation, ranges, rest, rest_scale, scale_track, tracks, Channel};
 use super::geometry::{
     chain_others, chain_total_over_time, measured_corners, rotation_points, stretch,
-    unscaled_reach, NodeProfile,
+    unscaled_reach, Animated, NodeProfile,
 };
 use super::playback::{
     played_magnitudes, played_worlds, sample_times, term_bounds, Magnitudes, Worst,
@@ -66,16 +66,17 @@ pub fn certify_pair(
 ) -> PairBound {
     let floor = FLOOR * tolerance;
     let none = |_: usize| f64::INFINITY;
-    let first = certified(graph, (a, b), player, (floor, TIGHT), &none);
+    let (ranges, span) = (ranges(graph, &[a, b]), span(a, b));
+    let known = (&ranges[..], span);
+    let first = certified(graph, (a, b), player, (floor, TIGHT), &none, known);
     // Along chains of nodes that play differently, the world positions bounded as such
     // (errors added as vectors): the total is the smaller of the two bounds.
-    let ranges = ranges(graph, &[a, b]);
     let world = world_bound(
         graph,
         (a, b),
         player,
         (floor, tolerance),
-        span(a, b),
+        span,
         (&ranges, &first.nodes),
     );
     let least = |mut p: PairBound| {
@@ -89,11 +90,18 @@ pub fn certify_pair(
         return least(first);
     }
     let room = |n: usize| tolerance - chain_others(graph, &first.nodes, n);
-    least(certified(graph, (a, b), player, (floor, CLOSE), &room))
+    least(certified(
+        graph,
+        (a, b),
+        player,
+        (floor, CLOSE),
+        &room,
+        known,
+    ))
 }
 
 /// The nodes whose translation, rotation or scale either play animates.
-fn animated_nodes(graph: &SceneGraph, a: &[Channel], b: &[Channel]) -> Vec<usize> {
+pub(super) fn animated_nodes(graph: &SceneGraph, a: &[Channel], b: &[Channel]) -> Vec<usize> {
     let nodes: BTreeSet<usize> = a
         .iter()
         .chain(b)
@@ -102,6 +110,26 @@ fn animated_nodes(graph: &SceneGraph, a: &[Channel], b: &[Channel]) -> Vec<usize
         .filter(|&n| n < graph.nodes.len())
         .collect();
     nodes.into_iter().collect()
+}
+
+/// Whether node `n`'s translation, and its rotation, play alike in `a` (by the glTF rules) and
+/// `b` (as `player` plays it): the same channel, or one value held at every time by both (a
+/// channel absent holds the node's rest). LINEAR rotations play alike only under one player.
+pub(super) fn plays_alike(
+    graph: &SceneGraph,
+    (a, b): (&[Channel], &[Channel]),
+    n: usize,
+    player: Player,
+) -> (bool, bool) {
+    let (ta, ra) = tracks(a, n);
+    let (tb, rb) = tracks(b, n);
+    let rest = rest(graph, n);
+    let rotation_alike =
+        player == Player::Gltf || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
+    (
+        alike(ta.as_ref(), tb.as_ref(), rest.0),
+        rotation_alike && alike(ra.as_ref(), rb.as_ref(), rest.1),
+    )
 }
 
 /// The first and last key time of either play.
@@ -119,16 +147,16 @@ fn span(a: &[Channel], b: &[Channel]) -> (f64, f64) {
     (start, end)
 }
 
-/// [`certify_pair`]'s pass at one closeness.
+/// [`certify_pair`]'s pass at one closeness, with the animated ranges and the span of both
+/// plays (`known`).
 fn certified(
     graph: &SceneGraph,
     (a, b): (&[Channel], &[Channel]),
     player: Player,
     (floor, tight): (f64, f64),
     room: &(dyn Fn(usize) -> f64 + Sync),
+    (animated, (start, end)): (&[Animated], (f64, f64)),
 ) -> PairBound {
-    let animated = ranges(graph, &[a, b]);
-    let (start, end) = span(a, b);
     // Each node's bound on its own and over time, on all cores.
     let bounds: Vec<(usize, f64, f64, Profile, f64)> = animated_nodes(graph, a, b)
         .par_iter()
@@ -137,18 +165,15 @@ fn certified(
             let (tb, rb) = tracks(b, n);
             // Channels that play alike cancel: left out of both paths.
             let rest = rest(graph, n);
-            let same_t = alike(ta.as_ref(), tb.as_ref(), rest.0);
-            let rotation_alike = player == Player::Gltf
-                || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
-            let same_r = rotation_alike && alike(ra.as_ref(), rb.as_ref(), rest.1);
+            let (same_t, same_r) = plays_alike(graph, (a, b), n, player);
             // A point p below the node moves by its scale's change times |p| as well.
-            let reach = unscaled_reach(graph, n, &animated);
+            let reach = unscaled_reach(graph, n, animated);
             let scale = gap(
                 scale_track(a, n).as_ref(),
                 scale_track(b, n).as_ref(),
                 rest_scale(graph, n),
             ) * reach;
-            let stretch = stretch(graph, n, &animated);
+            let stretch = stretch(graph, n, animated);
             if same_t && same_r {
                 let v = scale * stretch;
                 return (n, v, start, vec![(start, end, v)], v);
@@ -178,9 +203,9 @@ fn certified(
             );
             // A rotation alone (the translations alike) is measured where it is tighter.
             let corners = if same_t {
-                rotation_points(graph, n, &animated)
+                rotation_points(graph, n, animated)
             } else {
-                measured_corners(graph, n, &animated)
+                measured_corners(graph, n, animated)
             };
             // What `room` leaves the node's own bound.
             let decide = room(n) / stretch - scale;

@@ -16,10 +16,11 @@ use glam::{DVec3, DVec4};
 use rayon::prelude::*;
 
 use super::channels::{linear_rotation, rest, rest_scale, scale_track, tracks, Channel};
+use super::compare::animated_nodes;
 use super::geometry::{content_of, Animated};
 use crate::bake::Player;
 use crate::bound::chain::{ChainPath, Link, Scale};
-use crate::bound::channels::{alike, channel_path, LinearRotation, Sampling};
+use crate::bound::channels::{alike, channel_path, LinearRotation};
 use crate::bound::{certify_frames, slerp_excess, TIGHT};
 use crate::io::{ChannelValues, SamplerInterpolation};
 use crate::scene::{Aabb, Local, SceneGraph};
@@ -36,14 +37,9 @@ fn plays_alike(
     n: usize,
     player: Player,
 ) -> bool {
-    let (ta, ra) = tracks(a, n);
-    let (tb, rb) = tracks(b, n);
-    let rest = rest(graph, n);
-    let rotation_alike =
-        player == Player::Gltf || ra.as_ref().is_none_or(|r| r.sampling != Sampling::Linear);
-    alike(ta.as_ref(), tb.as_ref(), rest.0)
-        && rotation_alike
-        && alike(ra.as_ref(), rb.as_ref(), rest.1)
+    let (same_t, same_r) = super::compare::plays_alike(graph, (a, b), n, player);
+    same_t
+        && same_r
         && alike(
             scale_track(a, n).as_ref(),
             scale_track(b, n).as_ref(),
@@ -113,8 +109,8 @@ pub fn world_bound(
         return None;
     }
     let mut animated = vec![false; graph.nodes.len()];
-    for c in all() {
-        *animated.get_mut(c.node)? = true;
+    for n in animated_nodes(graph, a, b) {
+        animated[n] = true;
     }
     let differs: Vec<bool> = (0..graph.nodes.len())
         .map(|n| animated[n] && !plays_alike(graph, (a, b), n, player))

@@ -686,7 +686,8 @@ fn polished(
     } = run;
     let before: Vec<(Vec<usize>, bool)> =
         plans.iter().map(|p| (p.chosen.clone(), p.left)).collect();
-    if polish::polish(doc, (view, graph), &mut plans, tolerance, opts)? {
+    let bytes: Vec<usize> = reports.iter().map(|r| r.bytes_after).collect();
+    if polish::polish(doc, (view, graph), (&mut plans, &bytes), tolerance, opts)? {
         let (new_out, new_reports) =
             settled(doc, (view, graph), &mut plans, (tolerance, tolerance), opts)?;
         let better = Run {

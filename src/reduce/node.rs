@@ -711,6 +711,20 @@ impl<'a> Node<'a> {
             tolerance: share / stretch.max(1e-300),
         }
     }
+
+    /// [`Node::new`] with its still channels and scale taken ([`take_still_and_scale`]), as
+    /// every re-keying of a node starts.
+    fn with_still(
+        job: NodeJob<'a>,
+        (node, ch): (usize, &'a NodeChannels),
+        share: f64,
+        kept: &mut Vec<Kept>,
+    ) -> (Node<'a>, Taken) {
+        let n = Node::new(job, (node, ch), share);
+        let mut taken = Taken::default();
+        take_still_and_scale(&n, &mut taken, kept);
+        (n, taken)
+    }
 }
 
 /// One node's own keys with its LINEAR rotation's rounded to 16 bits ([`requantized`]) and its
@@ -725,9 +739,7 @@ pub(super) fn rounded_rotation(
     share: f64,
     kept: &mut Vec<Kept>,
 ) -> Option<Rekeyed> {
-    let n = Node::new(job, (node, ch), share);
-    let mut taken = Taken::default();
-    take_still_and_scale(&n, &mut taken, kept);
+    let (n, mut taken) = Node::with_still(job, (node, ch), share, kept);
     if taken.paths.contains(&Path::Rotation) {
         return None;
     }
@@ -757,9 +769,7 @@ pub(super) fn rekey_node(
     share: f64,
     kept: &mut Vec<Kept>,
 ) -> Option<Rekeyed> {
-    let n = Node::new(job, (node, ch), share);
-    let mut taken = Taken::default();
-    take_still_and_scale(&n, &mut taken, kept);
+    let (n, mut taken) = Node::with_still(job, (node, ch), share, kept);
     let mut moving: Vec<Path> = [Path::Translation, Path::Rotation]
         .into_iter()
         .filter(|&p| {

@@ -17,17 +17,20 @@ const TRIES: usize = 8;
 
 /// Tries, animation by animation, the menus' choices that save more bytes than those taken
 /// (the most bytes per unit of the bound they add first), keeping each whose file certifies
-/// within `tolerance` with fewer bytes of the animation's data; only where some re-keyed node
-/// is below another (a chain the allocation shared). Returns whether any choice changed.
+/// within `tolerance` with fewer bytes of the animation's data than it has now (`bytes`, per
+/// plan); only where some re-keyed node is below another (a chain the allocation shared).
+/// Returns whether any choice changed.
 pub(super) fn polish(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
-    plans: &mut [AnimationPlan],
+    (plans, bytes): (&mut [AnimationPlan], &[usize]),
     tolerance: f64,
     opts: &ReduceOptions,
 ) -> Result<bool, ReduceError> {
     let mut changed = false;
     for a in 0..plans.len() {
+        // The animation's bytes as written now: a try is kept only where they drop.
+        let mut bytes = bytes[a];
         if plans[a].left || !chained(graph, &plans[a]) {
             continue;
         }
@@ -45,10 +48,6 @@ pub(super) fn polish(
             }
         }
         candidates.sort_by(|x, y| y.2.total_cmp(&x.2));
-        // The animation's bytes as written now: a try is kept only where they drop.
-        let Some(mut bytes) = within(doc, (view, graph), plans, a, (f64::INFINITY, opts))? else {
-            continue;
-        };
         for &(i, k, _) in candidates.iter().take(TRIES) {
             let before = plans[a].chosen[i];
             // A node whose choice changed since this list was made is tried no more.
@@ -77,8 +76,7 @@ fn chained(graph: &SceneGraph, p: &AnimationPlan) -> bool {
     })
 }
 
-/// The bytes of animation `a` of the plans, written, where it certifies within `tolerance`
-/// (an infinite one: not certified).
+/// The bytes of animation `a` of the plans, written, where it certifies within `tolerance`.
 fn within(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
@@ -89,9 +87,6 @@ fn within(
     let (out, _) = write_plans(doc.clone(), view, plans);
     let p = &plans[a];
     let (_, bytes) = write::sampler_totals(&out, p.index);
-    if tolerance.is_infinite() {
-        return Ok(Some(bytes));
-    }
     let out_view = GltfView::new(&out).map_err(|e| ReduceError::Written(e.to_string()))?;
     let b = crate::measure::channels::read(&out_view, &out.bin, p.index, &mut Vec::new())?;
     let bound = certify_pair(graph, (&p.input, &b), opts.player, tolerance);
