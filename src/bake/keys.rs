@@ -181,6 +181,10 @@ pub struct KeyJob<'a> {
     /// best of the 16 roundings ([`short_rotation`]): on some keys (a bone's, small turns off
     /// the identity) the bound over a whole placement is the smaller for it.
     pub nearest: bool,
+    /// LINEAR keys for a reference with candidates: placed off the curve over continuous time
+    /// as well as at the candidates, straddled, and the fewer taken ([`place_keys`]). The
+    /// off-curve placement samples every trial segment densely: most of a placement's time.
+    pub off_curve: bool,
 }
 
 /// Placed keys and their error.
@@ -681,6 +685,9 @@ fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
         return plain_at_candidates(r, job);
     }
     let on = straddled_at_candidates(r, job);
+    if !job.off_curve {
+        return on;
+    }
     // Off the curve, only where it has fewer keys.
     let fewer = capped_below(job, on.as_ref().ok());
     let (_, end) = r.domain;

@@ -456,6 +456,7 @@ fn keys_for(
         rotations: opts.rotations,
         most: MAX_KEYS,
         nearest: false,
+        off_curve: true,
         writes_translation: true,
     };
     match opts.dense_fps {

@@ -408,6 +408,7 @@ mod tests {
             most: MAX_KEYS,
             writes_translation: true,
             nearest: false,
+            off_curve: true,
         };
         let placed = place_keys(&r, &job, &[]).map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert!(placed.certified_error <= TOLERANCE);

@@ -37,6 +37,21 @@ pub(super) struct Choice {
     pub(super) error: f64,
     /// The share of the tolerance it was placed within (0 for the own keys).
     pub(super) share: f64,
+    /// How its keys were placed.
+    pub(super) placed: Placed,
+}
+
+/// How a choice's keys were placed: where at the input's key times, its share can be placed
+/// again off the curve ([`super::off_curve`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Placed {
+    /// Its own keys kept, or its own keys' rotation rounded to 16 bits.
+    Own,
+    /// LINEAR keys at the input's key times, straddled (CUBICSPLINE keys there too); `floats`:
+    /// with float rotations where 16-bit ones were asked.
+    AtKeys { floats: bool },
+    /// LINEAR keys off the curve as well, the fewer taken; `floats` as for `AtKeys`.
+    OffCurve { floats: bool },
 }
 
 impl Choice {
@@ -219,7 +234,7 @@ pub(super) fn menus(
         .par_iter()
         .map(|&(i, node, share, float)| {
             let j = if float { float_job } else { job };
-            (i, choice_at(j, node, per, share))
+            (i, choice_at(j, node, per, share, float))
         })
         .collect();
     let mut menus: Vec<Menu> = rekey
@@ -261,6 +276,7 @@ pub(super) fn menus(
                     kept,
                     error,
                     share: tolerance,
+                    placed: Placed::Own,
                 },
             ))
         })
@@ -273,12 +289,14 @@ pub(super) fn menus(
     menus
 }
 
-/// Node `node` re-keyed within `share` of the tolerance (in scene units).
+/// Node `node` re-keyed within `share` of the tolerance (in scene units); `floats`: `job`
+/// stores float rotations where the animation's options ask for 16-bit ones.
 pub(super) fn choice_at(
     job: NodeJob,
     node: usize,
     per: &[Option<NodeChannels>],
     share: f64,
+    floats: bool,
 ) -> Choice {
     let ch = per[node].as_ref().expect("re-keyed nodes have channels");
     let mut kept = Vec::new();
@@ -289,6 +307,11 @@ pub(super) fn choice_at(
         kept,
         error,
         share,
+        placed: if job.off_curve {
+            Placed::OffCurve { floats }
+        } else {
+            Placed::AtKeys { floats }
+        },
     }
 }
 
@@ -310,6 +333,7 @@ fn keep_choice(job: NodeJob, node: usize, per: &[Option<NodeChannels>], first: &
         kept,
         error: 0.0,
         share: 0.0,
+        placed: Placed::Own,
     }
 }
 
@@ -421,6 +445,7 @@ mod tests {
             kept: Vec::new(),
             error,
             share: error,
+            placed: Placed::AtKeys { floats: false },
         }
     }
 

@@ -22,6 +22,7 @@ mod allocate;
 mod channels;
 pub mod kept;
 mod node;
+mod off_curve;
 mod plan;
 mod polish;
 pub mod scale;
@@ -376,6 +377,18 @@ fn plan_animation(
     };
     plan.menus = menus(plan.job((view, graph), opts), &rekey, &plan.per, tolerance);
     plan.chosen = allocate(graph, &plan.menus, tolerance);
+    // The shares taken, placed again with LINEAR keys off the curve as well.
+    let mut menus = std::mem::take(&mut plan.menus);
+    let mut chosen = std::mem::take(&mut plan.chosen);
+    let job = plan.job((view, graph), opts);
+    for _ in 0..off_curve::ROUNDS {
+        if !off_curve::add_choices(job, &plan.per, (&mut menus, &chosen)) {
+            break;
+        }
+        chosen = allocate(graph, &menus, tolerance);
+    }
+    plan.menus = menus;
+    plan.chosen = chosen;
     Ok(plan)
 }
 
@@ -394,6 +407,7 @@ impl AnimationPlan {
             animated: &self.animated,
             opts,
             animation: self.index,
+            off_curve: false,
         }
     }
 
@@ -876,10 +890,15 @@ fn tighter(
             Some((i, m.node, share))
         })
         .collect();
-    let (job, per) = (p.job((view, graph), opts), &p.per);
+    // Off the curve as well: these are the shares the file is settled at.
+    let job = node::NodeJob {
+        off_curve: true,
+        ..p.job((view, graph), opts)
+    };
+    let per = &p.per;
     let tried: Vec<(usize, allocate::Choice)> = todo
         .par_iter()
-        .map(|&(i, node, share)| (i, allocate::choice_at(job, node, per, share)))
+        .map(|&(i, node, share)| (i, allocate::choice_at(job, node, per, share, false)))
         .collect();
     let mut any = false;
     for (i, c) in tried {

@@ -42,6 +42,9 @@ pub(super) struct NodeJob<'a> {
     pub(super) rests: &'a [Option<Rest>],
     /// Per accessor, whether it is the only one that reads its buffer view.
     pub(super) own_view: &'a [bool],
+    /// Whether LINEAR keys are placed off the curve as well ([`KeyJob::off_curve`]): only for
+    /// the shares the allocation took ([`super::off_curve`]).
+    pub(super) off_curve: bool,
 }
 
 /// One node's re-keying: the job, the node, its share of the tolerance and what it moves.
@@ -359,6 +362,7 @@ fn place(
             rotations,
             most,
             nearest: false,
+            off_curve: n.job.off_curve,
             writes_translation: paths.contains(&Path::Translation),
         };
         match place_keys(r, &key_job, &[]) {
@@ -484,6 +488,7 @@ pub(super) fn requantized(n: &Node, tolerance: f64) -> Option<Group> {
         rotations: Rotations::Short,
         most: times.len(),
         nearest: false,
+        off_curve: false,
         writes_translation: false,
     };
     let keys = keys_at_closer(&r, &key_job, times);

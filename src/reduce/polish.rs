@@ -7,7 +7,7 @@
 //! cannot fit are within all the same: 16-bit rotations of the nodes near the root, above all
 //! (issue #24).
 
-use super::{write, write_plans, AnimationPlan, ReduceError, ReduceOptions};
+use super::{off_curve, write, write_plans, AnimationPlan, ReduceError, ReduceOptions};
 use crate::io::{Document, GltfView};
 use crate::measure::certify_pair;
 use crate::scene::SceneGraph;
@@ -54,6 +54,21 @@ pub(super) fn polish(
             if plans[a].menus[i].choices[k].saved() <= plans[a].menus[i].choices[before].saved() {
                 continue;
             }
+            // Its share placed off the curve as well, where that saves more.
+            let p = &plans[a];
+            let off =
+                off_curve::again(p.job((view, graph), opts), &p.per, &p.menus[i], k).filter(|c| {
+                    let x = &p.menus[i].choices[k];
+                    c.saved() > x.saved() && c.forced() == x.forced()
+                });
+            let k = match off {
+                Some(c) => {
+                    let m = &mut plans[a].menus[i];
+                    m.choices.push(c);
+                    m.choices.len() - 1
+                }
+                None => k,
+            };
             plans[a].chosen[i] = k;
             match within(doc, (view, graph), plans, a, (tolerance, opts))? {
                 Some(b) if b < bytes => {
