@@ -230,10 +230,16 @@ pub(super) fn menus(
                 .chain(with_floats.map(move |s| (i, n, s, true)))
         })
         .collect();
+    // A node on no chain of several moving nodes has one share, which is the one taken: its
+    // keys are placed off the curve as well at once ([`super::off_curve`]).
     let mut tried: Vec<(usize, Choice)> = jobs
         .par_iter()
         .map(|&(i, node, share, float)| {
             let j = if float { float_job } else { job };
+            let j = NodeJob {
+                off_curve: j.off_curve || depth[i] <= 1,
+                ..j
+            };
             (i, choice_at(j, node, per, share, float))
         })
         .collect();

@@ -493,10 +493,7 @@ fn settled(
         let mut bounds = Vec::new();
         for p in plans.iter() {
             let b = crate::measure::channels::read(&out_view, &out.bin, p.index, &mut Vec::new())?;
-            bounds.push((
-                certify_pair(graph, (&p.input, &b), opts.player, tolerance),
-                b,
-            ));
+            bounds.push(certify_pair(graph, (&p.input, &b), opts.player, tolerance));
         }
         round += 1;
         let mut changed = false;
@@ -505,7 +502,7 @@ fn settled(
         // own keys, which certify 0, and the file is written again, until no chain is beyond
         // or no node is left to keep (each time at least one more keeps its keys); an
         // animation that is not smaller is still left as it is, and written.
-        for (p, (b, _)) in plans.iter_mut().zip(&bounds) {
+        for (p, b) in plans.iter_mut().zip(&bounds) {
             if round < ROUNDS {
                 changed |= settle(p, b, (view, graph), opts, planned);
             } else if opts.player == Player::Gltf && !p.left && b.total > planned {
@@ -524,7 +521,7 @@ fn settled(
                 .iter()
                 .zip(written)
                 .zip(&bounds)
-                .map(|((p, w), (b, played))| report(p, w, (b, played), &files, opts.player))
+                .map(|((p, w), b)| report(p, w, b, &files))
                 .collect::<Vec<_>>();
             return Ok((out, reports));
         }
@@ -609,6 +606,7 @@ pub fn reduce(
              the animations are kept as they are"
         ));
     }
+    sampled(&out, graph, &plans, &mut reports, opts.player)?;
     let within = reports.iter().all(|r| r.certified_error <= tolerance);
     notes.extend(beyond_notes(&reports, tolerance, opts.player));
     notes.extend(all_linear_note(&reports, opts));
@@ -936,13 +934,7 @@ struct Files<'a> {
 /// An animation's report from its plan, what writing it did and its certificate (`bound`,
 /// of its channels as the output plays them: `played`); its largest deviation sampled as
 /// `verify --against` samples it.
-fn report(
-    p: &AnimationPlan,
-    w: Written,
-    (bound, played): (&PairBound, &Vec<Channel>),
-    files: &Files,
-    player: Player,
-) -> AnimationReport {
+fn report(p: &AnimationPlan, w: Written, bound: &PairBound, files: &Files) -> AnimationReport {
     let graph = files.graph;
     let mut kept = p.kept.clone();
     let mut nodes = Vec::new();
@@ -977,7 +969,6 @@ fn report(
         }
     }
     let (keys_after, bytes_after) = write::sampler_totals(files.out, p.index);
-    let (worst, _) = sample_pair((graph, graph), (&p.input, played), player);
     AnimationReport {
         index: p.index,
         name: files.view.animations[p.index].name.clone(),
@@ -985,12 +976,31 @@ fn report(
         keys_after,
         bytes_before: p.bytes_before,
         bytes_after,
-        max_error: worst.0,
+        // Sampled once, on the file returned ([`sampled`]).
+        max_error: 0.0,
         certified_error: bound.total,
         nodes,
         samplers: w.samplers,
         kept,
     }
+}
+
+/// Each report's largest deviation sampled between the input and `out`, the file `reduce`
+/// returns, at the corners of every mesh's box (`max_error`): made once, for that file (the
+/// plans made on the way compare their certified bounds and bytes alone).
+fn sampled(
+    out: &Document,
+    graph: &SceneGraph,
+    plans: &[AnimationPlan],
+    reports: &mut [AnimationReport],
+    player: Player,
+) -> Result<(), ReduceError> {
+    let view = GltfView::new(out).map_err(|e| ReduceError::Written(e.to_string()))?;
+    for (p, r) in plans.iter().zip(reports) {
+        let b = crate::measure::channels::read(&view, &out.bin, p.index, &mut Vec::new())?;
+        r.max_error = sample_pair((graph, graph), (&p.input, &b), player).0 .0;
+    }
+    Ok(())
 }
 
 /// Notes for the animations certified beyond the tolerance.
