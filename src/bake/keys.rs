@@ -678,8 +678,9 @@ fn into_gap(
 /// Keys for a reference with candidates ([`place_keys`]): CUBICSPLINE keys at the candidates
 /// ([`greedy_at_candidates`]); LINEAR keys at the candidates and straddled
 /// ([`straddled_at_candidates`]), or off the curve over continuous time ([`off_curve`], each
-/// trial segment sampled at the candidates inside it as well), whichever has fewer keys. Each
-/// placement is certified against the keys as stored.
+/// trial segment sampled at the candidates inside it as well), whichever has fewer keys; the
+/// straddled ones alone where the job asks for no placement off the curve
+/// ([`KeyJob::off_curve`]). Each placement is certified against the keys as stored.
 fn place_at_candidates(r: &Reference, job: &KeyJob) -> Result<Keys, KeyError> {
     if job.interpolation != Interpolation::Linear {
         return plain_at_candidates(r, job);

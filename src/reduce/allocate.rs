@@ -47,8 +47,9 @@ pub(super) struct Choice {
 pub(super) enum Placed {
     /// Its own keys kept, or its own keys' rotation rounded to 16 bits.
     Own,
-    /// LINEAR keys at the input's key times, straddled (CUBICSPLINE keys there too); `floats`:
-    /// with float rotations where 16-bit ones were asked.
+    /// LINEAR keys at the input's key times, straddled (CUBICSPLINE keys and keys of a
+    /// CUBICSPLINE input over continuous time, as ever); `floats`: with float rotations where
+    /// 16-bit ones were asked.
     AtKeys { floats: bool },
     /// LINEAR keys off the curve as well, the fewer taken; `floats` as for `AtKeys`.
     OffCurve { floats: bool },
@@ -71,6 +72,9 @@ pub(super) struct Menu {
     pub(super) choices: Vec<Choice>,
     /// Keys of this node written and certified beyond the tolerance, with their bound.
     pub(super) beyond: Vec<(Vec<Data>, f64)>,
+    /// The shares (and whether with float rotations) placed again off the curve
+    /// ([`super::off_curve`]), whether or not that joined the menu.
+    pub(super) placed_again: Vec<(f64, bool)>,
 }
 
 impl Menu {
@@ -249,6 +253,7 @@ pub(super) fn menus(
             node,
             choices: Vec::new(),
             beyond: Vec::new(),
+            placed_again: Vec::new(),
         })
         .collect();
     tried.reverse();
@@ -537,6 +542,7 @@ mod tests {
                         node,
                         choices,
                         beyond: Vec::new(),
+                        placed_again: Vec::new(),
                     }
                 })
                 .collect();
@@ -579,6 +585,7 @@ mod tests {
         let mut menu = Menu {
             node: 0,
             beyond: Vec::new(),
+            placed_again: Vec::new(),
             choices: vec![
                 choice(0, 0.0, 0),
                 with(choice(0, 0.0, 40), 2),
@@ -626,6 +633,7 @@ mod tests {
                     node,
                     choices: vec![choice(node, 0.0, 0), choice(node, 0.5, 10)],
                     beyond: Vec::new(),
+                    placed_again: Vec::new(),
                 })
                 .collect();
             for m in &mut menus {

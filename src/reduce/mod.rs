@@ -344,7 +344,9 @@ struct AnimationPlan {
     own_view: Vec<bool>,
 }
 
-/// Plans animation `a`: reads it, makes every re-keyed node's menu and allocates.
+/// Plans animation `a`: reads it, makes every re-keyed node's menu and allocates; the shares
+/// taken (and those beside them) are placed off the curve as well and the allocation made
+/// again, a few rounds ([`off_curve`]).
 fn plan_animation(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
@@ -377,7 +379,8 @@ fn plan_animation(
     };
     plan.menus = menus(plan.job((view, graph), opts), &rekey, &plan.per, tolerance);
     plan.chosen = allocate(graph, &plan.menus, tolerance);
-    // The shares taken, placed again with LINEAR keys off the curve as well.
+    // The shares taken, placed again with LINEAR keys off the curve as well (the menus and
+    // choices are taken out of the plan while its job, which borrows it, places them).
     let mut menus = std::mem::take(&mut plan.menus);
     let mut chosen = std::mem::take(&mut plan.chosen);
     let job = plan.job((view, graph), opts);
@@ -478,7 +481,8 @@ const ROUNDS: usize = 6;
 
 /// Writes the plans' choices and certifies the file against the input within `tolerance`,
 /// the plans settled ([`settle`], [`smaller`]) until the file is within `planned`, the
-/// tolerance they were made for (or [`ROUNDS`] times): the file and each animation's report.
+/// tolerance they were made for (or [`ROUNDS`] times): the file and each animation's report
+/// (in the order of `plans`; its sampled deviation is left to [`sampled`]).
 fn settled(
     doc: &Document,
     (view, graph): (&GltfView, &SceneGraph),
@@ -931,9 +935,9 @@ struct Files<'a> {
     out: &'a Document,
 }
 
-/// An animation's report from its plan, what writing it did and its certificate (`bound`,
-/// of its channels as the output plays them: `played`); its largest deviation sampled as
-/// `verify --against` samples it.
+/// An animation's report from its plan, what writing it did and its certificate (`bound`);
+/// its largest deviation sampled as `verify --against` samples it is left to [`sampled`],
+/// made once for the file returned.
 fn report(p: &AnimationPlan, w: Written, bound: &PairBound, files: &Files) -> AnimationReport {
     let graph = files.graph;
     let mut kept = p.kept.clone();

@@ -42,8 +42,9 @@ pub(super) struct NodeJob<'a> {
     pub(super) rests: &'a [Option<Rest>],
     /// Per accessor, whether it is the only one that reads its buffer view.
     pub(super) own_view: &'a [bool],
-    /// Whether LINEAR keys are placed off the curve as well ([`KeyJob::off_curve`]): only for
-    /// the shares the allocation took ([`super::off_curve`]).
+    /// Whether LINEAR keys are placed off the curve as well ([`KeyJob::off_curve`]): for the
+    /// shares the allocation takes and those beside them, a node's single share, and the
+    /// shares settling and polish try ([`super::off_curve`]); not for the rest of a menu.
     pub(super) off_curve: bool,
 }
 

@@ -1,14 +1,16 @@
-//! LINEAR keys off the curve, for the shares the allocation takes (issue #27). A node's menu
-//! is made of placements at the input's key times, straddled, one per share of its ladder
-//! ([`super::allocate::menus`]), and again for every plan made for a larger tolerance. Keys
-//! placed off the curve over continuous time as well ([`crate::bake::keys::KeyJob::off_curve`])
-//! are fewer on most sampled inputs, but each of their trial segments is sampled densely: made
-//! for every share and plan, they were most of `reduce`'s time on deep rigs. So they are made
-//! for the shares the allocation takes: each joins its node's menu where it saves more, and
-//! the allocation is made again (it is exact on its menus, so it saves at least as much as
-//! before); where that takes other shares, they are placed off the curve in turn, a few
-//! rounds. The shares the file is settled at and those [`super::polish`] tries are placed off
-//! the curve too.
+//! LINEAR keys off the curve, for the shares the allocation takes (issue #27). A node on a
+//! chain of several moving nodes has a menu of shares of the tolerance, each placed at the
+//! input's key times, straddled ([`super::allocate::menus`]), and again for every plan made for
+//! a larger tolerance. Keys placed off the curve over continuous time as well
+//! ([`crate::bake::keys::KeyJob::off_curve`]) are fewer on most sampled inputs, but each of
+//! their trial segments is sampled densely: made for every share and plan, they were most of
+//! `reduce`'s time on deep rigs. So they are made for the share the allocation takes and the
+//! shares beside it on the node's ladder ([`beside`]): each joins the node's menu where it saves
+//! more bytes than the choice it places again, and the allocation is made again (it is exact on
+//! its menus, so it saves at least as much as before); where that takes other shares, those
+//! are placed off the curve in turn, for [`ROUNDS`] rounds at most. A node with a single share
+//! (on no such chain) is placed off the curve at once, and so are the shares that settling
+//! ([`super::settle`]) and [`super::polish`] try.
 
 use rayon::prelude::*;
 
@@ -17,13 +19,16 @@ use super::channels::NodeChannels;
 use super::node::NodeJob;
 use super::ReduceOptions;
 use crate::bake::Rotations;
+use crate::bound::channels::Sampling;
 
 /// Rounds of choices placed off the curve and allocations made again, at most.
 pub(super) const ROUNDS: usize = 3;
 
-/// Choice `c` of `menu` placed again off the curve as well, where it was placed at the
-/// input's key times and re-keys the node, and where its share has not been placed off the
-/// curve yet; `None` otherwise.
+/// Choice `c` of `menu` placed again off the curve as well: where it was placed at the input's
+/// key times, re-keys the node, its share has not been placed off the curve yet
+/// ([`Menu::placed_again`]) and the node has a LINEAR translation or rotation (off the curve
+/// changes nothing of the others, whose keys are placed over continuous time already); `None`
+/// otherwise.
 pub(super) fn again(
     job: NodeJob,
     per: &[Option<NodeChannels>],
@@ -39,28 +44,44 @@ pub(super) fn again(
     else {
         return None;
     };
-    let done = menu
-        .choices
-        .iter()
-        .any(|x| x.placed == (Placed::OffCurve { floats }) && x.share == share);
-    if done {
+    if menu.placed_again.contains(&(share, floats)) {
         return None;
     }
-    let opts = ReduceOptions {
-        rotations: Rotations::Float,
-        ..job.opts.clone()
-    };
-    let job = NodeJob {
+    let ch = per[menu.node].as_ref()?;
+    let linear = [
+        ch.translation.as_ref().map(|x| x.1),
+        ch.rotation.as_ref().map(|x| x.1),
+    ]
+    .contains(&Some(Sampling::Linear));
+    if !linear {
+        return None;
+    }
+    let off = NodeJob {
         off_curve: true,
-        opts: if floats { &opts } else { job.opts },
         ..job
     };
-    Some(choice_at(job, menu.node, per, share, floats))
+    let choice = if floats {
+        let opts = ReduceOptions {
+            rotations: Rotations::Float,
+            ..job.opts.clone()
+        };
+        choice_at(NodeJob { opts: &opts, ..off }, menu.node, per, share, true)
+    } else {
+        choice_at(off, menu.node, per, share, false)
+    };
+    Some(choice)
+}
+
+/// Whether `new`, choice `k` placed again off the curve, is worth a place on the menu: it
+/// saves more bytes, and is as forced (re-keyed whatever the bytes) as `k`.
+pub(super) fn better(menu: &Menu, k: usize, new: &Choice) -> bool {
+    let old = &menu.choices[k];
+    new.saved() > old.saved() && new.forced() == old.forced()
 }
 
 /// Each menu's chosen choice (`chosen`, per menu) and the shares beside it ([`beside`]) placed
-/// again off the curve ([`again`]), on all cores; each joins its menu where it saves bytes.
-/// Returns whether any did.
+/// again off the curve ([`again`]), on all cores; each joins its menu where it is
+/// [`better`], and every share placed is marked so. Returns whether any joined.
 pub(super) fn add_choices(
     job: NodeJob,
     per: &[Option<NodeChannels>],
@@ -72,40 +93,107 @@ pub(super) fn add_choices(
         .enumerate()
         .flat_map(|(i, (m, &c))| beside(m, c).into_iter().map(move |k| (i, k)))
         .collect();
-    let made: Vec<(usize, Choice)> = todo
+    let made: Vec<(usize, usize, Choice)> = todo
         .par_iter()
-        .filter_map(|&(i, c)| again(job, per, &menus[i], c).map(|x| (i, x)))
+        .filter_map(|&(i, k)| again(job, per, &menus[i], k).map(|x| (i, k, x)))
         .collect();
     let mut any = false;
-    for (i, c) in made {
-        let now = &menus[i].choices[chosen[i]];
-        if c.saved() > 0 && c.forced() == now.forced() {
-            menus[i].choices.push(c);
+    for (i, k, c) in made {
+        let m = &mut menus[i];
+        if let Placed::AtKeys { floats } = m.choices[k].placed {
+            m.placed_again.push((m.choices[k].share, floats));
+        }
+        if better(m, k, &c) {
+            m.choices.push(c);
             any = true;
         }
     }
     any
 }
 
-/// Choice `c` of `menu` and, of the choices placed as it was, those at the next larger and the
-/// next smaller share: the allocation made again with the shares placed off the curve may move
-/// a node's share a step either way. On the deep rigs (walk24 and walk60, three modes),
-/// placing the chosen shares alone came to 4.2% fewer to 3.4% more bytes than placing every
-/// share off the curve; with the shares beside them, 0.5% fewer to 1.8% more.
+/// Choice `c` of `menu` and the choices at the next larger and the next smaller share of its
+/// ladder that were placed at the input's key times with the same rotations (for a choice
+/// placed off the curve, the shares beside its own): the allocation made again with the shares
+/// placed off the curve may move a node's share a step either way. On the deep rigs (walk24
+/// and walk60, three modes), placing the chosen shares alone came to 4.2% fewer to 3.4% more
+/// bytes than placing every share off the curve; with the shares beside them, 0.5% fewer to
+/// 1.8% more.
 fn beside(menu: &Menu, c: usize) -> Vec<usize> {
-    let placed = menu.choices[c].placed;
-    let mut same: Vec<(usize, f64)> = menu
+    let (floats, share) = match menu.choices[c].placed {
+        Placed::AtKeys { floats } | Placed::OffCurve { floats } => (floats, menu.choices[c].share),
+        Placed::Own => return vec![c],
+    };
+    let mut ladder: Vec<(usize, f64)> = menu
         .choices
         .iter()
         .enumerate()
-        .filter(|(_, x)| x.placed == placed && x.rekeyed.is_some())
+        .filter(|(_, x)| x.placed == (Placed::AtKeys { floats }) && x.rekeyed.is_some())
         .map(|(k, x)| (k, x.share))
         .collect();
-    same.sort_by(|a, b| a.1.total_cmp(&b.1));
+    ladder.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut out = vec![c];
-    if let Some(p) = same.iter().position(|x| x.0 == c) {
-        out.extend(same.get(p + 1).map(|x| x.0));
-        out.extend(p.checked_sub(1).map(|q| same[q].0));
-    }
+    out.extend(ladder.iter().find(|x| x.1 > share).map(|x| x.0));
+    out.extend(ladder.iter().rev().find(|x| x.1 < share).map(|x| x.0));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reduce::node::Rekeyed;
+    use crate::reduce::NodeReport;
+
+    fn choice(share: f64, placed: Placed) -> Choice {
+        Choice {
+            rekeyed: Some(Rekeyed {
+                report: NodeReport {
+                    node: 0,
+                    name: None,
+                    keys_before: 0,
+                    keys_after: 0,
+                    max_error: share,
+                    certified_error: share,
+                },
+                samplers: Vec::new(),
+                saved: 1,
+                forced: false,
+            }),
+            kept: Vec::new(),
+            error: share,
+            share,
+            placed,
+        }
+    }
+
+    #[test]
+    fn the_shares_beside_a_choice_are_the_next_larger_and_smaller_of_its_kind() {
+        let at = |floats| Placed::AtKeys { floats };
+        let menu = Menu {
+            node: 0,
+            choices: vec![
+                Choice {
+                    rekeyed: None,
+                    ..choice(0.0, Placed::Own)
+                },
+                choice(1.0, at(false)),
+                choice(0.5, at(false)),
+                choice(0.25, at(false)),
+                choice(1.0, at(true)),
+                choice(0.5, at(true)),
+                choice(0.5, Placed::OffCurve { floats: false }),
+            ],
+            beyond: Vec::new(),
+            placed_again: Vec::new(),
+        };
+        // The middle share: both neighbours, of the same rotations only.
+        assert_eq!(beside(&menu, 2), vec![2, 1, 3]);
+        // The ends of the ladder: one neighbour.
+        assert_eq!(beside(&menu, 1), vec![1, 2]);
+        assert_eq!(beside(&menu, 3), vec![3, 2]);
+        assert_eq!(beside(&menu, 5), vec![5, 4]);
+        // A choice placed off the curve: the shares beside its own, placed at the keys.
+        assert_eq!(beside(&menu, 6), vec![6, 1, 3]);
+        // The own keys: nothing beside.
+        assert_eq!(beside(&menu, 0), vec![0]);
+    }
 }

@@ -7,6 +7,7 @@
 //! cannot fit are within all the same: 16-bit rotations of the nodes near the root, above all
 //! (issue #24).
 
+use super::allocate::Placed;
 use super::{off_curve, write, write_plans, AnimationPlan, ReduceError, ReduceOptions};
 use crate::io::{Document, GltfView};
 use crate::measure::certify_pair;
@@ -56,18 +57,17 @@ pub(super) fn polish(
             }
             // Its share placed off the curve as well, where that saves more.
             let p = &plans[a];
-            let off =
-                off_curve::again(p.job((view, graph), opts), &p.per, &p.menus[i], k).filter(|c| {
-                    let x = &p.menus[i].choices[k];
-                    c.saved() > x.saved() && c.forced() == x.forced()
-                });
+            let off = off_curve::again(p.job((view, graph), opts), &p.per, &p.menus[i], k);
+            let m = &mut plans[a].menus[i];
+            if let Placed::AtKeys { floats } = m.choices[k].placed {
+                m.placed_again.push((m.choices[k].share, floats));
+            }
             let k = match off {
-                Some(c) => {
-                    let m = &mut plans[a].menus[i];
+                Some(c) if off_curve::better(m, k, &c) => {
                     m.choices.push(c);
                     m.choices.len() - 1
                 }
-                None => k,
+                _ => k,
             };
             plans[a].chosen[i] = k;
             match within(doc, (view, graph), plans, a, (tolerance, opts))? {
