@@ -21,8 +21,10 @@ use super::ReduceOptions;
 use crate::bake::Rotations;
 use crate::bound::channels::Sampling;
 
-/// Rounds of choices placed off the curve and allocations made again, at most.
-pub(super) const ROUNDS: usize = 3;
+/// Rounds of choices placed off the curve and allocations made again, at most. On the deep
+/// rigs (walk24 and walk60, three modes each) a third round or more changed no byte but on
+/// walk60 LINEAR, which it made 256 bytes larger (38456 against 38200).
+pub(super) const ROUNDS: usize = 2;
 
 /// Choice `c` of `menu` placed again off the curve as well: where it was placed at the input's
 /// key times, re-keys the node, its share has not been placed off the curve yet
