@@ -206,12 +206,13 @@ pub(super) fn print_summary(
         )?;
         if !verbose {
             if !a.kept.is_empty() {
+                let (n, k) = (a.nodes.len(), a.kept.len());
                 writeln!(
                     out,
-                    "    {} nodes re-keyed, {} channel groups kept as they are (--verbose says \
-                     why)",
-                    a.nodes.len(),
-                    a.kept.len()
+                    "    {n} {} re-keyed, {k} channel {} kept as {} (--verbose says why)",
+                    if n == 1 { "node" } else { "nodes" },
+                    if k == 1 { "group" } else { "groups" },
+                    if k == 1 { "it is" } else { "they are" },
                 )?;
             }
             continue;

@@ -610,10 +610,12 @@ pub fn reduce(
              the animations are kept as they are"
         ));
     }
-    sampled(&out, graph, &plans, &mut reports, opts.player)?;
+    let out_view = GltfView::new(&out).map_err(|e| ReduceError::Written(e.to_string()))?;
+    sampled((&out, &out_view), graph, &plans, &mut reports, opts.player)?;
     let within = reports.iter().all(|r| r.certified_error <= tolerance);
     notes.extend(beyond_notes(&reports, tolerance, opts.player));
     notes.extend(all_linear_note(&reports, opts));
+    notes.extend(integer_rotations_note(view, &animations, opts));
     Ok((
         out,
         ReduceReport {
@@ -993,18 +995,49 @@ fn report(p: &AnimationPlan, w: Written, bound: &PairBound, files: &Files) -> An
 /// returns, at the corners of every mesh's box (`max_error`): made once, for that file (the
 /// plans made on the way compare their certified bounds and bytes alone).
 fn sampled(
-    out: &Document,
+    (out, view): (&Document, &GltfView),
     graph: &SceneGraph,
     plans: &[AnimationPlan],
     reports: &mut [AnimationReport],
     player: Player,
 ) -> Result<(), ReduceError> {
-    let view = GltfView::new(out).map_err(|e| ReduceError::Written(e.to_string()))?;
     for (p, r) in plans.iter().zip(reports) {
-        let b = crate::measure::channels::read(&view, &out.bin, p.index, &mut Vec::new())?;
+        let b = crate::measure::channels::read(view, &out.bin, p.index, &mut Vec::new())?;
         r.max_error = sample_pair((graph, graph), (&p.input, &b), player).0 .0;
     }
     Ok(())
+}
+
+/// Where the input stores rotation keys as normalized integers (gltfpack's and
+/// glTF-Transform's quantized files) and float rotations are asked for: that `--rotations
+/// short` writes new ones 16-bit.
+fn integer_rotations_note(
+    input: &GltfView,
+    animations: &[usize],
+    opts: &ReduceOptions,
+) -> Option<String> {
+    use crate::io::{ChannelPath as Path, ComponentType};
+    if opts.rotations != Rotations::Float {
+        return None;
+    }
+    let integers = animations
+        .iter()
+        .filter_map(|&a| input.animations.get(a))
+        .flat_map(|a| &a.channels)
+        .filter(|c| c.path == Path::Rotation)
+        .any(|c| {
+            input
+                .accessors
+                .get(c.output)
+                .is_some_and(|x| matches!(x.component, ComponentType::I8 | ComponentType::I16))
+        });
+    integers.then(|| {
+        "the input stores rotation keys as normalized integers; new rotation keys are floats \
+         here (4 bytes a component), so those channels are re-keyed only where that still \
+         saves bytes: `--rotations short` writes them as 16-bit integers (their rounding \
+         within the tolerance)"
+            .into()
+    })
 }
 
 /// Notes for the animations certified beyond the tolerance.

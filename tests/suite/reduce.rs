@@ -2501,3 +2501,46 @@ fn an_output_that_carries_the_input_s_images_says_why_it_is_larger() {
     let r = reduce(&input, &d.join("out.glb"), &[]);
     assert_eq!(r["notes"], json!([]), "{r}");
 }
+
+#[test]
+fn rotations_the_input_stores_as_integers_point_to_16_bit_keys() {
+    // Found by a new-user trial: gltfpack's file stores its rotations as 16-bit integers, so
+    // new float keys (4 bytes a component) save little or nothing, and `reduce` keeps them;
+    // a note says which option writes new ones 16-bit. Files with float rotations get no such
+    // note.
+    let d = dir("integer-rotations");
+    let r = reduce(
+        &fixture("rigs/walk24_gltfpack_af0.glb"),
+        &d.join("float.glb"),
+        &[],
+    );
+    let notes = r["notes"].to_string();
+    assert!(
+        notes.contains("normalized integers") && notes.contains("--rotations short"),
+        "{r}"
+    );
+    let r = reduce(&fixture("animations/rig.glb"), &d.join("rig.glb"), &[]);
+    assert!(
+        !r["notes"].to_string().contains("normalized integers"),
+        "{r}"
+    );
+}
+
+#[test]
+fn the_summary_counts_one_node_and_one_group_in_the_singular() {
+    // Found by a new-user trial: "1 channel groups kept as they are".
+    let d = dir("singular");
+    let o = bin()
+        .arg("reduce")
+        .arg(fixture("animations/rig.glb"))
+        .arg("-o")
+        .arg(d.join("out.glb"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("3 nodes re-keyed, 1 channel group kept as it is"),
+        "{text}"
+    );
+}
