@@ -16,7 +16,8 @@ scheduler runs the task again on another worker (up to ``distributed.scheduler.a
 failures`` times), and since outputs are written to a temporary file and renamed into place,
 the dead worker leaves no partial output (at most a hidden ``.ratmotion-*.tmp`` file beside
 it). A job that the dead worker had finished (output and record written) before it could
-return is found up to date by the retry and reported ``"skipped"``, with the recorded summary.
+return is found up to date by the retry and reported ``"skipped"``, with the recorded summary;
+so is one whose result the dead worker held (the scheduler runs it again for the client).
 A job whose workers kept dying gets a ``"failed"`` line with exit 2 naming the cause.
 
 The workers must see the manifest and its files at the same paths (a shared file system):
@@ -104,6 +105,14 @@ def run_manifest(
     from distributed import wait
 
     wait(futures)
+    # A task that finished on a worker which has died since lost its result with it, and the
+    # scheduler runs it again (the client still holds its future): ``wait`` saw it finished, but
+    # it is "lost" or "pending" now. Wait until none is.
+    while True:
+        again = [f for f in futures if f.status in ("lost", "pending")]
+        if not again:
+            break
+        wait(again)
     finished = [f for f in futures if f.status == "finished"]
     # One transfer for all the finished lines; a lost job's error is asked of its future.
     results = dict(zip((f.key for f in finished), client.gather(finished)))
@@ -111,8 +120,12 @@ def run_manifest(
     for job, future in zip(jobs, futures):
         if future.key in results:
             lines.append(results[future.key])
-        else:  # KilledWorker after too many deaths, or a task that raised
-            lines.append(_lost(job, future.exception()))
+            continue
+        try:
+            # Lost since the gather above (a worker died just then): its result once run again.
+            lines.append(future.result())
+        except Exception as error:  # KilledWorker after too many deaths, or a task that raised
+            lines.append(_lost(job, error))
     if report is not None:
         tmp = f"{os.fspath(report)}.{os.getpid()}.{time.time_ns()}.tmp"
         with open(tmp, "w", encoding="utf-8") as f:
