@@ -170,6 +170,21 @@ fn larger_note((total, input): (u64, u64), why: &[(bool, &str)]) -> Option<Strin
     ))
 }
 
+/// `bound` to 4 significant figures; where it prints as the tolerance does but is not it, to as
+/// many more as tell them apart, with the tolerance beside it (a new-user trial read
+/// "certified bound 1.122e-3" against "tolerance 1.122e-3" on a file certified 1.12234e-3 of
+/// 1.12250e-3).
+fn against(bound: f64, tolerance: f64) -> String {
+    let at = |p: usize| (format!("{bound:.p$e}"), format!("{tolerance:.p$e}"));
+    let (b, t) = at(3);
+    if b != t || bound == tolerance || !bound.is_finite() || !tolerance.is_finite() {
+        return b;
+    }
+    let p = (4..=16).find(|&p| at(p).0 != at(p).1).unwrap_or(16);
+    let (b, t) = at(p);
+    format!("{b} (tolerance {t})")
+}
+
 /// The summary: per animation, keys and bytes before and after, the samplers by what became
 /// of them, the largest error and the certified bound; with `verbose`, a line per node and
 /// per kept channel (else how many were kept); then the notes and the files written, with the
@@ -190,13 +205,13 @@ pub(super) fn print_summary(
         writeln!(
             out,
             "  animation `{name}`: {} -> {} keys, {} -> {} bytes of animation data, largest \
-             error {:.3e}, certified bound {:.3e}",
+             error {:.3e}, certified bound {}",
             a.keys_before,
             a.keys_after,
             a.bytes_before,
             a.bytes_after,
             a.max_error,
-            a.certified_error
+            against(a.certified_error, r.tolerance)
         )?;
         let s = a.samplers;
         writeln!(
@@ -346,4 +361,23 @@ pub(super) fn print_fit(out: &mut dyn Write, r: &crate::fit::FitReport) -> std::
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::against;
+
+    #[test]
+    fn a_bound_that_prints_as_the_tolerance_is_printed_to_more_figures() {
+        assert_eq!(against(7.941e-4, 8.204e-4), "7.941e-4");
+        assert_eq!(against(8.204e-4, 8.204e-4), "8.204e-4");
+        assert_eq!(
+            against(1.12234e-3, 1.12249e-3),
+            "1.1223e-3 (tolerance 1.1225e-3)"
+        );
+        assert_eq!(
+            against(1.1224001e-3, 1.1224e-3),
+            "1.1224001e-3 (tolerance 1.1224000e-3)"
+        );
+    }
 }
