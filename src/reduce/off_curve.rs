@@ -74,16 +74,24 @@ pub(super) fn again(
     Some(choice)
 }
 
-/// Whether `new`, choice `k` placed again off the curve, is worth a place on the menu: it
-/// saves more bytes, and is as forced (re-keyed whatever the bytes) as `k`.
-pub(super) fn better(menu: &Menu, k: usize, new: &Choice) -> bool {
+/// `new`, choice `k` of `menu` placed again off the curve ([`again`]), on the menu where it
+/// saves more bytes than `k` and is as forced (re-keyed whatever the bytes) as `k`; `k`'s
+/// share is marked placed again either way. Returns the new choice's index where it joined.
+pub(super) fn join(menu: &mut Menu, k: usize, new: Choice) -> Option<usize> {
     let old = &menu.choices[k];
-    new.saved() > old.saved() && new.forced() == old.forced()
+    if let Placed::AtKeys { floats } = old.placed {
+        menu.placed_again.push((old.share, floats));
+    }
+    let better = new.saved() > old.saved() && new.forced() == old.forced();
+    better.then(|| {
+        menu.choices.push(new);
+        menu.choices.len() - 1
+    })
 }
 
 /// Each menu's chosen choice (`chosen`, per menu) and the shares beside it ([`beside`]) placed
-/// again off the curve ([`again`]), on all cores; each joins its menu where it is
-/// [`better`], and every share placed is marked so. Returns whether any joined.
+/// again off the curve ([`again`]), on all cores; each joins its menu as [`join`] says.
+/// Returns whether any joined.
 pub(super) fn add_choices(
     job: NodeJob,
     per: &[Option<NodeChannels>],
@@ -101,14 +109,7 @@ pub(super) fn add_choices(
         .collect();
     let mut any = false;
     for (i, k, c) in made {
-        let m = &mut menus[i];
-        if let Placed::AtKeys { floats } = m.choices[k].placed {
-            m.placed_again.push((m.choices[k].share, floats));
-        }
-        if better(m, k, &c) {
-            m.choices.push(c);
-            any = true;
-        }
+        any |= join(&mut menus[i], k, c).is_some();
     }
     any
 }

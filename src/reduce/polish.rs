@@ -7,7 +7,6 @@
 //! cannot fit are within all the same: 16-bit rotations of the nodes near the root, above all
 //! (issue #24).
 
-use super::allocate::Placed;
 use super::{off_curve, write, write_plans, AnimationPlan, ReduceError, ReduceOptions};
 use crate::io::{Document, GltfView};
 use crate::measure::certify_pair;
@@ -59,16 +58,7 @@ pub(super) fn polish(
             let p = &plans[a];
             let off = off_curve::again(p.job((view, graph), opts), &p.per, &p.menus[i], k);
             let m = &mut plans[a].menus[i];
-            if let Placed::AtKeys { floats } = m.choices[k].placed {
-                m.placed_again.push((m.choices[k].share, floats));
-            }
-            let k = match off {
-                Some(c) if off_curve::better(m, k, &c) => {
-                    m.choices.push(c);
-                    m.choices.len() - 1
-                }
-                _ => k,
-            };
+            let k = off.and_then(|c| off_curve::join(m, k, c)).unwrap_or(k);
             plans[a].chosen[i] = k;
             match within(doc, (view, graph), plans, a, (tolerance, opts))? {
                 Some(b) if b < bytes => {
