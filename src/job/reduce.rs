@@ -216,9 +216,27 @@ pub(super) fn print_summary(
         let s = a.samplers;
         writeln!(
             out,
-            "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as they were",
-            s.cubicspline, s.linear, s.kept
+            "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as {}",
+            s.cubicspline,
+            s.linear,
+            s.kept,
+            if s.kept == 1 { "it was" } else { "they were" }
         )?;
+        if a.channels_removed > 0 {
+            writeln!(
+                out,
+                "    {}",
+                match a.channels_removed {
+                    1 => "1 still channel removed: its node keeps its own value, within the \
+                          tolerance"
+                        .to_string(),
+                    c => format!(
+                        "{c} still channels removed: their nodes keep their own values, \
+                         within the tolerance"
+                    ),
+                }
+            )?;
+        }
         if !verbose {
             if !a.kept.is_empty() {
                 let (n, k) = (a.nodes.len(), a.kept.len());

@@ -225,6 +225,10 @@ pub struct AnimationReport {
     pub nodes: Vec<NodeReport>,
     /// Samplers by what became of them: written anew as CUBICSPLINE or LINEAR, or kept.
     pub samplers: SamplerCounts,
+    /// Channels removed: each stayed within its node's share of the tolerance of the value
+    /// the node has without it, which the node now keeps; their nodes count among those
+    /// re-keyed.
+    pub channels_removed: usize,
     /// Channels kept as they were (`node.path (why)`).
     pub kept: Vec<Kept>,
 }
@@ -435,9 +439,11 @@ impl AnimationPlan {
     }
 }
 
-/// What writing one animation's choices did: its samplers by what became of them.
+/// What writing one animation's choices did: its samplers by what became of them, and how
+/// many of its channels went.
 struct Written {
     samplers: SamplerCounts,
+    channels_removed: usize,
 }
 
 /// The input with every plan's choices written, and what each wrote.
@@ -461,10 +467,13 @@ fn write_plans(
                 }
             }
         }
-        let dropped = write::point_channels(&mut doc, p.index, new_samplers);
+        let (dropped, channels_removed) = write::point_channels(&mut doc, p.index, new_samplers);
         let samplers = write::sampler_counts(&doc, p.index, old);
         dropped_all.push((p.index, dropped));
-        written.push(Written { samplers });
+        written.push(Written {
+            samplers,
+            channels_removed,
+        });
     }
     writer.finish(&mut doc);
     write::drop_samplers(&mut doc, &dropped_all);
@@ -733,14 +742,28 @@ fn polished(
     })
 }
 
-/// Where CUBICSPLINE keys were asked for and the file has none but LINEAR ones, why.
+/// Where CUBICSPLINE keys were asked for and the file has none, why.
 fn all_linear_note(reports: &[AnimationReport], opts: &ReduceOptions) -> Option<String> {
     let written = |f: fn(&SamplerCounts) -> usize| reports.iter().map(|r| f(&r.samplers)).sum();
     let (cubic, linear): (usize, usize) = (written(|s| s.cubicspline), written(|s| s.linear));
-    (opts.interpolation == Interpolation::Cubic && cubic == 0 && linear > 0).then(|| {
+    if opts.interpolation != Interpolation::Cubic || cubic > 0 {
+        return None;
+    }
+    Some(if linear > 0 {
         "no CUBICSPLINE sampler is written: LINEAR keys are fewer bytes for every channel \
          re-keyed here (CUBICSPLINE keys are taken only where they make the file smaller)"
             .into()
+    } else {
+        let removed: usize = reports.iter().map(|r| r.channels_removed).sum();
+        let why = "--verbose says why each channel left is kept as it was";
+        match removed {
+            0 => format!("no CUBICSPLINE sampler is written: no channel is given new keys ({why})"),
+            r => format!(
+                "no CUBICSPLINE sampler is written: no channel is given new keys ({r} still \
+                 {} removed; {why})",
+                if r == 1 { "channel is" } else { "channels are" }
+            ),
+        }
     })
 }
 
@@ -987,6 +1010,7 @@ fn report(p: &AnimationPlan, w: Written, bound: &PairBound, files: &Files) -> An
         certified_error: bound.total,
         nodes,
         samplers: w.samplers,
+        channels_removed: w.channels_removed,
         kept,
     }
 }

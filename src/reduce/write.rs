@@ -261,12 +261,12 @@ pub(super) fn must_stay(doc: &Document, stay: &[Value], goes: &[(usize, Value)])
 
 /// Points the re-keyed channels of animation `a` at their new samplers and removes those that
 /// go, but for those [`must_stay`] names, which play their two keys; returns the old samplers'
-/// indices.
+/// indices and how many channels went.
 pub(super) fn point_channels(
     doc: &mut Document,
     a: usize,
     new_samplers: Vec<(usize, Sampler)>,
-) -> Vec<usize> {
+) -> (Vec<usize>, usize) {
     let anim = &doc.array("animations")[a];
     let samplers = anim["samplers"].as_array().cloned().unwrap_or_default();
     let channels = anim["channels"].as_array().cloned().unwrap_or_default();
@@ -317,7 +317,7 @@ pub(super) fn point_channels(
             cs.remove(c);
         }
     }
-    dropped
+    (dropped, going.len())
 }
 
 /// Animation `a`'s samplers that its channels read, by what became of them: those from

@@ -2544,3 +2544,60 @@ fn the_summary_counts_one_node_and_one_group_in_the_singular() {
         "{text}"
     );
 }
+
+#[test]
+fn still_channels_removed_are_counted_as_a_reader_of_the_files_counts_them() {
+    // Found by a new-user trial: rig.glb's summary read "0 CUBICSPLINE and 0 LINEAR written,
+    // 1 kept" beside "3 nodes re-keyed", and `--interpolation cubic` said nothing of why.
+    let d = dir("removed");
+    let channels = |p: &Path| {
+        let (json, _) = common::glb_parts(p);
+        json["animations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a["channels"].as_array().unwrap().len())
+            .collect::<Vec<_>>()
+    };
+    for (name, removed) in [("animations/rig.glb", 8), ("rigs/walk24.glb", 67)] {
+        let out = d.join("out.glb");
+        let r = reduce(&fixture(name), &out, &[]);
+        let (before, after) = (channels(&fixture(name)), channels(&out));
+        for (a, report) in r["animations"].as_array().unwrap().iter().enumerate() {
+            let n = report["channels_removed"].as_u64().unwrap() as usize;
+            assert_eq!(n, before[a] - after[a], "{name}: {report}");
+            assert_eq!(n, removed, "{name}: {report}");
+        }
+        let o = bin()
+            .arg("reduce")
+            .arg(fixture(name))
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            text.contains(&format!(
+                "{removed} still channels removed: their nodes keep their own values"
+            )),
+            "{text}"
+        );
+    }
+    let r = reduce(
+        &fixture("animations/rig.glb"),
+        &d.join("cubic.glb"),
+        &["--interpolation", "cubic"],
+    );
+    let s = &r["animations"][0]["samplers"];
+    assert_eq!(
+        (s["cubicspline"].as_u64(), s["linear"].as_u64()),
+        (Some(0), Some(0)),
+        "{r}"
+    );
+    assert!(
+        r["notes"]
+            .to_string()
+            .contains("no channel is given new keys (8 still channels are removed"),
+        "{r}"
+    );
+}
