@@ -672,17 +672,21 @@ fn planned_run(
             reports,
         })
     };
-    let run = inflated(|planned| plan(opts, planned), tolerance)?;
-    let run = polished(doc, (view, graph), run, tolerance, opts)?;
+    let made = |opts: &ReduceOptions| {
+        let run = inflated(|planned| plan(opts, planned), tolerance)?;
+        polished(doc, (view, graph), run, tolerance, opts)
+    };
     if opts.interpolation != Interpolation::Cubic {
-        return Ok(run);
+        return made(opts);
     }
     let linear = ReduceOptions {
         interpolation: Interpolation::Linear,
         ..opts.clone()
     };
-    let other = inflated(|planned| plan(&linear, planned), tolerance)?;
-    let other = polished(doc, (view, graph), other, tolerance, &linear)?;
+    // The two runs are independent: one per core where both are free (each is as it would be
+    // alone, so the file taken is too).
+    let (run, other) = rayon::join(|| made(opts), || made(&linear));
+    let (run, other) = (run?, other?);
     let size = |r: &Run| (file_size(&r.out), r.bytes());
     let (a, b) = (size(&run), size(&other));
     Ok(
