@@ -120,11 +120,15 @@ splice docs/guide.md error text
 splice docs/spec.md empties-spec json
 splice docs/spec.md fig6-spec json
 
-# The README's examples, one command a line, each of which must succeed.
-printf '{"command": "info", "file": "fixtures/teapot.obj"}\n' >"$work/jobs.jsonl"
+# The README's examples, one command a line, each of which must succeed, in order (an `echo`
+# line, which writes the batch manifest, is run by the shell).
 examples=$(awk '/^## One example per command/ {on = 1} on && /^```sh/ {code = 1; next}
-  code && /^```/ {exit} code' README.md | grep '^ratmotion ')
+  code && /^```/ {exit} code' README.md | grep -E '^(ratmotion|echo) ')
 while IFS= read -r line; do
+  if [[ $line == echo* ]]; then
+    (cd "$work" && bash -c "$line") || failed=1
+    continue
+  fi
   read -ra args <<<"${line#ratmotion }"
   if ! (cd "$work" && "$bin" "${args[@]}" >/dev/null 2>"$work/.err"); then
     echo "docs/make_examples.sh: the README's \`$line\` failed: $(cat "$work/.err")" >&2

@@ -110,17 +110,18 @@ pub use motion::{
 pub use spec::{AnyMotion, MotionSpec, SpecError, SpecFile};
 
 pub use io::{
-    from_bytes, load, write, ChannelData, ChannelValues, Container, Document, GltfView, InputError,
-    Loaded, OutputError, Source, Written,
+    from_bytes, load, write, ChannelData, ChannelPath, ChannelValues, Container, Document,
+    GltfView, InputError, Loaded, OutputError, Source, Written,
 };
 pub use scene::SceneGraph;
 
 pub use bake::{
-    bake, BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, OptionsError, Place,
-    Placement, Player, Rotations, Tolerance, ToleranceError,
+    bake, BakeError, BakeOptions, BakeReport, ChannelReport, Interpolation, KeyError, OptionsError,
+    Place, Placement, Player, Rotations, Tolerance, ToleranceBasis, ToleranceError,
 };
 pub use reduce::{
-    reduce, AnimationReport, NodeReport, ReduceError, ReduceOptions, ReduceReport, SamplerCounts,
+    reduce, AnimationReport, Kept, KeptReason, NodeReport, ReduceError, ReduceOptions,
+    ReduceReport, SamplerCounts,
 };
 pub use verify::{verify, verify_against, Baked, Outcome, VerifyError, VerifyReport};
 

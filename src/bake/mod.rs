@@ -137,8 +137,8 @@ pub enum OptionsError {
     /// Blender's playback with CUBICSPLINE keys.
     #[error(
         "Blender's playback refuses CUBICSPLINE keys: its importer discards their tangents \
-         (it makes Bezier keys with automatic handles), so no tolerance could hold; bake LINEAR \
-         keys for Blender"
+         (it makes Bezier keys with automatic handles), so no tolerance could hold; use LINEAR \
+         keys for Blender (`--interpolation linear`)"
     )]
     BlenderCubic,
     /// Dense keys with CUBICSPLINE.

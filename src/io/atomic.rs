@@ -35,6 +35,19 @@ pub enum OutputError {
         /// The folder, as written.
         folder: PathBuf,
     },
+    /// The path's extension says the other container: GLB bytes into a `.gltf`, or glTF JSON
+    /// into a `.glb` (other extensions are the caller's choice, `.vrm` for a GLB say).
+    #[error("{}: a .{} file cannot hold {}; name it .{}", path.display(), ext, holds, should)]
+    WrongExtension {
+        /// The path.
+        path: PathBuf,
+        /// Its extension, as written.
+        ext: String,
+        /// What the container writes, in words.
+        holds: &'static str,
+        /// The extension it takes.
+        should: &'static str,
+    },
     /// Standard output cannot be written.
     #[error("cannot write to standard output: {source}")]
     Stdout {

@@ -56,6 +56,26 @@ pub struct Written {
     pub files: Vec<(PathBuf, u64)>,
 }
 
+/// Refuses a path whose extension names the other container ([`OutputError::WrongExtension`]).
+fn check_extension(path: &Path, container: Container) -> Result<(), OutputError> {
+    let Some(ext) = path.extension().and_then(|e| e.to_str()) else {
+        return Ok(());
+    };
+    let (holds, should, other) = match container {
+        Container::Glb => ("binary glTF", "glb", "gltf"),
+        Container::Gltf | Container::GltfEmbedded => ("glTF JSON", "gltf", "glb"),
+    };
+    if ext.eq_ignore_ascii_case(other) {
+        return Err(OutputError::WrongExtension {
+            path: path.to_path_buf(),
+            ext: ext.to_string(),
+            holds,
+            should,
+        });
+    }
+    Ok(())
+}
+
 /// The `.bin` written beside `OUT.gltf`: `OUT.bin`.
 pub fn bin_path(gltf: &Path) -> PathBuf {
     gltf.with_extension("bin")
@@ -66,7 +86,9 @@ pub fn bin_path(gltf: &Path) -> PathBuf {
 ///
 /// # Errors
 ///
-/// [`OutputError::SameAsInput`] when `path` (or the `.bin` beside it) is one of `inputs`;
+/// [`OutputError::WrongExtension`] when `path` ends in `.gltf` for a GLB or `.glb` for a
+/// glTF (in any case); [`OutputError::SameAsInput`] when `path` (or the `.bin` beside it) is
+/// one of `inputs`;
 /// [`OutputError::NoFolder`] when the folder it goes in does not exist; [`OutputError::Io`]
 /// when a step of the write fails (the target is then left as it was), or a GLB would exceed
 /// 4 GiB.
@@ -82,8 +104,12 @@ pub fn bin_path(gltf: &Path) -> PathBuf {
 /// let out = dir.path().join("hierarchy.glb");
 /// let input = load(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/hierarchy.gltf").as_ref())?;
 /// let nodes = input.document.array("nodes").len();
-/// write(input.document, &out, Container::Glb, &[])?;
+/// write(input.document.clone(), &out, Container::Glb, &[])?;
 /// assert_eq!(load(&out)?.document.array("nodes").len(), nodes);
+/// // A name that says the other container is refused, and nothing is written.
+/// let e = write(input.document, &dir.path().join("h.gltf"), Container::Glb, &[]).unwrap_err();
+/// assert!(e.to_string().ends_with("a .gltf file cannot hold binary glTF; name it .glb"));
+/// assert!(!dir.path().join("h.gltf").exists());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn write(
@@ -92,6 +118,7 @@ pub fn write(
     container: Container,
     inputs: &[&Path],
 ) -> Result<Written, OutputError> {
+    check_extension(path, container)?;
     let mut files = Vec::new();
     match container {
         Container::Glb => {

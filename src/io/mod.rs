@@ -211,7 +211,8 @@ impl Loaded {
     /// let dir = env!("CARGO_MANIFEST_DIR");
     /// let path = format!("{dir}/fixtures/meshopt/fig5_dense60_gltfpack_cc.glb");
     /// let mut packed = load(path.as_ref())?;
-    /// assert!(packed.view.channel_data(&packed.document.bin, 0, 0).is_err());
+    /// let e = packed.view.channel_data(&packed.document.bin, 0, 0).unwrap_err();
+    /// assert!(e.to_string().contains("`Loaded::decode_animations` decodes them"));
     /// assert!(packed.decode_animations(path.as_ref())? >= 3);
     /// let keys = packed.view.channel_data(&packed.document.bin, 0, 0)?;
     /// assert_eq!(keys.times.len(), 181); // 3 s at 60 frames per second

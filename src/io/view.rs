@@ -314,11 +314,12 @@ pub enum ChannelError {
         /// What it needs, in words.
         needs: String,
     },
-    /// Animation data compressed with an extension ratmotion does not decode.
+    /// Animation data compressed with `EXT_meshopt_compression`, not yet decoded
+    /// ([`crate::Loaded::decode_animations`] decodes it; the commands do so themselves).
     #[error(
         "animations[{animation}].channels[{channel}]: EXT_meshopt_compression: the keys are \
-         compressed, and ratmotion does not decode compressed animation data (geometry only \
-         needs the declared bounds); use the file before compression"
+         compressed and not decoded: `Loaded::decode_animations` decodes them (every command \
+         that reads keys does so itself)"
     )]
     Compressed {
         /// Animation index.

@@ -120,10 +120,10 @@ pub(super) fn print_summary(
     let meshes = nodes.iter().filter(|n| !n["mesh"].is_null()).count();
     writeln!(
         out,
-        "{}: {} nodes ({meshes} with a mesh), {} animations",
+        "{}: {} ({meshes} with a mesh), {}",
         doc["file"].as_str().unwrap_or(""),
-        nodes.len(),
-        animations.len()
+        super::counted(nodes.len(), "node"),
+        super::counted(animations.len(), "animation")
     )?;
     if verbose {
         for n in &nodes {
@@ -172,10 +172,10 @@ fn print_animation(out: &mut dyn Write, a: &Value, i: usize, verbose: bool) -> s
     let pointers = a["pointers"].as_array().map_or(&[][..], Vec::as_slice);
     writeln!(
         out,
-        "  animation `{}`: {:.3} s, {} channels{}, {} keys",
+        "  animation `{}`: {:.3} s, {}{}, {} keys",
         animation_label(a["name"].as_str(), i),
         a["duration"].as_f64().unwrap_or(0.0),
-        channels.len() + pointers.len(),
+        super::counted(channels.len() + pointers.len(), "channel"),
         if pointers.is_empty() {
             String::new()
         } else {

@@ -494,3 +494,13 @@ fn point(c: &[f64]) -> Result<glam::DVec3, UsageError> {
         Err(UsageError::Point)
     }
 }
+
+/// `n` and `word`, in the plural unless `n` is 1 (`word` takes an `s`): "1 channel",
+/// "2 channels".
+pub(crate) fn counted(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}

@@ -142,7 +142,12 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
             "the images the input refers to are written into the output's buffer",
         ),
     ];
-    if let Some(note) = larger_note((total, input_bytes), &why) {
+    let anew: usize = report
+        .animations
+        .iter()
+        .map(|a| a.samplers.cubicspline + a.samplers.linear)
+        .sum();
+    if let Some(note) = larger_note((total, input_bytes), &why, anew > 0) {
         report.notes.push(note);
     }
     Ok(ReduceOutcome {
@@ -154,14 +159,19 @@ pub fn run_reduce(job: &ReduceJob) -> Result<ReduceOutcome, JobError> {
 
 /// Where the files written (`total` bytes) are larger than the input (`input` bytes, with the
 /// files it refers to), a note that says so and why: the reasons `why` that hold, else the
-/// JSON of the accessors written.
-fn larger_note((total, input): (u64, u64), why: &[(bool, &str)]) -> Option<String> {
+/// JSON of the accessors written (where samplers were written `anew`), else the JSON's layout.
+fn larger_note((total, input): (u64, u64), why: &[(bool, &str)], anew: bool) -> Option<String> {
     if total <= input {
         return None;
     }
     let mut reasons: Vec<&str> = why.iter().filter(|w| w.0).map(|w| w.1).collect();
     if reasons.is_empty() {
-        reasons.push("the JSON of the accessors written outweighs the bytes of keys they free");
+        reasons.push(if anew {
+            "the JSON of the accessors written outweighs the bytes of keys they free"
+        } else {
+            "no keys are written anew, and the JSON, laid out again (a .gltf's indented by 2 \
+             spaces), takes more bytes than the input's"
+        });
     }
     Some(format!(
         "the output is {} bytes larger than the input ({total} against {input}): {}",
@@ -268,13 +278,27 @@ pub(super) fn print_summary(
     for n in &o.report.notes {
         writeln!(out, "  note: {n}")?;
     }
-    for (f, size) in &o.files {
-        writeln!(
+    match o.files.as_slice() {
+        [] => {}
+        [(f, size)] => writeln!(
             out,
             "  wrote {} ({size} bytes; the input {} bytes)",
             f.display(),
             o.input_bytes
-        )?;
+        )?,
+        files => {
+            let each: Vec<String> = files
+                .iter()
+                .map(|(f, size)| format!("{} ({size} bytes)", f.display()))
+                .collect();
+            let total: u64 = files.iter().map(|f| f.1).sum();
+            writeln!(
+                out,
+                "  wrote {}: {total} bytes; the input {} bytes",
+                each.join(" and "),
+                o.input_bytes
+            )?;
+        }
     }
     Ok(())
 }

@@ -166,13 +166,13 @@ pub(super) fn print_summary(
         let keys: usize = r.channels.iter().map(|c| c.3).sum();
         writeln!(
             out,
-            "{}: {} channels, {keys} keys (--verbose lists them)",
+            "{}: {}, {keys} keys (--verbose lists them)",
             if r.animation == "(all)" {
                 "every animation".to_string()
             } else {
                 format!("animation `{}`", r.animation)
             },
-            r.channels.len()
+            super::counted(r.channels.len(), "channel")
         )?;
     }
     let shown = if verbose {

@@ -200,6 +200,9 @@ pub struct NodeReport {
 /// assert_eq!((nod.index, nod.name.as_deref()), (0, Some("Nod")));
 /// assert!(nod.keys_after < nod.keys_before && nod.bytes_after < nod.bytes_before);
 /// assert_eq!(nod.kept.len(), 1); // the head's rotation: new keys would not be smaller
+/// let head: &Kept = &nod.kept[0];
+/// assert_eq!((head.node.as_str(), head.paths.as_slice()), ("Head", &[ChannelPath::Rotation][..]));
+/// assert!(matches!(head.reason, KeptReason::NotSmaller));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -2601,3 +2601,41 @@ fn still_channels_removed_are_counted_as_a_reader_of_the_files_counts_them() {
         "{r}"
     );
 }
+
+#[test]
+fn a_gltf_written_larger_with_no_new_keys_says_why_and_counts_both_files() {
+    // Found by a new-user trial: int8_rotation.gltf (its buffer a data URI, its JSON indented
+    // by one space) comes out 64 bytes larger with nothing re-keyed, and the note blamed "the
+    // JSON of the accessors written"; each file's line repeated the input's size.
+    let d = dir("larger_gltf");
+    let out = d.join("out.gltf");
+    let o = bin()
+        .arg("reduce")
+        .arg(fixture("animations/int8_rotation.gltf"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
+    let (gltf, bin_file) = (size(&out), size(&d.join("out.bin")));
+    let input = size(&fixture("animations/int8_rotation.gltf"));
+    assert!(gltf + bin_file > input, "{text}");
+    assert!(
+        text.contains("samplers: 0 CUBICSPLINE and 0 LINEAR written"),
+        "{text}"
+    );
+    assert!(text.contains("no keys are written anew"), "{text}");
+    assert!(
+        !text.contains("the JSON of the accessors written"),
+        "{text}"
+    );
+    let wrote = format!(
+        "wrote {} ({bin_file} bytes) and {} ({gltf} bytes): {} bytes; the input {input} bytes",
+        d.join("out.bin").display(),
+        out.display(),
+        gltf + bin_file
+    );
+    assert!(text.contains(&wrote), "{text}\n{wrote}");
+}

@@ -61,7 +61,7 @@ fn images_from_extensions_pass_every_command_byte_for_byte() {
         let before = textures(&input);
         assert!(!before.0.is_empty() && before.0.iter().all(|b| !b.is_empty()));
         let text = ok(&["info".as_ref(), input.as_os_str()]);
-        assert!(text.contains("1 nodes"), "{file}: {text}");
+        assert!(text.contains("1 node (1 with a mesh)"), "{file}: {text}");
         let stem = file.replace('.', "_");
         for out in [format!("{stem}.glb"), format!("{stem}.gltf")] {
             let out = dir.path().join(out);
