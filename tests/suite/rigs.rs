@@ -285,7 +285,8 @@ fn deep_rigs_other_tools_wrote_are_smaller_certified_and_compact() {
         let (cubic, cubic_size) =
             checked_reduce(&input, &out("cubic"), &["--interpolation", "cubic"]);
         checked_reduce(&input, &out("short"), &["--rotations", "short"]);
-        // Where CUBICSPLINE asked for writes none but LINEAR samplers, the summary says why.
+        // Where CUBICSPLINE asked for writes none, the summary says why: LINEAR samplers were
+        // smaller, or no sampler is written anew.
         let written = |kind: &str| -> u64 {
             cubic["animations"]
                 .as_array()
@@ -294,11 +295,17 @@ fn deep_rigs_other_tools_wrote_are_smaller_certified_and_compact() {
                 .map(|a| a["samplers"][kind].as_u64().unwrap())
                 .sum()
         };
-        let says = cubic["notes"]
-            .to_string()
-            .contains("no CUBICSPLINE sampler is written");
-        let all_linear = written("cubicspline") == 0 && written("linear") > 0;
-        assert_eq!(all_linear, says, "{stem}: {cubic}");
+        let notes = cubic["notes"].to_string();
+        let says = notes.contains("no CUBICSPLINE sampler is written");
+        assert_eq!(written("cubicspline") == 0, says, "{stem}: {cubic}");
+        if says {
+            let why = if written("linear") > 0 {
+                "LINEAR keys are fewer bytes for every channel re-keyed here"
+            } else {
+                "no channel is given new keys"
+            };
+            assert!(notes.contains(why), "{stem}: {cubic}");
+        }
         assert!(
             animation_bytes(&cubic) <= animation_bytes(&linear) && cubic_size <= linear_size,
             "{stem}: CUBICSPLINE {} bytes ({cubic_size} in the file), LINEAR {} ({linear_size})",
