@@ -156,16 +156,12 @@ pub struct BakeArgs {
 
 /// `verify`.
 #[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("reference").required(true).args(["motion", "against"]))]
 pub struct VerifyArgs {
     /// The baked (or re-keyed) file: `.gltf` or `.glb`.
     pub output: PathBuf,
     /// The motion spec it was baked from.
-    #[arg(
-        long,
-        required_unless_present = "against",
-        requires = "input",
-        conflicts_with = "against"
-    )]
+    #[arg(long, requires = "input", conflicts_with = "against")]
     pub motion: Option<PathBuf>,
     /// The mesh file it was baked from (`.obj`, `.gltf` or `.glb`).
     #[arg(long, requires = "motion", conflicts_with = "against")]

@@ -360,3 +360,13 @@ fn each_command_names_the_inputs_it_takes() {
         "{help}"
     );
 }
+
+#[test]
+fn verify_without_a_reference_names_both_it_takes() {
+    // Found by a new-user trial: `verify FILE` alone asked for --motion only, with no word of
+    // --against.
+    let o = run(&["verify".as_ref(), fixture("hierarchy.glb").as_os_str()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--motion <MOTION>|--against <AGAINST>"), "{e}");
+}
