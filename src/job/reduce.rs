@@ -195,10 +195,8 @@ fn against(bound: f64, tolerance: f64) -> String {
     format!("{b} (tolerance {t})")
 }
 
-/// The summary: per animation, keys and bytes before and after, the samplers by what became
-/// of them, the largest error and the certified bound; with `verbose`, a line per node and
-/// per kept channel (else how many were kept); then the notes and the files written, with the
-/// input's size.
+/// The summary: the options, then per animation [`print_animation`]'s lines, then the notes
+/// and the files written, with the input's size.
 pub(super) fn print_summary(
     out: &mut dyn Write,
     o: &ReduceOutcome,
@@ -211,81 +209,96 @@ pub(super) fn print_summary(
         r.interpolation, r.player, r.tolerance, r.tolerance_basis
     )?;
     for a in &r.animations {
-        let name = super::info::animation_label(a.name.as_deref(), a.index);
-        writeln!(
-            out,
-            "  animation `{name}`: {} -> {} keys, {} -> {} bytes of animation data, largest \
-             error {:.3e}, certified bound {}",
-            a.keys_before,
-            a.keys_after,
-            a.bytes_before,
-            a.bytes_after,
-            a.max_error,
-            against(a.certified_error, r.tolerance)
-        )?;
-        let s = a.samplers;
-        writeln!(
-            out,
-            "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as {}",
-            s.cubicspline,
-            s.linear,
-            s.kept,
-            if s.kept == 1 { "it was" } else { "they were" }
-        )?;
-        if a.channels_removed > 0 {
-            writeln!(
-                out,
-                "    {}",
-                match a.channels_removed {
-                    1 => "1 still channel removed: its node keeps its own value, within the \
-                          tolerance"
-                        .to_string(),
-                    c => format!(
-                        "{c} still channels removed: their nodes keep their own values, \
-                         within the tolerance"
-                    ),
-                }
-            )?;
-        }
-        if !verbose {
-            if !a.kept.is_empty() {
-                let (n, k) = (a.nodes.len(), a.kept.len());
-                writeln!(
-                    out,
-                    "    {n} {} re-keyed, {k} channel {} kept as {} (--verbose says why)",
-                    if n == 1 { "node" } else { "nodes" },
-                    if k == 1 { "group" } else { "groups" },
-                    if k == 1 { "it is" } else { "they are" },
-                )?;
-            }
-            continue;
-        }
-        for n in &a.nodes {
-            let label = n
-                .name
-                .clone()
-                .unwrap_or_else(|| format!("nodes[{}]", n.node));
-            writeln!(
-                out,
-                "    node `{label}`: {} -> {} keys over its channels, certified bound {:.3e}",
-                n.keys_before, n.keys_after, n.certified_error
-            )?;
-        }
-        for k in &a.kept {
-            writeln!(out, "    kept: {k}")?;
-        }
+        print_animation(out, a, r.tolerance, verbose)?;
     }
     for n in &o.report.notes {
         writeln!(out, "  note: {n}")?;
     }
-    match o.files.as_slice() {
-        [] => {}
+    print_files(out, &o.files, o.input_bytes)
+}
+
+/// One animation's lines: keys and bytes before and after, the largest error and the
+/// certified bound, the samplers by what became of them and the still channels removed; with
+/// `verbose`, a line per node and per kept channel (else how many were kept).
+fn print_animation(
+    out: &mut dyn Write,
+    a: &crate::reduce::AnimationReport,
+    tolerance: f64,
+    verbose: bool,
+) -> std::io::Result<()> {
+    let name = super::info::animation_label(a.name.as_deref(), a.index);
+    writeln!(
+        out,
+        "  animation `{name}`: {} -> {} keys, {} -> {} bytes of animation data, largest \
+         error {:.3e}, certified bound {}",
+        a.keys_before,
+        a.keys_after,
+        a.bytes_before,
+        a.bytes_after,
+        a.max_error,
+        against(a.certified_error, tolerance)
+    )?;
+    let s = a.samplers;
+    writeln!(
+        out,
+        "    samplers: {} CUBICSPLINE and {} LINEAR written, {} kept as {}",
+        s.cubicspline,
+        s.linear,
+        s.kept,
+        if s.kept == 1 { "it was" } else { "they were" }
+    )?;
+    match a.channels_removed {
+        0 => {}
+        1 => writeln!(
+            out,
+            "    1 still channel removed: its node keeps its own value, within the tolerance"
+        )?,
+        c => writeln!(
+            out,
+            "    {c} still channels removed: their nodes keep their own values, within the \
+             tolerance"
+        )?,
+    }
+    if !verbose {
+        if !a.kept.is_empty() {
+            let k = a.kept.len();
+            writeln!(
+                out,
+                "    {} re-keyed, {} kept as {} (--verbose says why)",
+                super::counted(a.nodes.len(), "node"),
+                super::counted(k, "channel group"),
+                if k == 1 { "it is" } else { "they are" },
+            )?;
+        }
+        return Ok(());
+    }
+    for n in &a.nodes {
+        let label = n
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("nodes[{}]", n.node));
+        writeln!(
+            out,
+            "    node `{label}`: {} -> {} keys over its channels, certified bound {:.3e}",
+            n.keys_before, n.keys_after, n.certified_error
+        )?;
+    }
+    for k in &a.kept {
+        writeln!(out, "    kept: {k}")?;
+    }
+    Ok(())
+}
+
+/// The files written, with their sizes (and their total, for a `.gltf` and its `.bin`) beside
+/// the input's.
+fn print_files(out: &mut dyn Write, files: &[(PathBuf, u64)], input: u64) -> std::io::Result<()> {
+    match files {
+        [] => Ok(()),
         [(f, size)] => writeln!(
             out,
-            "  wrote {} ({size} bytes; the input {} bytes)",
-            f.display(),
-            o.input_bytes
-        )?,
+            "  wrote {} ({size} bytes; the input {input} bytes)",
+            f.display()
+        ),
         files => {
             let each: Vec<String> = files
                 .iter()
@@ -294,13 +307,11 @@ pub(super) fn print_summary(
             let total: u64 = files.iter().map(|f| f.1).sum();
             writeln!(
                 out,
-                "  wrote {}: {total} bytes; the input {} bytes",
-                each.join(" and "),
-                o.input_bytes
-            )?;
+                "  wrote {}: {total} bytes; the input {input} bytes",
+                each.join(" and ")
+            )
         }
     }
-    Ok(())
 }
 
 /// A checked fit job.

@@ -60,6 +60,19 @@ fn reduce(input: &Path, out: &Path, extra: &[&str]) -> Value {
 }
 
 /// The bytes of a glTF or GLB file with the files its buffers and images refer to.
+/// `reduce INPUT -o OUT` run as it is, its text summary (the run must succeed).
+fn summary_text(input: &Path, out: &Path) -> String {
+    let o = bin()
+        .arg("reduce")
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 fn on_disk(path: &Path) -> u64 {
     let bytes = std::fs::read(path).unwrap();
     let json: Value = if bytes.starts_with(b"glTF") {
@@ -2530,15 +2543,7 @@ fn rotations_the_input_stores_as_integers_point_to_16_bit_keys() {
 fn the_summary_counts_one_node_and_one_group_in_the_singular() {
     // Found by a new-user trial: "1 channel groups kept as they are".
     let d = dir("singular");
-    let o = bin()
-        .arg("reduce")
-        .arg(fixture("animations/rig.glb"))
-        .arg("-o")
-        .arg(d.join("out.glb"))
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    let text = String::from_utf8_lossy(&o.stdout);
+    let text = summary_text(&fixture("animations/rig.glb"), &d.join("out.glb"));
     assert!(
         text.contains("3 nodes re-keyed, 1 channel group kept as it is"),
         "{text}"
@@ -2568,14 +2573,7 @@ fn still_channels_removed_are_counted_as_a_reader_of_the_files_counts_them() {
             assert_eq!(n, before[a] - after[a], "{name}: {report}");
             assert_eq!(n, removed, "{name}: {report}");
         }
-        let o = bin()
-            .arg("reduce")
-            .arg(fixture(name))
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&o.stdout);
+        let text = summary_text(&fixture(name), &out);
         assert!(
             text.contains(&format!(
                 "{removed} still channels removed: their nodes keep their own values"
@@ -2609,15 +2607,7 @@ fn a_gltf_written_larger_with_no_new_keys_says_why_and_counts_both_files() {
     // JSON of the accessors written"; each file's line repeated the input's size.
     let d = dir("larger_gltf");
     let out = d.join("out.gltf");
-    let o = bin()
-        .arg("reduce")
-        .arg(fixture("animations/int8_rotation.gltf"))
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    let text = String::from_utf8_lossy(&o.stdout);
+    let text = summary_text(&fixture("animations/int8_rotation.gltf"), &out);
     let size = |p: &Path| std::fs::metadata(p).unwrap().len();
     let (gltf, bin_file) = (size(&out), size(&d.join("out.bin")));
     let input = size(&fixture("animations/int8_rotation.gltf"));
