@@ -425,6 +425,38 @@ pub struct PlayedPath {
     arcs: Vec<Option<Arc>>,
     /// Each piece's start (searched on its own: the pieces are large).
     starts: Vec<f64>,
+    /// The piece last found ([`Hint`]).
+    hint: Hint,
+}
+
+/// The index of the piece a path last found. The certificate samples each interval between
+/// breaks many times over, all in one piece, so the piece found last is nearly always the
+/// one looked for, and is tried first. Only a guess: any value gives the same answer. It is
+/// shared by the threads that read one path (relaxed loads and stores: no order is needed).
+#[derive(Debug, Default)]
+struct Hint(std::sync::atomic::AtomicUsize);
+
+impl Hint {
+    fn get(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn set(&self, k: usize) {
+        self.0.store(k, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl Clone for Hint {
+    fn clone(&self) -> Self {
+        Hint(self.get().into())
+    }
+}
+
+impl PartialEq for Hint {
+    /// Hints are no part of the path.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl PlayedPath {
@@ -437,15 +469,31 @@ impl PlayedPath {
             end,
             arcs,
             starts,
+            hint: Hint::default(),
         }
     }
 
     fn index(&self, t: f64, side: Side) -> usize {
+        let n = self.pieces.len();
+        // The piece found last, where `t` is in it: the first piece takes every time before
+        // the second's start, the last every time from its own (what the search below gives).
+        let h = self.hint.get();
+        if h < n {
+            let within = |s: f64| match side {
+                Side::After => s <= t,
+                Side::Before => s < t,
+            };
+            if (h == 0 || within(self.starts[h])) && (h + 1 == n || !within(self.starts[h + 1])) {
+                return h;
+            }
+        }
         let k = match side {
             Side::After => self.count(t, |s| s <= t),
             Side::Before => self.count(t, |s| s < t),
         };
-        k.saturating_sub(1).min(self.pieces.len() - 1)
+        let k = k.saturating_sub(1).min(n - 1);
+        self.hint.set(k);
+        k
     }
 
     /// How many starts satisfy `pred` (a prefix of them): first looked for near where `t`
@@ -551,5 +599,66 @@ impl RigidPath for PlayedPath {
         }
         // For slerp (`|q''| = |q'|^2`) this is `w^2 |y|` with `w = 2 |q'|`: exact.
         tr.accel_bound(a, b) + 2.0 * r * (q2 + q1 * q1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The piece a time falls in, by the rule [`PlayedPath::index`] follows, counted over
+    /// every start: the last piece starting at or before `t` (`After`) or before it (`Before`),
+    /// the first piece for earlier times.
+    fn counted(starts: &[f64], t: f64, side: Side) -> usize {
+        let k = starts
+            .iter()
+            .filter(|&&s| match side {
+                Side::After => s <= t,
+                Side::Before => s < t,
+            })
+            .count();
+        k.saturating_sub(1)
+    }
+
+    #[test]
+    fn the_piece_found_is_the_one_counted_whatever_was_found_before() {
+        // Uneven pieces (the guess by equal lengths misses), one of zero length.
+        let starts = [0.0, 0.1, 0.15, 0.15, 0.7, 0.71, 1.3, 2.0, 2.05];
+        let still = TranslationSegment::Constant(DVec3::ZERO);
+        let held = RotationSegment::Constant(DQuat::IDENTITY);
+        let path = PlayedPath::new(starts.iter().map(|&s| (s, still, held)).collect(), 2.5);
+        let mut times: Vec<f64> = starts.to_vec();
+        times.extend([
+            -1.0,
+            0.05,
+            0.12,
+            0.5,
+            0.705,
+            1.0,
+            1.99,
+            2.01,
+            2.3,
+            2.5,
+            9.0,
+            f64::NAN,
+        ]);
+        // In order, backwards and jumping about, so the piece found last is every kind of guess.
+        let mut order: Vec<f64> = times.clone();
+        order.extend(times.iter().rev());
+        order.extend(
+            times
+                .iter()
+                .step_by(3)
+                .chain(times.iter().skip(1).step_by(2)),
+        );
+        for &t in &order {
+            for side in [Side::After, Side::Before] {
+                assert_eq!(
+                    path.index(t, side),
+                    counted(&starts, t, side),
+                    "t = {t}, {side:?}"
+                );
+            }
+        }
     }
 }
