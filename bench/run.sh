@@ -45,6 +45,18 @@ else
   python3 "$here/reduce.py" "$bin" >"$work/reduce.txt"
 fi
 
+echo "== bench: the best split of the tolerance over a rig, for LINEAR keys (bench/shares.py)"
+if [ $smoke = 1 ]; then
+  python3 "$here/shares.py" "$bin" "$root/fixtures/animations/rig.glb" >"$work/shares.md"
+else
+  : >"$work/shares.md"
+  for rig in "$root/fixtures/rigs/walk24.glb" "$root/fixtures/rigs/walk60.glb" \
+    "$work/reduce/blender_24.glb" "$work/reduce/blender_60.glb"; do
+    python3 "$here/shares.py" "$bin" "$rig" >>"$work/shares.md"
+    echo >>"$work/shares.md"
+  done
+fi
+
 echo "== bench: gltf-transform resample on the dense 240 fps bakes"
 python3 - "$work/keys.json" <<'PY' >"$work/resample_jobs.txt"
 import json, sys
