@@ -49,11 +49,12 @@ def write(path, doc, rest):
                            + b"JSON" + j + rest)
 
 
-def floats(doc, rest, index):
+def floats(path, doc, rest, index):
     """The float values of accessor `index`, as tuples (the BIN chunk follows its header)."""
     a = doc["accessors"][index]
-    if a["componentType"] != 5126:
-        raise SystemExit("only float keys are read here")
+    if a["componentType"] != 5126 or "sparse" in a or "bufferView" not in a:
+        raise SystemExit(f"{path}: accessor {index} is not a plain float accessor (quantized "
+                         "or sparse keys): this script reads float keys only")
     width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[a["type"]]
     view = doc["bufferViews"][a["bufferView"]]
     stride = view.get("byteStride", 4 * width)
@@ -96,17 +97,20 @@ def main():
                         Path(tmp) / "out.glb")
     tolerance = whole["tolerance"]
     doc, rest = read(path)
+    if len(doc.get("animations", [])) != 1:
+        raise SystemExit(f"{path}: one animation is measured; this file has "
+                         f"{len(doc.get('animations', []))}")
     anim = doc["animations"][0]
     moving, kept = {}, {}
     for c in anim["channels"]:
         node = c["target"].get("node")
         s = anim["samplers"][c["sampler"]]
-        values = floats(doc, rest, s["output"])
+        values = floats(path, doc, rest, s["output"])
         if node is None or c["target"]["path"] == "weights":
             continue
         if any(max(abs(x - y) for x, y in zip(v, values[0])) > STILL for v in values):
             moving[node] = True
-            kept[node] = kept.get(node, 0) + floats(doc, rest, s["input"]).__len__()
+            kept[node] = kept.get(node, 0) + len(floats(path, doc, rest, s["input"]))
     parent = {c: i for i, n in enumerate(doc["nodes"]) for c in n.get("children", [])}
     nodes = sorted(moving)
     keys = {}
