@@ -311,11 +311,20 @@ fn locate(times: &[f64], t: f64) -> (usize, f64, f64) {
     if t >= times[n - 1] {
         return (n - 1, 0.0, 1.0);
     }
-    // Times that do not increase (a problem said) play from a segment all the same.
-    let k = times
-        .partition_point(|&x| x <= t)
-        .saturating_sub(1)
-        .min(n - 2);
+    // First the segment `t` would be in if the keys were evenly spaced (sampled animations,
+    // sampled at many times: the search below is a large share of the comparison's time).
+    let span = times[n - 1] - times[0];
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let guess = (((t - times[0]) / span * (n - 1) as f64) as usize).min(n - 2);
+    let k = if times[guess] <= t && t < times[guess + 1] {
+        guess
+    } else {
+        // Times that do not increase (a problem said) play from a segment all the same.
+        times
+            .partition_point(|&x| x <= t)
+            .saturating_sub(1)
+            .min(n - 2)
+    };
     let td = times[k + 1] - times[k];
     (k, (t - times[k]) / td, td)
 }
@@ -383,6 +392,33 @@ mod tests {
     use super::*;
     use crate::scene::{forest, Aabb};
     use glam::DVec4;
+
+    #[test]
+    fn the_segment_located_is_the_last_key_at_or_before_the_time() {
+        // Even keys (the guess holds), uneven keys and a repeated time (it does not).
+        let even: Vec<f64> = (0..=24).map(|k| f64::from(k) / 24.0).collect();
+        let uneven = vec![0.0, 0.01, 0.3, 0.3, 0.31, 0.9, 1.0];
+        for times in [even, uneven] {
+            let n = times.len();
+            for j in 0..=1000 {
+                let t = -0.1 + 1.2 * f64::from(j) / 1000.0;
+                let (k, u, td) = locate(&times, t);
+                // Counted over every key: the last at or before `t`, within the first and
+                // last segments.
+                let at_or_before = times.iter().filter(|&&x| x <= t).count();
+                let want = at_or_before.saturating_sub(1).min(n - 2);
+                if t <= times[0] {
+                    assert_eq!((k, u), (0, 0.0), "t = {t}");
+                } else if t >= times[n - 1] {
+                    assert_eq!((k, u), (n - 1, 0.0), "t = {t}");
+                } else {
+                    assert_eq!(k, want, "t = {t}");
+                    assert_eq!(td, times[k + 1] - times[k]);
+                    assert!((times[k] + u * td - t).abs() < 1e-12, "t = {t}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn rounding_of_terms_that_cancel_is_no_deviation_and_a_real_one_is() {
