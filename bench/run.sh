@@ -50,8 +50,13 @@ if [ $smoke = 1 ]; then
   python3 "$here/shares.py" "$bin" "$root/fixtures/animations/rig.glb" >"$work/shares.md"
 else
   : >"$work/shares.md"
-  for rig in "$root/fixtures/rigs/walk24.glb" "$root/fixtures/rigs/walk60.glb" \
-    "$work/reduce/blender_24.glb" "$work/reduce/blender_60.glb"; do
+  rigs=("$root/fixtures/rigs/walk24.glb" "$root/fixtures/rigs/walk60.glb")
+  # Blender's armatures, where bench/reduce.py had Blender export them in this run.
+  if command -v blender >/dev/null; then
+    rigs+=("$work/reduce/blender_24.glb" "$work/reduce/blender_60.glb")
+  fi
+  for rig in "${rigs[@]}"; do
+    [ -f "$rig" ] || continue
     python3 "$here/shares.py" "$bin" "$rig" >>"$work/shares.md"
     echo >>"$work/shares.md"
   done
