@@ -13,7 +13,7 @@ use glam::{DQuat, DVec3, DVec4};
 
 use super::exact::restrict;
 use super::{RigidPath, RigidState};
-use crate::math::bernstein;
+use crate::math::{bernstein, search};
 use crate::motion::Side;
 
 /// How the translation moves between two times.
@@ -474,51 +474,28 @@ impl PlayedPath {
     }
 
     fn index(&self, t: f64, side: Side) -> usize {
-        let n = self.pieces.len();
-        // The piece found last, where `t` is in it: the first piece takes every time before
-        // the second's start, the last every time from its own (what the search below gives).
-        let h = self.hint.get();
-        if h < n {
-            let within = |s: f64| match side {
-                Side::After => s <= t,
-                Side::Before => s < t,
-            };
-            if (h == 0 || within(self.starts[h])) && (h + 1 == n || !within(self.starts[h + 1])) {
-                return h;
-            }
+        match side {
+            Side::After => self.index_within(t, |s| s <= t),
+            Side::Before => self.index_within(t, |s| s < t),
         }
-        let k = match side {
-            Side::After => self.count(t, |s| s <= t),
-            Side::Before => self.count(t, |s| s < t),
-        };
+    }
+
+    /// The last piece whose start is `within`, or the first where none is: the piece found
+    /// last first, else looked for near where `t` would be if the pieces were of equal length
+    /// (sampled animations).
+    fn index_within(&self, t: f64, within: impl Fn(f64) -> bool + Copy) -> usize {
+        let n = self.pieces.len();
+        let h = self.hint.get();
+        let found = |len: usize| search::is_prefix_len(&self.starts, within, len);
+        if h < n && (found(h + 1) || (h == 0 && found(0))) {
+            return h;
+        }
+        let (s0, span) = (self.starts[0], self.end - self.starts[0]);
+        let guess = search::even_guess(t, s0, span, n);
+        let k = search::prefix_len(&self.starts, within, guess);
         let k = k.saturating_sub(1).min(n - 1);
         self.hint.set(k);
         k
-    }
-
-    /// How many starts satisfy `pred` (a prefix of them): first looked for near where `t`
-    /// would be if the pieces were of equal length (sampled animations), else by bisection.
-    fn count(&self, t: f64, pred: impl Fn(f64) -> bool) -> usize {
-        let n = self.starts.len();
-        let (s0, span) = (self.starts[0], self.end - self.starts[0]);
-        let mut g = if span > 0.0 {
-            // A guess, clamped to `[0, n]`: truncation is what is wanted.
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            let g = ((t - s0) / span * n as f64).clamp(0.0, n as f64) as usize;
-            g
-        } else {
-            0
-        };
-        for _ in 0..4 {
-            if g > 0 && !pred(self.starts[g - 1]) {
-                g -= 1;
-            } else if g < n && pred(self.starts[g]) {
-                g += 1;
-            } else {
-                return g;
-            }
-        }
-        self.starts.partition_point(|&s| pred(s))
     }
 
     fn piece(&self, t: f64, side: Side) -> &Piece {

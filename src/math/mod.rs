@@ -7,6 +7,7 @@ pub mod bspline;
 pub mod dual;
 pub mod dual_quat;
 pub mod pose;
+pub(crate) mod search;
 
 #[cfg(test)]
 mod bspline_props;

@@ -9,6 +9,7 @@ use glam::{DMat4, DQuat, DVec3, DVec4};
 use super::channels::Channel;
 use crate::bake::Player;
 use crate::io::{ChannelValues, SamplerInterpolation};
+use crate::math::search;
 use crate::scene::SceneGraph;
 
 /// Uniform sample times over the whole animation, besides keys and midpoints.
@@ -311,20 +312,13 @@ fn locate(times: &[f64], t: f64) -> (usize, f64, f64) {
     if t >= times[n - 1] {
         return (n - 1, 0.0, 1.0);
     }
-    // First the segment `t` would be in if the keys were evenly spaced (sampled animations,
-    // sampled at many times: the search below is a large share of the comparison's time).
-    let span = times[n - 1] - times[0];
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let guess = (((t - times[0]) / span * (n - 1) as f64) as usize).min(n - 2);
-    let k = if times[guess] <= t && t < times[guess + 1] {
-        guess
-    } else {
-        // Times that do not increase (a problem said) play from a segment all the same.
-        times
-            .partition_point(|&x| x <= t)
-            .saturating_sub(1)
-            .min(n - 2)
-    };
+    // Looked for first where `t` would be if the keys were evenly spaced (sampled animations,
+    // sampled at many times: a bisection is a large share of the comparison's time). Times
+    // that do not increase (a problem said) play from a segment all the same.
+    let guess = search::even_guess(t, times[0], times[n - 1] - times[0], n - 1) + 1;
+    let k = search::prefix_len(times, |x| x <= t, guess)
+        .saturating_sub(1)
+        .min(n - 2);
     let td = times[k + 1] - times[k];
     (k, (t - times[k]) / td, td)
 }
